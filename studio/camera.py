@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from multiprocessing import shared_memory
 from multiprocessing.connection import Connection
 from multiprocessing.process import BaseProcess
+from typing import Any
 
 import cv2
 import mujoco
@@ -31,7 +32,9 @@ from studio.sim import EYES, eye_camera_name
 class StereoFrame:
     """One stereo pair. images: (2, H, W, 3) uint8 RGB (left, right). jpeg: both side by side.
     sim_time: simulator time of the state rendered (s). seq: frame counter. stamp: perf_counter
-    time when the state was captured (s). marker: applied pose sequence number, if any."""
+    time when the state was captured (s). marker: applied pose sequence number, if any. tag:
+    whatever the snapshot attached (the studio attaches the loop's TickSample, so a recorder
+    gets each image with the exact state it shows)."""
 
     images: np.ndarray
     jpeg: bytes | None
@@ -41,6 +44,7 @@ class StereoFrame:
     render_ms: float
     encode_ms: float
     marker: int = -1
+    tag: Any = None
 
 
 class StereoRenderer:
@@ -109,7 +113,7 @@ def encode_jpeg(images: np.ndarray, quality: int = 75) -> bytes:
     return buf.tobytes()
 
 
-def _die_with_parent() -> None:
+def die_with_parent() -> None:
     """Linux: have the kernel end this process when its parent dies, however the parent dies
     (a SIGKILL leaves no chance to stop the renderer politely)."""
     import ctypes
@@ -134,7 +138,7 @@ def _render_worker(
     """Child process: render on request into shared memory, send back the JPEG and timings."""
     import os as _os
 
-    _die_with_parent()
+    die_with_parent()
     if nice:
         _os.nice(nice)  # the control loop on the other side wins any contention for the CPU
     if cpus:
@@ -183,7 +187,7 @@ def render_cpus() -> set[int] | None:
 
 
 class CameraStream:
-    """Stereo frames at ``rate`` Hz from ``snapshot()`` -> (qpos, sim_time, marker).
+    """Stereo frames at ``rate`` Hz from ``snapshot()`` -> (qpos, sim_time, marker, tag).
 
     Rendering and encoding run in a child process (its own interpreter, so neither the GIL nor
     the GL driver's threads stall the control loop); a thread here hands it the newest
@@ -194,7 +198,7 @@ class CameraStream:
     def __init__(
         self,
         model: mujoco.MjModel,
-        snapshot: Callable[[], tuple[np.ndarray, float, int]],
+        snapshot: Callable[[], tuple[np.ndarray, float, int, Any] | None],
         *,
         width: int,
         height: int,
@@ -203,6 +207,7 @@ class CameraStream:
         nice: int = 2,
         eye_markers: bool = False,
         on_demand: bool = False,
+        paced: bool = False,
     ) -> None:
         if not (0.1 <= rate <= 240.0):
             raise ValueError(f"render rate {rate} Hz must be within 0.1..240")
@@ -214,6 +219,8 @@ class CameraStream:
         # on demand: render only while someone asked for frames in the last second (an idle
         # studio then draws nothing); the first frame is always drawn
         self.on_demand = on_demand
+        self.paced = paced
+        self.listeners: list[Callable[[StereoFrame], None]] = []
         self._demand = time.perf_counter()
         self._cond = threading.Condition()
         self._frame: StereoFrame | None = None
@@ -310,10 +317,13 @@ class CameraStream:
             seq = 0
             while not self._stop.is_set():
                 if self.on_demand and seq > 0 and time.perf_counter() - self._demand > 1.0:
-                    self._stop.wait(0.05)  # nobody watches
+                    self._stop.wait(0.1)  # nobody watches
                     next_t = time.perf_counter()
                     continue
-                qpos, sim_time, marker = self.snapshot()
+                snap = self.snapshot()
+                if snap is None:
+                    continue
+                qpos, sim_time, marker, tag = snap
                 stamp = time.perf_counter()
                 self._qpos[:] = qpos
                 self._conn.send(1)
@@ -322,14 +332,18 @@ class CameraStream:
                 kind, payload = self._conn.recv()
                 jpeg, render_ms, encode_ms = payload
                 frame = StereoFrame(
-                    self._images.copy(), jpeg, sim_time, seq, stamp, render_ms, encode_ms, marker
+                    self._images.copy(), jpeg, sim_time, seq, stamp, render_ms, encode_ms, marker, tag
                 )
                 with self._cond:
                     self._frame = frame
                     self._cond.notify_all()
+                for fn in list(self.listeners):
+                    fn(frame)
                 seq += 1
                 self.frames = seq
                 self._times.append(stamp)
+                if self.paced:
+                    continue
                 next_t += period
                 delay = next_t - time.perf_counter()
                 if delay > 0:

@@ -30,6 +30,9 @@ def serve(
     rate: float = 60.0,
     jpeg_quality: int = 75,
     eye_markers: bool = False,
+    dataset: str | None = None,
+    task: str | None = None,
+    replay: int | None = None,
 ) -> None:
     """Run the studio: the browser UI, the headset page and the API on one port.
 
@@ -46,6 +49,10 @@ def serve(
         jpeg_quality: feed JPEG quality (1..100).
         eye_markers: paint a red square into the left image and a blue one into the right (to
             check that a display shows each eye its own image).
+        dataset: where recordings go (default ./datasets/<robot>-<scene>; appended to if it
+            exists).
+        task: the task name stored with each episode (default: the scene's name).
+        replay: open this episode of the dataset in the replay panel at start.
     """
     from studio.server.app import ServeConfig
     from studio.server.app import serve as run_server
@@ -61,9 +68,78 @@ def serve(
             rate=rate,
             jpeg_quality=jpeg_quality,
             eye_markers=eye_markers,
+            dataset=dataset,
+            task=task,
         ),
-        ServeConfig(host=host, port=port, lan=lan),
+        ServeConfig(host=host, port=port, lan=lan, replay=replay),
     )
+
+
+def replay(
+    dataset: tyro.conf.Positional[Path], episode: int = 0, headless: bool = False, port: int = 8012
+) -> None:
+    """Replay a recorded episode on the simulated robot.
+
+    Opens the studio on the dataset's robot and scene with the episode in the replay panel
+    (play, pause, scrub; the recorded feed beside the live render). ``--headless`` replays as
+    fast as possible and prints how closely the joints follow the recording.
+
+    Args:
+        dataset: a dataset directory written by the studio.
+        episode: which episode.
+        headless: no UI: replay, compare with the recording, print the error.
+        port: the public port (with the UI).
+    """
+    from studio.dataset import LeRobotDataset
+    from studio.replay import Replayer
+    from studio.robot import load_robot
+    from studio.sim import MujocoBackend
+
+    ds = LeRobotDataset(dataset)
+    meta = ds.info.get("studio")
+    if not isinstance(meta, dict):
+        raise StudioError(f"{dataset} was not recorded by the studio (no robot and scene in info.json)")
+    robot_name, scene, rate = str(meta["robot"]), str(meta["scene"]), float(meta.get("control_rate", 60.0))
+    if headless:
+        spec = load_robot(robot_name)
+        res = Replayer(ds, episode, MujocoBackend(spec, scene), rate).run()
+        e = res.error
+        print(
+            f"{robot_name} in {scene}, episode {episode}: {len(e)} frames at {ds.fps} fps; joint error vs "
+            f"recording p50 {np.median(e):.2e}, max {e.max():.2e} (rad or m)"
+        )
+        return
+    h, w = ds.features["observation.images.left"]["shape"][:2]
+    serve(
+        robot=robot_name,
+        scene=scene,
+        port=port,
+        width=w,
+        height=h,
+        render_rate=float(ds.fps),
+        rate=rate,
+        dataset=str(dataset),
+        replay=episode,
+    )
+
+
+def render_dataset(
+    dataset: tyro.conf.Positional[Path], out: Path, width: int = 640, height: int = 480
+) -> None:
+    """Re-render every episode of a simulated dataset at another resolution, into a new dataset.
+
+    Every frame keeps the full simulator state, so its stereo pair can be drawn again exactly as
+    the scene stood at that instant: same states, actions and operator input, new images.
+
+    Args:
+        dataset: a dataset recorded by the studio in simulation.
+        out: the new dataset's directory (must not exist).
+        width: per-eye width (px).
+        height: per-eye height (px).
+    """
+    from studio.rerender import rerender
+
+    rerender(dataset, out, width, height, progress=True)
 
 
 def bench(
@@ -123,7 +199,7 @@ def demo(
     if render:
         cam = CameraStream(
             backend.model,
-            lambda: (backend.qpos(), float(backend.data.time), loop.applied_seq),
+            lambda: (backend.qpos(), float(backend.data.time), loop.applied_seq, None),
             width=width,
             height=height,
         ).start()
@@ -176,6 +252,8 @@ def main(argv: list[str] | None = None) -> int:
         "demo": demo,
         "bench": bench,
         "robots": robots,
+        "replay": replay,
+        "render-dataset": render_dataset,
     }
     try:
         tyro.extras.subcommand_cli_from_dict(

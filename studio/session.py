@@ -6,19 +6,25 @@ one. Everything the server and UI show is read from here.
 
 from __future__ import annotations
 
+import sys
+import threading
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from studio.camera import CameraStream
+from studio.camera import CameraStream, encode_jpeg
+from studio.dataset import IMAGE_KEYS, DatasetError, studio_features
 from studio.errors import StudioError
 from studio.frames import quat_wxyz_from_matrix
 from studio.geometry import BodyMesh, body_meshes
+from studio.recorder import Recorder
+from studio.replay import Replayer
 from studio.robot import SIDES, RobotSpec, load_robot
 from studio.sim import DEFAULT_SCENE, MujocoBackend
-from studio.teleop import LoopConfig, TeleopLoop
+from studio.teleop import LoopConfig, TeleopLoop, TickSample
 
 
 @dataclass(frozen=True)
@@ -34,12 +40,24 @@ class SessionConfig:
     rate: float = 60.0
     jpeg_quality: int = 75
     eye_markers: bool = False
+    dataset: str | None = None
+    task: str | None = None
 
     def __post_init__(self) -> None:
         if not (16 <= self.width <= 4096 and 16 <= self.height <= 4096):
             raise StudioError(f"render size {self.width}x{self.height} must be within 16..4096")
         if not (1 <= self.jpeg_quality <= 100):
             raise StudioError(f"jpeg quality {self.jpeg_quality} must be within 1..100")
+
+    @property
+    def scene_name(self) -> str:
+        return Path(str(self.scene)).stem if str(self.scene).endswith(".xml") else Path(str(self.scene)).name
+
+    def dataset_path(self) -> Path:
+        """Where recordings go: ``dataset``, or ./datasets/<robot>-<scene>."""
+        if self.dataset:
+            return Path(self.dataset).expanduser()
+        return Path.cwd() / "datasets" / f"{Path(self.robot).name}-{self.scene_name}"
 
 
 def _pose(T: np.ndarray) -> dict[str, list[float]]:
@@ -66,15 +84,68 @@ class Session:
             jpeg_quality=config.jpeg_quality,
             eye_markers=config.eye_markers,
             on_demand=True,
+            paced=True,
         )
+        # A frame every `frame_every` control ticks, rendered from that tick's exact state.
+        self.frame_every = max(1, round(config.rate / config.render_rate))
+        self._frame_tick = -1
         self.meshes: list[BodyMesh] = body_meshes(self.backend.model)
         self.started_at = time.time()
+        self.record_fps = config.rate / self.frame_every
+        if abs(self.record_fps - round(self.record_fps)) > 1e-9:
+            raise StudioError(
+                f"control rate {config.rate} Hz / {self.frame_every} ticks per frame is not a whole "
+                "number of frames per second; choose rates that divide"
+            )
+        hw = (config.height, config.width)
+        self.recorder = Recorder(
+            config.dataset_path(),
+            studio_features(self.spec.action_names, hw, self.backend.state_size),
+            round(self.record_fps),
+            hw,
+            frame_every=self.frame_every,
+            robot_type=self.spec.name,
+            extra_info={
+                "studio": {
+                    "robot": self.spec.name,
+                    "scene": config.scene_name,
+                    "control_rate": config.rate,
+                    "camera": {"fovx_deg": self.spec.camera.fovx_deg, "fovy_deg": self.spec.camera.fovy_deg},
+                }
+            },
+            task=config.task or config.scene_name.replace("_", " "),
+            model=self.backend.model,
+        )
+        self.loop.listeners.append(self.recorder.on_sample)
+        self.replayer: Replayer | None = None
+        self.replay_feed: list[bytes] = []
+        self._replay_stop = threading.Event()
+        self._replay_thread: threading.Thread | None = None
+        self._replay_tick = 0
 
-    def _snapshot(self) -> tuple[np.ndarray, float, int]:
-        with self.backend.lock:
-            return self.backend.data.qpos.copy(), float(self.backend.data.time), self.loop.applied_seq
+    def _snapshot(self) -> tuple[np.ndarray, float, int, TickSample] | None:
+        """The next tick due for a frame (the camera thread waits here), or None if none came."""
+        last, every = self._frame_tick, self.frame_every
+        # the newest tick at least a frame after the last one drawn (a slow render draws fewer
+        # frames, never older ones)
+        s = self.loop.samples.wait(lambda s: s.tick - last >= every or s.tick < last, timeout=0.2)
+        if s is None:
+            if self.loop.resting or self._frame_tick < 0:
+                s = self._hold_sample()  # nothing ticks: show the state as it stands
+            else:
+                return None
+        self._frame_tick = s.tick
+        assert s.sim_state is not None
+        return self.backend.qpos_of(s.sim_state), s.time, self.loop.applied_seq, s
+
+    def _hold_sample(self) -> TickSample:
+        js = self.backend.read()
+        return TickSample(-2, js.time, js.q, js.qd, self.loop.safety.last, self.backend.sim_state(), None)
 
     def start(self, timeout: float = 60.0) -> Session:
+        # Threads that want the GIL get it within 0.5 ms (Python's default is 5 ms): the loop
+        # thread then never waits a whole interval behind the camera, recorder or web threads.
+        sys.setswitchinterval(0.0005)
         self.camera.start()
         if self.camera.wait(-1, timeout=timeout) is None:
             self.camera.stop()
@@ -83,8 +154,88 @@ class Session:
         return self
 
     def stop(self) -> None:
+        self.replay_close(restart=False)
+        self.recorder.stop()  # an episode in progress is saved, not lost
+        self.recorder.close()
         self.loop.stop()
         self.camera.stop()
+
+    # -- recording --------------------------------------------------------------------------
+    def record_start(self) -> None:
+        if self.replayer is not None:
+            raise StudioError("close the replay before recording")
+        self.recorder.start()
+
+    @property
+    def busy(self) -> bool:
+        """Recording, saving or replaying: the loop must keep running unwatched."""
+        st = self.recorder.status
+        return st.state == "recording" or st.saving > 0 or self.replayer is not None
+
+    # -- replay -----------------------------------------------------------------------------
+    def replay_open(self, episode: int, dataset: str | Path | None = None) -> Replayer:
+        """Stop teleoperation and put an episode on the robot (at its first frame, paused)."""
+        if self.recorder.status.state == "recording":
+            raise StudioError("stop recording before replaying")
+        root = Path(dataset) if dataset is not None else self.recorder.root
+        self.replay_close(restart=False)
+        try:
+            rep = Replayer(root, episode, self.backend, self.config.rate)
+            left, right = (rep.dataset.video(episode, k) for k in IMAGE_KEYS)
+        except (DatasetError, OSError) as e:
+            raise StudioError(f"cannot replay: {e}") from e
+        # the recorded feed, kept compressed: one side-by-side JPEG per frame
+        self.replay_feed = [encode_jpeg(np.stack([a, b]), 80) for a, b in zip(left, right, strict=False)]
+        self.loop.stop()
+        self.replayer = rep
+        rep.seek(0)
+        self._publish()
+        return rep
+
+    def replay_seek(self, index: int) -> None:
+        if self.replayer is None:
+            raise StudioError("no replay open")
+        self.replay_pause()
+        self.replayer.seek(index)
+        self._publish()
+
+    def replay_play(self) -> None:
+        rep = self.replayer
+        if rep is None:
+            raise StudioError("no replay open")
+        if self._replay_thread is not None and self._replay_thread.is_alive():
+            return
+        if rep.index >= len(rep) - 1:
+            rep.seek(0)
+        self._replay_stop.clear()
+        self._replay_thread = threading.Thread(
+            target=rep.play, args=(self._replay_stop, lambda _: self._publish()), daemon=True, name="replay"
+        )
+        self._replay_thread.start()
+
+    def replay_pause(self) -> None:
+        self._replay_stop.set()
+        if self._replay_thread is not None:
+            self._replay_thread.join(timeout=2)
+            self._replay_thread = None
+
+    def replay_close(self, restart: bool = True) -> None:
+        """End the replay; teleoperation resumes from where the robot is (no jump)."""
+        if self.replayer is None:
+            return
+        self.replay_pause()
+        self.replayer = None
+        self.loop.reset()
+        if restart:
+            self.loop.start()
+
+    def _publish(self) -> None:
+        """Hand the replayed state to the camera (as the loop does with its ticks)."""
+        js = self.backend.read()
+        self._replay_tick += self.frame_every
+        self.loop.samples.put(
+            TickSample(self._replay_tick, js.time, js.q, js.qd, js.q, self.backend.sim_state(), None)
+        )
 
     def body_poses(self) -> tuple[np.ndarray, np.ndarray]:
         """World positions (n, 3) and wxyz (n, 4) of the bodies in ``meshes``."""

@@ -25,6 +25,9 @@ from studio.robot import RobotSpec
 SCENES_DIR = Path(__file__).resolve().parent.parent / "scenes"
 DEFAULT_SCENE = "can_sorting"
 EYES = ("left", "right")
+#: What a simulator state vector holds: everything mj_step needs to continue exactly (physics,
+#: controls, warm start).
+STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
 # Robot geoms collide with the scene (conaffinity 3 there) but never with each other.
 _ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 0
 
@@ -49,6 +52,10 @@ class RobotBackend(Protocol):
 
     def advance(self, dt: float) -> None: ...
 
+    def sim_state(self) -> np.ndarray | None:
+        """The full simulator state (a simulator only; hardware returns None)."""
+        ...
+
 
 def list_scenes(scenes_dir: Path = SCENES_DIR) -> list[str]:
     return sorted(p.parent.name for p in scenes_dir.glob("*/scene.xml"))
@@ -64,6 +71,11 @@ def scene_path(name_or_path: str | Path, scenes_dir: Path = SCENES_DIR) -> Path:
     if not q.exists():
         raise SceneError(unknown("scene", str(name_or_path), list_scenes(scenes_dir)))
     return q
+
+
+def qpos_of_state(model: mujoco.MjModel, state: np.ndarray) -> np.ndarray:
+    """The configuration (nq,) inside a state vector (MuJoCo lays out time, then qpos)."""
+    return np.asarray(state, dtype=float)[1 : 1 + model.nq]
 
 
 def eye_camera_name(eye: str) -> str:
@@ -210,6 +222,7 @@ class MujocoBackend:
                 self.data.qpos[dst] = ratio * self.data.qpos[src] + offset
             self.data.ctrl[:] = q0
             mujoco.mj_forward(self.model, self.data)
+            self._until = float(self.data.time)
 
     def read(self) -> JointState:
         with self.lock:
@@ -225,12 +238,40 @@ class MujocoBackend:
             self.data.ctrl[:] = q
 
     def advance(self, dt: float) -> None:
-        """Step physics for ``dt`` seconds (rounded to whole timesteps)."""
-        n = max(1, round(dt / self.timestep))
+        """Step physics for ``dt`` seconds. Whole timesteps only, so the count varies (a 60 Hz
+        tick is 8 or 9 steps of 2 ms) to keep simulated time in step with the control clock."""
         with self.lock:
-            mujoco.mj_step(self.model, self.data, nstep=n)
+            self._until += dt
+            n = round((self._until - self.data.time) / self.timestep)
+            if n > 0:
+                mujoco.mj_step(self.model, self.data, nstep=n)
 
     def qpos(self) -> np.ndarray:
         """A copy of the full simulator configuration (for renderers and recorders)."""
         with self.lock:
             return self.data.qpos.copy()
+
+    @property
+    def state_size(self) -> int:
+        return int(mujoco.mj_stateSize(self.model, STATE_SPEC))
+
+    def sim_state(self) -> np.ndarray:
+        """The full integration state (time, qpos, qvel, controls, warm start, ...) as one vector: what an
+        episode keeps so that it can be restored exactly and re-rendered later."""
+        out = np.empty(self.state_size)
+        with self.lock:
+            mujoco.mj_getState(self.model, self.data, out, STATE_SPEC)
+        return out
+
+    def qpos_of(self, state: np.ndarray) -> np.ndarray:
+        return qpos_of_state(self.model, state)
+
+    def set_sim_state(self, state: np.ndarray) -> None:
+        """Restore a state from :meth:`sim_state` (the controls are set from the same vector)."""
+        state = np.asarray(state, dtype=float)
+        if state.shape != (self.state_size,) or not np.all(np.isfinite(state)):
+            raise ValueError(f"sim state must be finite with shape ({self.state_size},)")
+        with self.lock:
+            mujoco.mj_setState(self.model, self.data, state, STATE_SPEC)
+            mujoco.mj_forward(self.model, self.data)
+            self._until = float(self.data.time)

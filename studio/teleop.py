@@ -11,6 +11,7 @@ import os
 import threading
 import time
 from collections import Counter, deque
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -57,6 +58,48 @@ class TickInfo:
     tracking_error: np.ndarray
     compute_ms: float
     held: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class TickSample:
+    """The robot at one tick, taken after the command was sent and before time advanced: the
+    state observed, the action applied from it, and the operator input behind that action.
+
+    tick: tick number. time: backend clock (s). q, qd: joint positions and velocities in the
+    action layout. action: the command sent from this state (nu,). sim_state: the backend's
+    full state (a simulator; None on hardware). input: the operator sample used, or None.
+    """
+
+    tick: int
+    time: float
+    q: np.ndarray
+    qd: np.ndarray
+    action: np.ndarray
+    sim_state: np.ndarray | None
+    input: OperatorInput | None
+
+
+class SampleSlot:
+    """The newest :class:`TickSample`; consumers (camera, recorder) wait on it."""
+
+    def __init__(self) -> None:
+        self._cond = threading.Condition()
+        self._value: TickSample | None = None
+
+    def put(self, sample: TickSample) -> None:
+        with self._cond:
+            self._value = sample
+            self._cond.notify_all()
+
+    def get(self) -> TickSample | None:
+        with self._cond:
+            return self._value
+
+    def wait(self, pred: Callable[[TickSample], bool], timeout: float) -> TickSample | None:
+        """The newest sample once ``pred`` holds for it, or None after ``timeout`` seconds."""
+        with self._cond:
+            ok = self._cond.wait_for(lambda: self._value is not None and pred(self._value), timeout)
+            return self._value if ok else None
 
 
 def _pin_to_first_cpu() -> None:
@@ -106,6 +149,13 @@ class TeleopLoop:
         self.tick_times: deque[float] = deque(maxlen=600)
         self.ticks = 0
         self.applied_seq = -1
+        self.samples = SampleSlot()
+        # called with every tick's sample on the loop's thread (keep them short: a recorder queues)
+        self.listeners: list[Callable[[TickSample], None]] = []
+        # Set by the server: True while nobody needs the robot live (no client, no recording).
+        # The loop then rests once the robot has come to rest, and costs nearly nothing.
+        self.may_rest: Callable[[], bool] | None = None
+        self.resting = False
         self.reset()
 
     def _site(self, name: str) -> np.ndarray:
@@ -276,6 +326,11 @@ class TeleopLoop:
         safe = self.safety(cmd, self.dt)
         self._command = safe
         self.backend.command(safe)
+        js = self.backend.read()
+        sample = TickSample(self.ticks, js.time, js.q, js.qd, safe, self.backend.sim_state(), inp)
+        self.samples.put(sample)
+        for fn in self.listeners:
+            fn(sample)
         ms = (time.perf_counter() - t0) * 1e3
         if self.step_backend:
             self.backend.advance(self.dt)
@@ -305,6 +360,12 @@ class TeleopLoop:
         _pin_to_first_cpu()
         next_t = time.perf_counter()
         while not self._stop.is_set():
+            if self._should_rest():
+                self.resting = True
+                self._stop.wait(0.1)
+                next_t = time.perf_counter()
+                continue
+            self.resting = False
             with self.lock:
                 info = self.tick()
             self.tick_ms.append(info.compute_ms)
@@ -317,6 +378,20 @@ class TeleopLoop:
                 # Stalled for long (a paused process, a suspended VM): drop the missed ticks rather
                 # than replaying them back to back. Shorter hiccups are caught up, keeping the rate.
                 next_t = time.perf_counter()
+
+    def _should_rest(self) -> bool:
+        """Nobody needs the robot, no operator drives it, and it is still: stop ticking (and
+        stepping physics) until that changes. Resting changes nothing the robot would do."""
+        if self.may_rest is None or not self.may_rest():
+            return False
+        inp = self.inputs.get()
+        if inp is not None and self._hold_reason(inp, time.perf_counter()) is None:
+            return False
+        s = self.samples.get()
+        return s is not None and float(np.abs(s.qd).max(initial=0.0)) < 1e-3 and self._settled()
+
+    def _settled(self) -> bool:
+        return self._still_ticks > self.config.settle_ticks
 
     def rate(self) -> float:
         """Achieved loop rate over the recent ticks (Hz)."""

@@ -113,6 +113,7 @@ class ServeConfig:
     lan: bool = False
     look_gain: float = 0.004
     config_dir: Path | None = None
+    replay: int | None = None
 
 
 class StudioServer:
@@ -147,6 +148,7 @@ class StudioServer:
         self._starter = concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix="session")
         self._starter.submit(lambda: None).result()
         self._starter.submit(self.session.start).result()
+        self._attach(self.session)
         _yield_to_the_loop()
         # viser prints its own (internal) address unconditionally: users must open ours instead
 
@@ -155,6 +157,8 @@ class StudioServer:
         self.viser_port = self.viser.get_port()
         self.ui = StudioUI(self.viser, self)
         self.ui.build_scene(self.session)
+        if self.serve_config.replay is not None:
+            self.ui.replay_loaded(self.session.replay_open(self.serve_config.replay))
 
     def switch(self, robot: str | None = None, scene: str | None = None) -> None:
         """Stop the current session and start one with another robot and/or scene."""
@@ -169,6 +173,7 @@ class StudioServer:
             new = Session(cfg)  # raises before anything stops if the robot or scene is bad
             self.session.stop()
             self.session = self._starter.submit(new.start).result()
+            self._attach(self.session)
             self.session_config = cfg
             self.look = None
             if self.ui is not None:
@@ -179,6 +184,40 @@ class StudioServer:
             self.viser.stop()
         self.session.stop()
 
+    def _attach(self, session: Session) -> None:
+        """Let the session's loop rest while nobody looks and nothing records or replays."""
+        session.loop.may_rest = lambda: (
+            not self.clients and not (self.ui is not None and self.ui.panels) and not session.busy
+        )
+
+    def record(self, cmd: str, task: str | None = None, dataset: str | None = None) -> dict[str, Any]:
+        """Record panel, keyboard and API: start | stop | discard | rerecord; returns the status."""
+        s = self.session
+        rec = s.recorder
+        if task is not None:
+            rec.set_task(str(task)[:200])
+        if dataset is not None:
+            rec.set_dataset(str(dataset))
+        if cmd == "start":
+            s.record_start()
+        elif cmd == "stop":
+            rec.stop()
+        elif cmd == "discard":
+            rec.discard()
+        elif cmd == "rerecord":
+            rec.discard()
+            s.record_start()
+        elif cmd == "toggle":
+            if rec.status.state == "recording":
+                rec.stop()
+            else:
+                s.record_start()
+        elif cmd != "status":
+            raise StudioError(
+                f"unknown record command {cmd!r}; commands: start, stop, discard, rerecord, toggle"
+            )
+        return rec.status.as_dict()
+
     # -- http -----------------------------------------------------------------------------
     def make_app(self) -> web.Application:
         app = web.Application(middlewares=[self._guard], client_max_size=4 * 1024 * 1024)
@@ -187,6 +226,8 @@ class StudioServer:
         app.router.add_get("/api/stats", self._stats)
         app.router.add_get("/api/meshes", self._meshes)
         app.router.add_get("/api/clients", self._clients)
+        app.router.add_get("/api/record", self._record)
+        app.router.add_post("/api/record", self._record)
         app.router.add_get("/ca.crt", self._ca)
         app.router.add_get("/ui/ws", self._ui_ws)
         app.router.add_get("/xr/ws", self._xr_ws)
@@ -268,6 +309,21 @@ class StudioServer:
         st["xr"] = {str(k): v.as_dict() for k, v in self.xr_clients.items()}
         st["xr_rejected"] = dict(self.xr_rejected)
         st["viser_clients"] = len(self.viser.get_clients())
+        return web.json_response(st)
+
+    async def _record(self, request: web.Request) -> web.Response:
+        """GET: the recorder's status. POST {"cmd": ..., "task"?: ..., "dataset"?: ...}."""
+        if request.method == "GET":
+            return web.json_response(self.session.recorder.status.as_dict())
+        try:
+            body = await request.json()
+            if not isinstance(body, dict):
+                raise ValueError("expected a JSON object")
+            st = await asyncio.to_thread(
+                self.record, str(body.get("cmd", "status")), body.get("task"), body.get("dataset")
+            )
+        except (ValueError, StudioError) as e:
+            return web.json_response({"error": str(e)}, status=400)
         return web.json_response(st)
 
     async def _clients(self, request: web.Request) -> web.Response:
@@ -476,6 +532,7 @@ class StudioServer:
                         "robot": self.session.spec.name,
                         "held": list(loop.last_held),
                         "loop_hz": round(loop.rate(), 1),
+                        "recording": self.session.recorder.status.as_dict(),
                     }
                 )
                 await asyncio.sleep(1.0)
@@ -518,6 +575,13 @@ class StudioServer:
         elif kind == "look_reset":
             if self._controls(c):
                 self.set_look(0.0, 0.0)
+        elif kind == "record":  # keyboard shortcuts on the laptop
+            if not self._controls(c):
+                raise ValueError("take control to record")
+            try:
+                self.record(str(m["cmd"]))
+            except StudioError as e:
+                raise ValueError(str(e)) from e
         else:
             raise ValueError(f"unknown message type {kind!r}; types: hello, ack, look, look_reset")
 

@@ -13,6 +13,7 @@ import time
 from collections import deque
 from typing import TYPE_CHECKING, Any
 
+import cv2
 import numpy as np
 import viser
 
@@ -57,6 +58,27 @@ class _ClientPanel:
                 scenes,
                 initial_value=str(s.config.scene) if str(s.config.scene) in scenes else scenes[0],
             )
+        with gui.add_folder("Record"):
+            rec = ui.app.session.recorder.status
+            self.rec_status = gui.add_markdown("")
+            self.rec_task = gui.add_text("Task", rec.task)
+            self.rec_dataset = gui.add_text("Dataset", rec.dataset)
+            self.rec_buttons = gui.add_button_group("Episode", ["Start", "Stop", "Discard", "Re-record"])
+            gui.add_markdown(
+                "Keys: **R** start / stop and save, **X** discard, **N** discard and record again. "
+                "On a headset: hold both palms up, hands open, for a second to end and save."
+            )
+        with gui.add_folder("Replay", expand_by_default=False):
+            self.rep_episode = gui.add_number("Episode", 0, min=0, step=1)
+            self.rep_buttons = gui.add_button_group("Replay", ["Load", "Play", "Pause", "Close"])
+            self.rep_frame = gui.add_slider("Frame", 0, 1, 1, 0)
+            self.rep_info = gui.add_markdown("Load an episode of the dataset to replay it.")
+            self.rep_image = gui.add_image(
+                np.zeros((24, 64, 3), np.uint8), label="Recorded feed", format="jpeg"
+            )
+            self.rep_shown = -1
+            if ui.app.session.replayer is not None:
+                self.rep_frame.max = max(1, len(ui.app.session.replayer) - 1)
         with gui.add_folder("Status"):
             self.status = gui.add_markdown("")
             self.plot = gui.add_uplot(
@@ -91,6 +113,9 @@ class _ClientPanel:
 
         for side, slider in self.grips.items():
             slider.on_update(lambda ev, side=side: self._grip(side, ev))
+        self.rec_buttons.on_click(lambda ev: self._record(ev))
+        self.rep_buttons.on_click(lambda ev: self._replay(ev))
+        self.rep_frame.on_update(lambda ev: self._scrub(ev))
         self.robot.on_update(lambda _: self._switch(robot=self.robot.value))
         self.scene.on_update(lambda _: self._switch(scene=self.scene.value))
         self.refresh(ui.app.control.holder)
@@ -115,6 +140,77 @@ class _ClientPanel:
         if not self._guarded(lambda: self.ui.app.session.loop.set_grip(side, value)):
             current = self.ui.app.session.loop.grip(side)
             self.grips[side].value = 0.0 if current is None else current
+
+    def _record(self, ev: Any) -> None:
+        cmd = {"Start": "start", "Stop": "stop", "Discard": "discard", "Re-record": "rerecord"}[
+            ev.target.value
+        ]
+        task, dataset = self.rec_task.value, self.rec_dataset.value
+        rec = self.ui.app.session.recorder.status
+        self._guarded(
+            lambda: self.ui.app.record(
+                cmd,
+                task=task if task != rec.task else None,
+                dataset=dataset if dataset != rec.dataset else None,
+            )
+        )
+
+    def _replay(self, ev: Any) -> None:
+        s = self.ui.app.session
+        what = ev.target.value
+
+        def run() -> None:
+            if what == "Load":
+                rep = s.replay_open(int(self.rep_episode.value))
+                self.ui.replay_loaded(rep)
+            elif what == "Play":
+                s.replay_play()
+            elif what == "Pause":
+                s.replay_pause()
+            elif what == "Close":
+                s.replay_close()
+                self.ui.replay_loaded(None)
+
+        self._guarded(run)
+
+    def _scrub(self, ev: Any) -> None:
+        s = self.ui.app.session
+        if ev.client is None or s.replayer is None:
+            return
+        index = int(self.rep_frame.value)
+        if index != s.replayer.index:
+            self._guarded(lambda: s.replay_seek(min(index, len(s.replayer or []) - 1)))
+
+    def show_replay(self) -> None:
+        """Follow the replay: frame slider and the recorded image beside the live feed."""
+        s = self.ui.app.session
+        rep = s.replayer
+        if rep is None or rep.index == self.rep_shown or not s.replay_feed:
+            return
+        i = min(rep.index, len(s.replay_feed) - 1)
+        self.rep_shown = rep.index
+        img = cv2.imdecode(np.frombuffer(s.replay_feed[i], np.uint8), cv2.IMREAD_COLOR)
+        if img is not None:
+            self.rep_image.image = img[:, :, ::-1]
+        self.rep_frame.value = i  # type: ignore[misc]
+        self.rep_info.content = f"Episode **{rep.episode}**: frame {i + 1} / {len(rep)} ({'playing' if rep.playing else 'paused'})"
+
+    def show_recorder(self, st: dict[str, Any], messages: list[str]) -> None:
+        state = "**recording**" if st["state"] == "recording" else "idle"
+        lines = [
+            f"{state} · episodes saved **{st['episodes']}**"
+            + (f" · saving {st['saving']}" if st["saving"] else ""),
+            f"frames {st['frames']}" + (f" · dropped {st['dropped']}" if st["dropped"] else ""),
+            f"`{st['dataset']}`",
+        ]
+        if st["error"]:
+            lines.append(f"**Error:** {st['error']}")
+        self.rec_status.content = "  \n".join(lines)
+        for m in messages:
+            bad = "not saved" in m or "could not" in m or "cannot" in m
+            self.client.add_notification(
+                "Recording", m, color="red" if bad else "blue", auto_close_seconds=12.0 if bad else 4.0
+            )
 
     def _switch(self, robot: str | None = None, scene: str | None = None) -> None:
         s = self.ui.app.session
@@ -166,6 +262,7 @@ class StudioUI:
         self._gizmo_active: dict[str, float] = {}
         self._history: deque[tuple[float, float, float]] = deque(maxlen=HISTORY)
         self._t0 = time.time()
+        self._replay_shown_at = 0.0
         server.scene.set_up_direction("+z")
         server.scene.add_grid("/grid", width=6, height=6, cell_size=0.25, section_size=1.0)
         server.on_client_connect(self._connect)
@@ -274,6 +371,8 @@ class StudioUI:
                 continue
             with contextlib.suppress(Exception):
                 self._update_scene()
+            with contextlib.suppress(Exception):
+                self._update_replay()
             if t0 >= next_status:
                 next_status = t0 + 1.0 / STATUS_HZ
                 with contextlib.suppress(Exception):
@@ -303,7 +402,38 @@ class StudioUI:
                         g = self._gizmos[side]
                         g.position, g.wxyz = targets[k, :3, 3], quat_wxyz_from_matrix(targets[k, :3, :3])
 
+    def replay_loaded(self, rep: Any) -> None:
+        with self._lock:
+            panels = list(self.panels.values())
+        for p in panels:
+            with contextlib.suppress(Exception):
+                p.rep_shown = -1
+                if rep is not None:
+                    p.rep_frame.max = max(1, len(rep) - 1)
+                    p.rep_frame.value = 0  # type: ignore[misc]
+                else:
+                    p.rep_info.content = "Replay closed: teleoperation resumed."
+
+    def _update_replay(self) -> None:
+        if self.app.session.replayer is None:
+            return
+        now = time.perf_counter()
+        if now - self._replay_shown_at < 0.1:  # the recorded image at 10 Hz
+            return
+        self._replay_shown_at = now
+        with self._lock:
+            panels = list(self.panels.values())
+        for p in panels:
+            p.show_replay()
+
     def _update_status(self) -> None:
+        rec = self.app.session.recorder
+        rst, msgs = rec.status.as_dict(), rec.take_messages()
+        with self._lock:
+            panels = list(self.panels.values())
+        for p in panels:
+            with contextlib.suppress(Exception):
+                p.show_recorder(rst, msgs)
         st = self.app.session.stats()
         lat = [c.stats()["latency_ms_p50"] for c in self.app.clients.values()]
         lat_v = (

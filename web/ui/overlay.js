@@ -116,6 +116,17 @@
   canvas.addEventListener("pointercancel", end);
   canvas.addEventListener("dblclick", () => send({ type: "look_reset" }));
 
+  // Recording shortcuts (not while typing into a field): R start/stop and save, X discard,
+  // N discard and record again.
+  const KEYS = { r: "toggle", x: "discard", n: "rerecord" };
+  document.addEventListener("keydown", (e) => {
+    const t = e.target;
+    if (e.repeat || e.ctrlKey || e.metaKey || e.altKey) return;
+    if (t && (t.tagName === "INPUT" || t.tagName === "TEXTAREA" || t.isContentEditable)) return;
+    const cmd = KEYS[e.key.toLowerCase()];
+    if (cmd) { send({ type: "record", cmd }); e.preventDefault(); }
+  });
+
   function mount() {
     document.body.appendChild(panel);
     connect();

@@ -1,0 +1,375 @@
+"""Recording: episodes written as LeRobot v3.0, read back equal, durable across a SIGKILL and a
+full disk, and replayed to the recorded trajectory."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from studio.camera import StereoRenderer
+from studio.dataset import (
+    IMAGE_KEYS,
+    DatasetError,
+    EpisodeData,
+    LeRobotDataset,
+    studio_features,
+)
+from studio.frames import pose, rot
+from studio.gestures import EndingGesture
+from studio.operator import OperatorInput, ScriptedOperator, hand_input
+from studio.recorder import Recorder, record_headless
+from studio.replay import Replayer
+from studio.robot import SIDES, RobotSpec
+from studio.sim import MujocoBackend
+from studio.teleop import TeleopLoop, TickSample
+
+FIXTURE = Path(__file__).parent / "fixtures" / "lerobot_v3_sample"
+HW = (48, 64)
+#: PSNR of decoded frames against what was rendered (AV1 at crf 30 on 64x48 renders: measured
+#: worst 26.7 dB, mean about 30 dB; larger images do better, see benchmarks/RESULTS.md).
+MIN_PSNR_DB, MIN_MEAN_PSNR_DB = 25.0, 28.0
+
+
+def _psnr(a: np.ndarray, b: np.ndarray) -> float:
+    mse = float(np.mean((a.astype(float) - b.astype(float)) ** 2))
+    return 99.0 if mse == 0 else 10 * np.log10(255.0**2 / mse)
+
+
+def _setup(spec: RobotSpec, root: Path, every: int = 2):
+    backend = MujocoBackend(spec)
+    loop = TeleopLoop(spec, backend)
+    rec = Recorder(
+        root,
+        studio_features(spec.action_names, HW, backend.state_size),
+        round(60 / every),
+        HW,
+        frame_every=every,
+        robot_type=spec.name,
+        task="sort the cans",
+        model=backend.model,
+    )
+    return backend, loop, rec, StereoRenderer(backend.model, HW[1], HW[0])
+
+
+def _record(spec: RobotSpec, root: Path, seconds: float = 1.0, every: int = 2, camera: bool = False):
+    """Record one scripted episode: frames as samples (images rendered when saved) or, with
+    ``camera``, with images as a camera gives them. Returns what went in: (sample, images)."""
+    backend, loop, rec, renderer = _setup(spec, root, every)
+    seen: list[tuple[TickSample, np.ndarray]] = []
+    on_sample, on_frame = rec.on_sample, rec.on_frame
+
+    def spy_sample(sample: TickSample) -> None:
+        if sample.tick % every == 0 and rec.status.state == "recording":
+            seen.append((sample, renderer.render(backend.qpos_of(sample.sim_state))))
+        on_sample(sample)
+
+    def spy_frame(sample: TickSample, images: np.ndarray, stamp: float) -> None:
+        seen.append((sample, images.copy()))
+        on_frame(sample, images, stamp)
+
+    rec.on_sample, rec.on_frame = spy_sample, spy_frame  # type: ignore[method-assign]
+    try:
+        op = ScriptedOperator.for_loop(loop)
+        record_headless(loop, op, rec, seconds, renderer=renderer if camera else None)
+        rec.wait_saved()
+    finally:
+        rec.close()
+        renderer.close()
+    return seen
+
+
+@pytest.mark.parametrize("camera", [False, True], ids=["rendered-from-states", "camera-frames"])
+def test_recorded_episode_reads_back_equal(spec: RobotSpec, tmp_path: Path, camera: bool):
+    seen = _record(spec, tmp_path / "ds", camera=camera)
+    ds = LeRobotDataset(tmp_path / "ds")
+    assert ds.num_episodes == 1 and ds.num_frames == len(seen) == 30
+    fr = ds.frames(0)
+    for key, get in [
+        ("observation.state", lambda s: s.q),
+        ("observation.velocity", lambda s: s.qd),
+        ("action", lambda s: s.action),
+        ("sim.state", lambda s: s.sim_state),
+    ]:
+        want = np.stack([get(s) for s, _ in seen]).astype(np.float32)
+        np.testing.assert_array_equal(fr[key], want, err_msg=key)
+    head = np.stack([s.input.head.reshape(16) for s, _ in seen if s.input is not None]).astype(np.float32)
+    np.testing.assert_array_equal(fr["operator.head"], head)
+    np.testing.assert_array_equal(fr["operator.tracked"], np.ones((len(seen), 2)))
+    np.testing.assert_array_equal(fr["frame_index"], np.arange(len(seen)))
+    np.testing.assert_allclose(fr["timestamp"], np.arange(len(seen)) / 30, atol=1e-6)
+    # one frame every 2 ticks of 1/60 s, exactly: state and images are of the same tick
+    np.testing.assert_allclose(np.diff(fr["sim.time"]), 1 / 30, atol=2e-3)
+    assert [s.tick for s, _ in seen] == list(range(0, 60, 2))
+    for cam, key in enumerate(IMAGE_KEYS):
+        video = ds.video(0, key)
+        assert video.shape == (len(seen), *HW, 3), "video and table frame counts differ"
+        psnr = [_psnr(video[i], img[cam]) for i, (_, img) in enumerate(seen)]
+        assert min(psnr) > MIN_PSNR_DB and np.mean(psnr) > MIN_MEAN_PSNR_DB, f"{key}: PSNR {psnr}"
+    stats = ds.stats()
+    assert stats["observation.state"]["count"] == [len(seen)]
+    np.testing.assert_allclose(stats["action"]["mean"], fr["action"].mean(0), rtol=1e-4, atol=1e-6)
+
+
+def test_reads_lerobots_own_dataset():
+    ds = LeRobotDataset(FIXTURE)
+    assert ds.num_episodes == 2 and ds.fps == 30
+    assert ds.tasks() == ["sort the cans", "insert the cans"]
+    for e in range(2):
+        fr = ds.frames(e)
+        i = np.arange(30)
+        np.testing.assert_allclose(fr["observation.state"][:, 0], e + i / 100, atol=1e-6)
+        np.testing.assert_allclose(fr["action"][:, 0], e + (i + 1) / 100, atol=1e-6)
+        left, right = (ds.video(e, k) for k in IMAGE_KEYS)
+        assert left.shape == right.shape == (30, 48, 64, 3)
+        assert _psnr(left[-1], right[-1][:, ::-1]) > 25  # the right image is the left one mirrored
+        assert left[-1, ..., 0].mean() > left[0, ..., 0].mean()  # the red bar grows
+
+
+def test_writes_the_layout_lerobot_writes(tmp_path: Path, spec: RobotSpec):
+    _record(spec, tmp_path / "ds", seconds=0.2)
+    ours, theirs = tmp_path / "ds", FIXTURE
+    info, ref = (json.loads((p / "meta/info.json").read_text()) for p in (ours, theirs))
+    assert set(ref) <= set(info)
+    for k in ("codebase_version", "data_path", "video_path", "chunks_size"):
+        assert info[k] == ref[k]
+    for k in ("action", "observation.state", *IMAGE_KEYS, "timestamp", "index", "task_index"):
+        assert set(info["features"][k]) == set(ref["features"][k])
+        assert info["features"][k]["dtype"] == ref["features"][k]["dtype"]
+    rel = "data/chunk-000/file-000.parquet"
+    a, b = pq.read_schema(ours / rel), pq.read_schema(theirs / rel)
+    for name in ("timestamp", "frame_index", "episode_index", "index", "task_index"):
+        assert a.field(name).type == b.field(name).type
+    assert str(a.field("action").type).startswith("fixed_size_list<element: float>")
+    rel = "meta/episodes/chunk-000/file-000.parquet"
+    cols, ref_cols = (set(pq.read_schema(p / rel).names) for p in (ours, theirs))
+    assert {c for c in ref_cols if not c.startswith("stats/")} <= cols
+    assert {c for c in ref_cols if c.startswith("stats/action/")} <= cols
+    a, b = (pq.read_schema(p / "meta/tasks.parquet") for p in (ours, theirs))
+    assert a.names == b.names
+    meta_a, meta_b = (json.loads(s.metadata[b"pandas"]) for s in (a, b))
+    for k in ("index_columns", "column_indexes", "columns"):
+        assert meta_a[k] == meta_b[k]
+
+
+_KILL_SCRIPT = textwrap.dedent(
+    """
+    import os, sys, time
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    from studio.robot import load_robot
+    from studio.operator import ScriptedOperator
+    from studio.recorder import record_headless
+    sys.path.insert(0, {tests!r})
+    from test_recording import _setup
+
+    def main():
+        spec = load_robot("h1_inspire")
+        backend, loop, rec, renderer = _setup(spec, {root!r})
+        op = ScriptedOperator.for_loop(loop)
+        record_headless(loop, op, rec, 0.5)
+        rec.wait_saved()
+        rec.start()  # episode 1: frames spooled, never saved
+        for i in range(40):
+            loop.inputs.put(op(1 + i / 60))
+            loop.tick(now=loop.inputs.get().stamp)
+            s = loop.samples.get()
+            rec.on_frame(s, renderer.render(backend.qpos_of(s.sim_state)), time.time())
+        time.sleep(0.5)
+        print("recording", flush=True)
+        time.sleep(60)
+
+    if __name__ == "__main__":
+        main()
+    """
+)
+
+
+def test_sigkill_mid_episode_keeps_earlier_episodes_and_appends(tmp_path: Path, spec: RobotSpec):
+    if spec.name != "h1_inspire":
+        pytest.skip("one robot is enough")
+    root = tmp_path / "ds"
+    script = tmp_path / "kill.py"
+    script.write_text(_KILL_SCRIPT.format(tests=str(Path(__file__).parent), root=str(root)))
+    p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert p.stdout is not None and p.stdout.readline().strip() == "recording"
+        assert list((root / ".spool").glob("*.raw")), "the episode in progress is spooled"
+    finally:
+        os.kill(p.pid, signal.SIGKILL)
+        p.wait()
+    ds = LeRobotDataset(root)
+    assert ds.num_episodes == 1 and ds.num_frames == 15
+    assert ds.video(0, IMAGE_KEYS[0]).shape[0] == 15
+    # a restarted recorder cleans up and appends after the last complete episode
+    seen = _record(spec, root, seconds=0.5)
+    ds = LeRobotDataset(root)
+    assert ds.num_episodes == 2 and ds.num_frames == 15 + len(seen)
+    assert ds.frames(1)["episode_index"][0] == 1 and ds.frames(1)["index"][0] == 15
+    assert not list((root / ".spool").glob("*.raw"))
+
+
+def test_interrupted_save_leaves_nothing_counted(tmp_path: Path, spec: RobotSpec):
+    if spec.name != "h1_inspire":
+        pytest.skip("one robot is enough")
+    root = tmp_path / "ds"
+    _record(spec, root, seconds=0.3)
+    # what a save killed half way leaves: the next episode's files, some under temporary names
+    for rel in ("data/chunk-000/file-001.parquet", "meta/episodes/chunk-000/file-001.parquet"):
+        shutil.copy(root / rel.replace("001", "000"), root / rel)
+    shutil.copy(root / "meta/info.json", root / "meta/info.json.partial")
+    ds = LeRobotDataset(root)
+    assert ds.num_episodes == 1 and len(ds.episodes()) == 1
+    removed = ds.repair()
+    assert len(removed) == 3 and not (root / "data/chunk-000/file-001.parquet").exists()
+
+
+def test_unwritable_dataset_path_is_reported(tmp_path: Path, spec: RobotSpec):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a directory")
+    backend = MujocoBackend(spec)
+    rec = Recorder(blocker / "ds", studio_features(spec.action_names, HW, backend.state_size), 30, HW)
+    try:
+        with pytest.raises(DatasetError, match="cannot record into"):
+            rec.start()
+        assert rec.status.error is not None and rec.status.state == "idle"
+    finally:
+        rec.close()
+
+
+_FULL_SCRIPT = textwrap.dedent(
+    """
+    import resource, signal, sys
+    import numpy as np
+    from studio.dataset import DatasetError, EpisodeData, LeRobotDataset, studio_features
+    feats = studio_features([f"j{{i}}" for i in range(4)], (48, 64), 10)
+    ds = LeRobotDataset({root!r}, feats, 30)
+    def episode(n):
+        cols = {{f.key: np.random.rand(n, *f.shape) for f in feats if not f.video}}
+        return EpisodeData(cols, np.random.randint(0, 255, (n, 2, 48, 64, 3), np.uint8), "t")
+    ds.append(episode(10))
+    signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a write past the limit fails instead (EFBIG)
+    resource.setrlimit(resource.RLIMIT_FSIZE, (20_000, resource.getrlimit(resource.RLIMIT_FSIZE)[1]))
+    try:
+        ds.append(episode(200))
+    except DatasetError as e:
+        print("error:", e)
+    """
+)
+
+
+def test_full_disk_is_reported_and_loses_nothing(tmp_path: Path):
+    root = tmp_path / "ds"
+    script = tmp_path / "full.py"
+    script.write_text(_FULL_SCRIPT.format(root=str(root)))
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
+    assert "error: could not save episode 1" in out.stdout, out.stdout + out.stderr
+    ds = LeRobotDataset(root)
+    assert ds.num_episodes == 1 and ds.frames(0)["action"].shape == (10, 4)
+    assert not [p for p in root.rglob("*") if p.name.endswith(".partial") or "file-001" in p.name]
+
+
+@pytest.mark.parametrize("every, tol", [(1, 1e-5), (2, 0.05)])
+def test_replay_reproduces_the_recorded_trajectory(spec: RobotSpec, tmp_path: Path, every: int, tol: float):
+    """Recorded at the control rate, a replay is exact (float32 storage); at half the rate it
+    differs by what the unrecorded in-between commands did (measured max 0.023 rad)."""
+    _record(spec, tmp_path / "ds", seconds=1.5, every=every)
+    res = Replayer(tmp_path / "ds", 0, MujocoBackend(spec)).run()
+    assert res.error.max() < tol, f"max joint error {res.error.max():.2e}"
+
+
+def test_replay_rejects_another_robot(tmp_path: Path):
+    from studio.robot import load_robot
+
+    _record(load_robot("h1_inspire"), tmp_path / "ds", seconds=0.2)
+    with pytest.raises(DatasetError, match="another robot"):
+        Replayer(tmp_path / "ds", 0, MujocoBackend(load_robot("gr1_gripper")))
+
+
+def test_append_rejects_bad_episodes(tmp_path: Path):
+    feats = studio_features(["a", "b"], HW, None)
+    ds = LeRobotDataset(tmp_path / "ds", feats, 30)
+    cols = {f.key: np.zeros((5, *f.shape)) for f in feats if not f.video}
+    with pytest.raises(DatasetError, match="rows"):
+        ds.append(EpisodeData(cols | {"action": np.zeros((4, 2))}, np.zeros((5, 2, *HW, 3), np.uint8), "t"))
+    with pytest.raises(DatasetError, match="lacks"):
+        ds.append(EpisodeData({"action": np.zeros((5, 2))}, np.zeros((5, 2, *HW, 3), np.uint8), "t"))
+    assert ds.num_episodes == 0
+    ds.append(EpisodeData(cols, np.zeros((5, 2, *HW, 3), np.uint8), "t"))
+    with pytest.raises(DatasetError, match="other features"):
+        LeRobotDataset(tmp_path / "ds", studio_features(["a"], HW, None))
+
+
+# -- the ending gesture ---------------------------------------------------------------------
+
+
+def _hands_input(palms_up: bool, curl: float, stamp: float) -> OperatorInput:
+    hands = []
+    for k, side in enumerate(SIDES):
+        R = rot("x", np.pi) if palms_up else np.eye(3)  # back of the hand down: palm up
+        T = pose(R, (0.4, 0.25 if k == 0 else -0.25, 1.1))
+        hands.append(hand_input(side, T, curl=curl))
+    return OperatorInput(np.eye(4), (hands[0], hands[1]), stamp)
+
+
+def test_ending_gesture_fires_once_after_the_hold():
+    g = EndingGesture(hold=1.0)
+    fired = [g.update(_hands_input(True, 0.0, t)) for t in np.arange(0, 2.0, 0.05)]
+    assert sum(fired) == 1 and fired.index(True) == 20
+    assert not g.update(_hands_input(False, 0.0, 2.1))  # released
+    assert g.since is None
+
+
+@pytest.mark.parametrize("palms_up, curl", [(False, 0.0), (True, 1.0)])
+def test_ending_gesture_needs_open_hands_palms_up(palms_up: bool, curl: float):
+    g = EndingGesture(hold=0.5)
+    assert not any(g.update(_hands_input(palms_up, curl, t)) for t in np.arange(0, 2.0, 0.05))
+
+
+def test_ending_gesture_ends_and_trims_the_episode(tmp_path: Path):
+    from studio.robot import load_robot
+
+    spec = load_robot("h1_inspire")
+    _backend, loop, rec, renderer = _setup(spec, tmp_path / "ds", every=2)
+    op = ScriptedOperator.for_loop(loop)
+
+    def operator(t: float) -> OperatorInput:
+        inp = op(t)
+        if t < 1.0:
+            return inp
+        # hands where they are, turned palms up, fingers open
+        hands = tuple(
+            hand_input(s, pose(rot("x", np.pi), xr_wrist(inp, k)[:3, 3]), curl=0.0)
+            for k, s in enumerate(SIDES)
+        )
+        return OperatorInput(inp.head, (hands[0], hands[1]), 100.0 + t, inp.seq, "scripted")
+
+    from studio.frames import xr_to_robot
+
+    def xr_wrist(inp: OperatorInput, k: int) -> np.ndarray:
+        h = inp.hands[k]
+        assert h is not None
+        return xr_to_robot(h.wrist)
+
+    try:
+        record_headless(loop, operator, rec, 5.0)
+        deadline = time.time() + 60
+        while rec.status.episodes < 1 and time.time() < deadline:
+            time.sleep(0.1)
+        rec.wait_saved()
+    finally:
+        rec.close()
+        renderer.close()
+    ds = LeRobotDataset(tmp_path / "ds")
+    assert ds.num_episodes == 1
+    # the frames of the hold (from t = 1 s) are not part of the task: 30 frames at 30 fps remain
+    assert ds.num_frames == 30
