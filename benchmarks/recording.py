@@ -22,8 +22,8 @@ import numpy as np
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from studio.operator import ScriptedOperator  # noqa: E402
-from studio.session import Session, SessionConfig  # noqa: E402
+from studio.operator import ScriptedOperator
+from studio.session import Session, SessionConfig
 
 
 def _phase(session: Session, op: ScriptedOperator, t0: float, seconds: float, until=None) -> dict:
@@ -63,7 +63,7 @@ def run(h: int, w: int, seconds: float) -> dict:
         fut = s.recorder.stop()
         frames, dropped = s.recorder.status.frames, s.recorder.status.dropped
         saving = _phase(s, op, t0, 1.0, until=lambda: fut is None or fut.done())
-        index, save_s = fut.result() if fut is not None else (-1, float("nan"))
+        _index, save_s = fut.result() if fut is not None else (-1, float("nan"))
     finally:
         s.stop()
         shutil.rmtree(root, ignore_errors=True)

@@ -535,7 +535,7 @@ class StudioServer:
                         "recording": self.session.recorder.status.as_dict(),
                     }
                 )
-                await asyncio.sleep(1.0)
+                await asyncio.sleep(0.25)  # often enough to show the ending gesture's progress
 
     def _on_ui_message(self, c: FeedClient, m: dict[str, Any]) -> None:
         kind = m["type"]

@@ -68,7 +68,7 @@ class _ClientPanel:
                 "Keys: **R** start / stop and save, **X** discard, **N** discard and record again. "
                 "On a headset: hold both palms up, hands open, for a second to end and save."
             )
-        with gui.add_folder("Replay", expand_by_default=False):
+        with gui.add_folder("Replay", expand_by_default=ui.app.session.replayer is not None):
             self.rep_episode = gui.add_number("Episode", 0, min=0, step=1)
             self.rep_buttons = gui.add_button_group("Replay", ["Load", "Play", "Pause", "Close"])
             self.rep_frame = gui.add_slider("Frame", 0, 1, 1, 0)

@@ -21,9 +21,9 @@ window.__xr = device;
 
 
 @pytest.fixture(scope="module")
-def server():
+def server(tmp_path_factory: pytest.TempPathFactory):
     # test-only eye markers: a red square in the left image, a blue one in the right
-    s = start_server("--eye-markers")
+    s = start_server("--eye-markers", "--dataset", str(tmp_path_factory.mktemp("xr") / "ds"))
     s.wait(lambda: s.get("api/health")["ok"], what="health")
     yield s
     stop_server(s)
@@ -157,6 +157,42 @@ def test_each_eye_shows_its_own_image(server, headset):
     assert red[:, left].sum() > 50 and blue[:, right].sum() > 50, (red[:, left].sum(), blue[:, right].sum())
     assert red[:, right].sum() < 10 and blue[:, left].sum() < 10
     assert img.mean() > 20  # not a black page
+
+
+def _post(server, path: str, body: dict) -> dict:
+    import json
+    import urllib.request
+
+    req = urllib.request.Request(server.url + path, data=json.dumps(body).encode(), method="POST")
+    with urllib.request.urlopen(req, timeout=30) as r:
+        return json.loads(r.read())
+
+
+def test_the_status_strip_shows_connection_rates_and_recording(server, headset):
+    import time
+
+    import cv2
+
+    headset.wait_for_function("window.studioXR.hudText.includes('ENGAGED')", timeout=20000)
+    _post(server, "api/record", {"cmd": "start"})
+    try:
+        headset.wait_for_function("window.studioXR.hudText.includes('REC')", timeout=20000)
+        text = headset.evaluate("window.studioXR.hudText")
+        assert "connected" in text and "poses" in text and "frames" in text and "latency" in text
+        time.sleep(1.0)
+        ARTIFACTS.mkdir(exist_ok=True)
+        path = ARTIFACTS / "xr_status.png"
+        headset.locator("#gl").screenshot(path=str(path))
+        img = cv2.imread(str(path))[:, :, ::-1].astype(int)
+        h = img.shape[0]
+        # the strip sits under the feed: red "REC" text there, in both eyes
+        red = (img[..., 0] > 200) & (img[..., 1] < 140) & (img[..., 2] < 140)
+        w = img.shape[1]
+        lower = slice(h // 2, h)
+        assert red[lower, : w // 2].sum() > 20 and red[lower, w // 2 :].sum() > 20
+    finally:
+        _post(server, "api/record", {"cmd": "stop"})
+    headset.wait_for_function("window.studioXR.hudText.includes('1 episodes saved')", timeout=60000)
 
 
 def test_a_dropped_socket_holds_the_robot_and_the_page_resumes_without_a_jump(server, headset):

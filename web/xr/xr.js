@@ -12,6 +12,7 @@ const JOINTS = [
 const QUAD_DISTANCE = 1.5; // metres in front of each eye
 const ENGAGE_PINCH = 0.025, ENGAGE_HOLD_MS = 600; // both hands pinched this close, this long
 const FOV_Y = 39.8 * Math.PI / 180, FOV_X = 63.4 * Math.PI / 180; // the robot camera's (robot.toml)
+const HUD_W = 1024, HUD_H = 160; // the status strip under the feed (canvas pixels)
 
 const enterBtn = document.getElementById("enter");
 const statusEl = document.getElementById("status");
@@ -19,7 +20,8 @@ const canvas = document.getElementById("gl");
 const gl = canvas.getContext("webgl2", { xrCompatible: true, antialias: false });
 
 const state = window.studioXR = { engaged: false, pinchSince: null, toggled: false, ws: null, seq: 0, sentAt: new Map(), poseHz: 0, frameHz: 0, controls: false,
-  controller: null, held: [], frames: 0, poses: 0, lastRate: performance.now(), pendingFrame: null, decoding: false };
+  controller: null, held: [], frames: 0, poses: 0, lastRate: performance.now(), pendingFrame: null, decoding: false,
+  recording: null, latencyMs: null, hudText: "" };
 
 // ---- websocket -------------------------------------------------------------------------------
 function connect() {
@@ -29,7 +31,7 @@ function connect() {
   ws.onmessage = (ev) => {
     if (typeof ev.data === "string") {
       const m = JSON.parse(ev.data);
-      if (m.type === "status") Object.assign(state, { controls: m.controls, controller: m.controller, held: m.held });
+      if (m.type === "status") Object.assign(state, { controls: m.controls, controller: m.controller, held: m.held, recording: m.recording || null }), updateHud();
       return;
     }
     state.pendingFrame = ev.data; // keep only the newest
@@ -61,7 +63,7 @@ function decodeNewest() {
     state.frames += 1;
     const sent = state.sentAt.get(poseSeq);
     const ack = { v: SCHEMA, type: "ack", seq, proc_ms: performance.now() - t0 };
-    if (sent !== undefined) ack.pose_to_photon_ms = performance.now() - sent;
+    if (sent !== undefined) ack.pose_to_photon_ms = state.latencyMs = performance.now() - sent;
     send(ack);
     decodeNewest();
   }, () => { state.decoding = false; send({ v: SCHEMA, type: "ack", seq, proc_ms: 0 }); });
@@ -77,15 +79,7 @@ function setupGL() {
   const fs = `#version 300 es
   precision mediump float; in vec2 uv; uniform sampler2D img; out vec4 color;
   void main() { color = texture(img, uv); }`;
-  const compile = (type, src) => {
-    const s = gl.createShader(type); gl.shaderSource(s, src); gl.compileShader(s);
-    if (!gl.getShaderParameter(s, gl.COMPILE_STATUS)) throw new Error(gl.getShaderInfoLog(s));
-    return s;
-  };
-  prog = gl.createProgram();
-  gl.attachShader(prog, compile(gl.VERTEX_SHADER, vs));
-  gl.attachShader(prog, compile(gl.FRAGMENT_SHADER, fs));
-  gl.linkProgram(prog);
+  prog = link(vs, fs);
   uMvp = gl.getUniformLocation(prog, "mvp");
   uHalf = gl.getUniformLocation(prog, "eyeU");
   vao = gl.createVertexArray();
@@ -102,6 +96,81 @@ function setupGL() {
   gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
   gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
   gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
+}
+
+// ---- status strip (in VR) ---------------------------------------------------------------------
+// A 2-D canvas with the status text, uploaded to its own texture when the text changes and drawn
+// head-locked under the feed in each eye.
+const hud = { canvas: document.createElement("canvas"), tex: null, prog: null, uMvp: null, text: null };
+hud.canvas.width = HUD_W; hud.canvas.height = HUD_H;
+function setupHud() {
+  const vs = `#version 300 es
+  in vec2 pos; uniform mat4 mvp; out vec2 uv;
+  void main() { uv = vec2(pos.x * 0.5 + 0.5, 0.5 - pos.y * 0.5); gl_Position = mvp * vec4(pos, 0.0, 1.0); }`;
+  const fs = `#version 300 es
+  precision mediump float; in vec2 uv; uniform sampler2D img; out vec4 color;
+  void main() { color = texture(img, uv); }`;
+  hud.prog = link(vs, fs);
+  hud.uMvp = gl.getUniformLocation(hud.prog, "mvp");
+  hud.tex = gl.createTexture();
+  gl.bindTexture(gl.TEXTURE_2D, hud.tex);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.LINEAR);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
+}
+function hudLines() {
+  const r = state.recording;
+  const rec = !r ? "" : r.state === "recording"
+    ? `REC ● episode ${r.episodes} · ${r.frames} frames` + (r.gesture > 0 ? ` · ending ${Math.round(r.gesture * 100)}%` : "")
+    : `recorder idle · ${r.episodes} episodes saved` + (r.saving ? ` · saving ${r.saving}` : "") + (r.error ? ` · ${r.error}` : "");
+  const who = state.controls ? "you control" : (state.controller ? `watching (${state.controller})` : "nobody controls");
+  return [
+    `${state.ws ? "connected" : "connecting…"} · ${who} · ${state.engaged ? "ENGAGED" : "not engaged: pinch both hands"}`,
+    `poses ${state.poseHz.toFixed(0)}/s · frames ${state.frameHz.toFixed(1)}/s · latency ${state.latencyMs === null ? "–" : state.latencyMs.toFixed(0) + " ms"}`,
+    rec,
+  ];
+}
+function updateHud() {
+  const text = hudLines().join("\n");
+  state.hudText = text;
+  if (text === hud.text || !hud.tex) return;
+  hud.text = text;
+  const c = hud.canvas.getContext("2d");
+  c.fillStyle = "rgba(16, 18, 22, 0.88)"; c.fillRect(0, 0, HUD_W, HUD_H);
+  c.font = "34px system-ui, sans-serif"; c.textBaseline = "top";
+  text.split("\n").forEach((line, i) => {
+    c.fillStyle = line.startsWith("REC") ? "#ff5a5a" : (i === 0 && state.engaged ? "#7be08a" : "#e8e8e8");
+    c.fillText(line, 24, 14 + i * 46);
+  });
+  gl.bindTexture(gl.TEXTURE_2D, hud.tex);
+  gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA, gl.RGBA, gl.UNSIGNED_BYTE, hud.canvas);
+}
+function drawHud(projection) {
+  if (!hud.text) return;
+  // under the feed, at the same distance, tilted nowhere: a glance down reads it
+  const fh = QUAD_DISTANCE * Math.tan(FOV_Y / 2), w = QUAD_DISTANCE * Math.tan(FOV_X / 2) * 0.8;
+  const h = w * HUD_H / HUD_W, y = -fh - h - 0.03;
+  const model = new Float32Array([w, 0, 0, 0, 0, h, 0, 0, 0, 0, 1, 0, 0, y, -QUAD_DISTANCE, 1]);
+  gl.useProgram(hud.prog);
+  gl.uniformMatrix4fv(hud.uMvp, false, mul(projection, model));
+  gl.bindVertexArray(vao);
+  gl.activeTexture(gl.TEXTURE0);
+  gl.bindTexture(gl.TEXTURE_2D, hud.tex);
+  gl.drawArrays(gl.TRIANGLE_STRIP, 0, 4);
+}
+
+function link(vsSrc, fsSrc) {
+  const compile = (type, src) => {
+    const sh = gl.createShader(type); gl.shaderSource(sh, src); gl.compileShader(sh);
+    if (!gl.getShaderParameter(sh, gl.COMPILE_STATUS)) throw new Error(gl.getShaderInfoLog(sh));
+    return sh;
+  };
+  const p = gl.createProgram();
+  gl.attachShader(p, compile(gl.VERTEX_SHADER, vsSrc));
+  gl.attachShader(p, compile(gl.FRAGMENT_SHADER, fsSrc));
+  gl.bindAttribLocation(p, 0, "pos");
+  gl.linkProgram(p);
+  return p;
 }
 
 function mul(a, b) { // column-major 4x4
@@ -204,6 +273,7 @@ async function enter() {
       const vp = layer.getViewport(view);
       gl.viewport(vp.x, vp.y, vp.width, vp.height);
       drawEye(view.projectionMatrix, view.eye === "right" ? 1 : 0);
+      drawHud(view.projectionMatrix);
     });
   };
   session.requestAnimationFrame(onFrame);
@@ -215,6 +285,7 @@ function showStatus() {
   state.poses = 0; state.frames = 0; state.lastRate = now;
   const who = state.controls ? "you control the robot" : (state.controller ? `watching: ${state.controller} controls` : "nobody controls");
   const eng = state.engaged ? "engaged" : "not engaged (pinch both hands for half a second)";
+  updateHud();
   statusEl.textContent = `${state.ws ? "connected" : "connecting"} · ${who} · ${eng}\n` +
     `poses ${state.poseHz.toFixed(0)}/s · frames ${state.frameHz.toFixed(1)}/s` +
     (state.held.length ? ` · holding: ${state.held.join(", ")}` : "");
@@ -222,6 +293,7 @@ function showStatus() {
 
 async function main() {
   setupGL();
+  setupHud();
   connect();
   setInterval(showStatus, 1000);
   const ok = navigator.xr && await navigator.xr.isSessionSupported("immersive-vr").catch(() => false);
