@@ -5,7 +5,7 @@ someone watched) runs for a phase without recording, a phase recording one episo
 phase right after, while that episode is encoded and written. Per resolution it prints the loop
 rate, tick p50/p99 of each phase, frames recorded and dropped, and the save's throughput.
 
-    python benchmarks/recording.py [--seconds 15] [--sizes 240x320 480x640]
+    python benchmarks/recording.py [--seconds 10] [--cycles 3] [--sizes 240x320 480x640]
 """
 
 from __future__ import annotations
@@ -47,7 +47,10 @@ def _phase(session: Session, op: ScriptedOperator, t0: float, seconds: float, un
     }
 
 
-def run(h: int, w: int, seconds: float) -> dict:
+def run(h: int, w: int, seconds: float, cycles: int) -> dict:
+    """``cycles`` times: a phase not recording, a phase recording one episode, and the phase
+    while it is saved; figures per kind of phase are medians over the cycles (this VM's tick
+    p99 varies several-fold from one phase to the next by itself)."""
     root = tempfile.mkdtemp(prefix="studio-bench-rec-")
     shutil.rmtree(root)
     s = Session(SessionConfig(width=w, height=h, dataset=root)).start()
@@ -55,46 +58,58 @@ def run(h: int, w: int, seconds: float) -> dict:
     s.loop.tick_times = deque(maxlen=100_000)
     op = ScriptedOperator.for_loop(s.loop)
     t0 = time.perf_counter()
+    phases: dict[str, list[dict]] = {"not_recording": [], "recording": [], "saving": []}
+    frames, dropped, save_s = 0, 0, 0.0
     try:
         _phase(s, op, t0, 3.0)  # warm up
-        base = _phase(s, op, t0, seconds)
-        s.record_start()
-        rec = _phase(s, op, t0, seconds)
-        fut = s.recorder.stop()
-        frames, dropped = s.recorder.status.frames, s.recorder.status.dropped
-        saving = _phase(s, op, t0, 1.0, until=lambda: fut is None or fut.done())
-        _index, save_s = fut.result() if fut is not None else (-1, float("nan"))
+        for _ in range(cycles):
+            phases["not_recording"].append(_phase(s, op, t0, seconds))
+            s.record_start()
+            phases["recording"].append(_phase(s, op, t0, seconds))
+            fut = s.recorder.stop()
+            frames += s.recorder.status.frames
+            dropped += s.recorder.status.dropped
+            phases["saving"].append(_phase(s, op, t0, 1.0, until=lambda f=fut: f is None or f.done()))
+            if fut is not None:
+                save_s += fut.result()[1]
     finally:
         s.stop()
         shutil.rmtree(root, ignore_errors=True)
-    return {
-        "size": f"{h}x{w}",
-        "not_recording": base,
-        "recording": rec,
-        "saving": saving,
+
+    def med(kind: str, key: str) -> float:
+        return round(float(np.median([p[key] for p in phases[kind]])), 3)
+
+    out = {"size": f"{h}x{w}", "cycles": cycles, "phase_s": seconds, "phases": phases}
+    for kind in phases:
+        out[kind] = {k: med(kind, k) for k in ("loop_hz", "tick_ms_p50", "tick_ms_p99")}
+    out |= {
         "frames": frames,
         "dropped": dropped,
         "record_fps": s.record_fps,
         "save_s": round(save_s, 2),
         "encode_fps": round(frames / save_s, 1),
-        "p99_ratio_recording": round(rec["tick_ms_p99"] / base["tick_ms_p99"], 3),
-        "p99_ratio_saving": round(saving["tick_ms_p99"] / base["tick_ms_p99"], 3),
+        "p99_ratio_recording": round(
+            out["recording"]["tick_ms_p99"] / out["not_recording"]["tick_ms_p99"], 3
+        ),
+        "p99_ratio_saving": round(out["saving"]["tick_ms_p99"] / out["not_recording"]["tick_ms_p99"], 3),
     }
+    return out
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seconds", type=float, default=15.0)
+    ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--cycles", type=int, default=3)
     ap.add_argument("--sizes", nargs="+", default=["240x320", "480x640"])
     ap.add_argument("--json", default=None)
     args = ap.parse_args()
     out = []
     for size in args.sizes:
         h, w = (int(x) for x in size.split("x"))
-        r = run(h, w, args.seconds)
+        r = run(h, w, args.seconds, args.cycles)
         out.append(r)
         print(
-            f"{r['size']}: tick p99 {r['not_recording']['tick_ms_p99']} ms not recording, "
+            f"{r['size']} (medians of {r['cycles']}): tick p99 {r['not_recording']['tick_ms_p99']} ms not recording, "
             f"{r['recording']['tick_ms_p99']} ms recording (x{r['p99_ratio_recording']}), "
             f"{r['saving']['tick_ms_p99']} ms while saving (x{r['p99_ratio_saving']}); loop "
             f"{r['not_recording']['loop_hz']} / {r['recording']['loop_hz']} / {r['saving']['loop_hz']} Hz; "

@@ -282,6 +282,7 @@ class Session:
         latest = cam.latest()
         return {
             "loop_hz": round(loop.rate(), 2),
+            "resting": loop.resting,  # nobody watches, nothing moves: the loop does not tick
             "tick_ms_p50": round(float(np.median(ticks)), 3),
             "tick_ms_p99": round(float(np.percentile(ticks, 99)), 3),
             "ticks": loop.ticks,
