@@ -156,6 +156,7 @@ class TeleopLoop:
         # The loop then rests once the robot has come to rest, and costs nearly nothing.
         self.may_rest: Callable[[], bool] | None = None
         self.resting = False
+        self._ticked_input: OperatorInput | None = None
         self.reset()
 
     def _site(self, name: str) -> np.ndarray:
@@ -258,6 +259,7 @@ class TeleopLoop:
         t0 = time.perf_counter()
         now = t0 if now is None else now
         inp = self.inputs.get() if inp is None else inp
+        self._ticked_input = inp
         held: list[str] = []
         reason = self._hold_reason(inp, now)
         if reason is None and inp is not None:
@@ -385,6 +387,8 @@ class TeleopLoop:
         if self.may_rest is None or not self.may_rest():
             return False
         inp = self.inputs.get()
+        if inp is not self._ticked_input:
+            return False  # the last tick has not seen this input (or its absence) yet
         if inp is not None and self._hold_reason(inp, time.perf_counter()) is None:
             return False
         s = self.samples.get()

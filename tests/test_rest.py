@@ -1,0 +1,44 @@
+"""The loop rests only when nobody needs it, and never before a tick has seen the input go."""
+
+from __future__ import annotations
+
+import time
+
+from studio.operator import ScriptedOperator
+from studio.robot import load_robot
+from studio.sim import MujocoBackend
+from studio.teleop import TeleopLoop
+
+
+def _wait(pred, timeout: float = 10.0) -> bool:
+    t_end = time.time() + timeout
+    while time.time() < t_end:
+        if pred():
+            return True
+        time.sleep(0.02)
+    return False
+
+
+def test_the_loop_rests_when_idle_and_holds_before_it_rests():
+    spec = load_robot("h1_inspire")
+    loop = TeleopLoop(spec, MujocoBackend(spec))
+    op = ScriptedOperator.for_loop(loop)
+    idle = {"v": False}
+    loop.may_rest = lambda: idle["v"]
+    loop.start()
+    try:
+        loop.inputs.put(op(0.0))
+        assert _wait(lambda: loop.ticks > 200)  # settled on a still input
+        assert not loop.resting  # an operator drives it
+        idle["v"] = True
+        loop.inputs.clear()  # the operator leaves
+        assert _wait(lambda: loop.resting, timeout=15)
+        assert "no_input" in loop.last_held  # it held before it rested
+        ticks = loop.ticks
+        time.sleep(0.5)
+        assert loop.ticks == ticks  # resting: no ticks, no physics
+        loop.inputs.put(op(0.0))  # someone is back
+        assert _wait(lambda: loop.ticks > ticks + 10)
+        assert not loop.resting
+    finally:
+        loop.stop()
