@@ -25,7 +25,7 @@
       <geom type="box" pos="0.28 -0.55 0.42" size="0.025 0.025 0.42" material="wood" contype="0" conaffinity="0"/>
       <geom type="box" pos="-0.28 0.55 0.42" size="0.025 0.025 0.42" material="wood" contype="0" conaffinity="0"/>
       <geom type="box" pos="-0.28 -0.55 0.42" size="0.025 0.025 0.42" material="wood" contype="0" conaffinity="0"/>
-      <!-- two open bins, left (+y) for green, right (-y) for red -->
+      <!-- two open bins: left (+y) for red cans, right (-y) for green ones (task.toml) -->
       <body name="bin_left" pos="0.02 0.36 0.88">
         <geom type="box" pos="0 0 0.004" size="0.09 0.09 0.004" material="bin_blue" contype="1" conaffinity="3"/>
         <geom type="box" pos="0.087 0 0.035" size="0.004 0.09 0.035" material="bin_blue" contype="1" conaffinity="3"/>
@@ -43,13 +43,48 @@
         <site name="bin_right_center" pos="0 0 0.01" size="0.01" rgba="0 0 0 0"/>
       </body>
     </body>
-    <body name="can_red" pos="0.5 0.1 0.94">
-      <freejoint name="can_red_free"/>
-      <geom type="cylinder" size="0.028 0.058" rgba="0.82 0.12 0.1 1" mass="0.12" friction="1.2 0.01 0.001" contype="1" conaffinity="3"/>
+    <!-- Ten cans, 5.6 cm across: the task brings them onto the table one at a time (task.toml);
+         the others wait in a row on the floor behind the robot, out of its camera's view.
+         Without a task, one of each colour stands on the table. -->
+    <body name="can_red_0" pos="0.50 0.10 0.94">
+      <freejoint name="can_red_0_free"/>
+      <geom name="can_red_0" type="cylinder" size="0.028 0.058" rgba="0.82 0.12 0.1 1" mass="0.12" friction="1.2 0.01 0.001" contype="1" conaffinity="3"/>
     </body>
-    <body name="can_green" pos="0.5 -0.1 0.94">
-      <freejoint name="can_green_free"/>
-      <geom type="cylinder" size="0.028 0.058" rgba="0.15 0.65 0.2 1" mass="0.12" friction="1.2 0.01 0.001" contype="1" conaffinity="3"/>
+    <body name="can_red_1" pos="-0.55 -0.16 0.06">
+      <freejoint name="can_red_1_free"/>
+      <geom name="can_red_1" type="cylinder" size="0.028 0.058" rgba="0.82 0.12 0.1 1" mass="0.12" friction="1.2 0.01 0.001" contype="1" conaffinity="3"/>
+    </body>
+    <body name="can_red_2" pos="-0.55 0.00 0.06">
+      <freejoint name="can_red_2_free"/>
+      <geom name="can_red_2" type="cylinder" size="0.028 0.058" rgba="0.82 0.12 0.1 1" mass="0.12" friction="1.2 0.01 0.001" contype="1" conaffinity="3"/>
+    </body>
+    <body name="can_red_3" pos="-0.55 0.16 0.06">
+      <freejoint name="can_red_3_free"/>
+      <geom name="can_red_3" type="cylinder" size="0.028 0.058" rgba="0.82 0.12 0.1 1" mass="0.12" friction="1.2 0.01 0.001" contype="1" conaffinity="3"/>
+    </body>
+    <body name="can_red_4" pos="-0.55 0.32 0.06">
+      <freejoint name="can_red_4_free"/>
+      <geom name="can_red_4" type="cylinder" size="0.028 0.058" rgba="0.82 0.12 0.1 1" mass="0.12" friction="1.2 0.01 0.001" contype="1" conaffinity="3"/>
+    </body>
+    <body name="can_green_0" pos="0.50 -0.10 0.94">
+      <freejoint name="can_green_0_free"/>
+      <geom name="can_green_0" type="cylinder" size="0.028 0.058" rgba="0.15 0.65 0.2 1" mass="0.12" friction="1.2 0.01 0.001" contype="1" conaffinity="3"/>
+    </body>
+    <body name="can_green_1" pos="-0.63 -0.16 0.06">
+      <freejoint name="can_green_1_free"/>
+      <geom name="can_green_1" type="cylinder" size="0.028 0.058" rgba="0.15 0.65 0.2 1" mass="0.12" friction="1.2 0.01 0.001" contype="1" conaffinity="3"/>
+    </body>
+    <body name="can_green_2" pos="-0.63 0.00 0.06">
+      <freejoint name="can_green_2_free"/>
+      <geom name="can_green_2" type="cylinder" size="0.028 0.058" rgba="0.15 0.65 0.2 1" mass="0.12" friction="1.2 0.01 0.001" contype="1" conaffinity="3"/>
+    </body>
+    <body name="can_green_3" pos="-0.63 0.16 0.06">
+      <freejoint name="can_green_3_free"/>
+      <geom name="can_green_3" type="cylinder" size="0.028 0.058" rgba="0.15 0.65 0.2 1" mass="0.12" friction="1.2 0.01 0.001" contype="1" conaffinity="3"/>
+    </body>
+    <body name="can_green_4" pos="-0.63 0.32 0.06">
+      <freejoint name="can_green_4_free"/>
+      <geom name="can_green_4" type="cylinder" size="0.028 0.058" rgba="0.15 0.65 0.2 1" mass="0.12" friction="1.2 0.01 0.001" contype="1" conaffinity="3"/>
     </body>
   </worldbody>
 </mujoco>

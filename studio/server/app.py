@@ -62,13 +62,17 @@ _HOP = {
 
 @dataclass
 class FeedClient:
-    """One browser's feed: at most one frame in flight; newer frames replace unsent ones."""
+    """One browser's feed: at most ``window`` frames in flight (sent, not yet acknowledged);
+    newer frames replace unsent ones. Two in flight let a client decode one frame while the
+    next travels (a client whose decode takes longer than a frame would otherwise idle a round
+    trip per frame); latency stays bounded by the window, and a stalled client gets no more."""
 
     ws: web.WebSocketResponse
     tab: str = ""
     viser_client: int | None = None
     event: asyncio.Event = field(default_factory=asyncio.Event)
-    inflight: int | None = None
+    inflight: set[int] = field(default_factory=set)
+    window: int = 2
     sent_at: dict[int, float] = field(default_factory=dict)
     last_sent_seq: int = -1
     sent: int = 0
@@ -546,8 +550,9 @@ class StudioServer:
         elif kind == "ack":
             seq = int(m["seq"])
             now = time.perf_counter()
-            if c.inflight == seq:
-                c.inflight = None
+            if seq in c.inflight:
+                # a page decodes only its newest frame: older ones in flight were skipped there
+                c.inflight = {s for s in c.inflight if s > seq}
                 c.acked += 1
                 c.ack_times.append(now)
                 sent = c.sent_at.pop(seq, None)
@@ -613,9 +618,9 @@ class StudioServer:
                 f: StereoFrame | None = self.session.camera.latest()
                 if f is None or f.jpeg is None or f.seq == c.last_sent_seq:
                     continue
-                if c.inflight is not None:
+                if len(c.inflight) >= c.window:
                     c.dropped += 1 if f.seq > c.last_sent_seq + 1 else 0
-                    continue  # wait for the ack: the newest frame goes out then
+                    continue  # wait for an ack: the newest frame goes out then
                 header = FEED_HEADER.pack(
                     FEED_MAGIC,
                     f.seq & 0xFFFFFFFF,
@@ -624,7 +629,7 @@ class StudioServer:
                     f.stamp,
                     max(-1, min(f.marker, 2**31 - 1)),
                 )
-                c.inflight = f.seq
+                c.inflight.add(f.seq)
                 now = time.perf_counter()
                 c.sent_at[f.seq] = now
                 c.frame_capture[f.seq] = f.stamp

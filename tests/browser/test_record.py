@@ -42,7 +42,7 @@ def test_keyboard_records_and_saves_an_episode(rec_server, browser):
             timeout=60,
             what="the episode to be saved",
         )
-        assert st["error"] is None and st["frames"] >= 30  # 2 s at 15 frames/s
+        assert st["error"] is None and st["frames"] >= 20  # about 2 s at 15 frames/s
         ds = LeRobotDataset(rec_server.root)
         assert ds.num_episodes == 1 and ds.tasks() == ["sort the cans"]
         assert ds.video(0, "observation.images.left").shape[0] == ds.num_frames

@@ -35,6 +35,7 @@
   }
   setInterval(hello, 250);
 
+  let lastDrawn = -1;
   function connect() {
     const proto = location.protocol === "https:" ? "wss" : "ws";
     ws = new WebSocket(`${proto}://${location.host}/ui/ws`);
@@ -42,6 +43,7 @@
     ws.onopen = () => {
       stateEl.textContent = "live";
       viserClient = undefined; // force a hello on the new socket
+      lastDrawn = -1; // a new server counts from zero
       hello();
     };
     ws.onclose = () => {
@@ -55,6 +57,12 @@
       const seq = view.getUint32(4, true);
       const blob = new Blob([new Uint8Array(ev.data, HEADER)], { type: "image/jpeg" });
       createImageBitmap(blob).then((bmp) => {
+        if (seq < lastDrawn) { // two frames may decode at once: never draw an older one last
+          bmp.close();
+          send({ type: "ack", seq, proc_ms: performance.now() - t0 });
+          return;
+        }
+        lastDrawn = seq;
         if (canvas.width !== bmp.width || canvas.height !== bmp.height) {
           canvas.width = bmp.width;
           canvas.height = bmp.height;
