@@ -123,6 +123,34 @@ def replay(
     )
 
 
+def eval(
+    task: str = "can_sorting",
+    robot: str = DEFAULT_ROBOT,
+    episodes: int = 10,
+    seed: int = 0,
+    operator: str = "scripted",
+    out: Path = Path("eval"),
+) -> None:
+    """Run seeded episodes of a task and print the success rate per sub-stage (the paper's table);
+    writes OUT/results.json and OUT/results.csv.
+
+    Args:
+        task: a task under scenes/ (a folder with task.toml).
+        robot: the robot.
+        episodes: how many episodes.
+        seed: episode i is reset with seed + i.
+        operator: "scripted" (policy checkpoints come with the policy issue).
+        out: where the results go.
+    """
+    from studio.evaluate import evaluate, format_table
+
+    if operator != "scripted":
+        raise StudioError(f"unknown operator {operator!r}; operators: scripted")
+    result = evaluate(task, robot, episodes, seed, out)
+    print(format_table(result))
+    print(f"wrote {out / 'results.json'} and {out / 'results.csv'}")
+
+
 def render_dataset(
     dataset: tyro.conf.Positional[Path], out: Path, width: int = 640, height: int = 480
 ) -> None:
@@ -254,6 +282,7 @@ def main(argv: list[str] | None = None) -> int:
         "robots": robots,
         "replay": replay,
         "render-dataset": render_dataset,
+        "eval": eval,
     }
     try:
         tyro.extras.subcommand_cli_from_dict(

@@ -66,6 +66,7 @@ class TaskSpec:
     regions: dict[str, Region]
     lifted: float
     at_rest: float
+    grasps: dict[str, dict[str, Any]]  # per robot, for scripted operators
 
     def objects(self, robot: str) -> int:
         if robot not in self.objects_per_episode:
@@ -99,6 +100,7 @@ def load_task(name: str, scenes_dir: Path = SCENES_DIR) -> TaskSpec:
             regions={k: Region(v["body"], tuple(v["half"])) for k, v in d["regions"].items()},
             lifted=float(d["success"]["lifted"]),
             at_rest=float(d["success"]["at_rest"]),
+            grasps={str(k): dict(v) for k, v in d.get("grasp", {}).items()},
         )
     except (KeyError, TypeError, ValueError, tomllib.TOMLDecodeError) as e:
         raise TaskError(f"{path}: {type(e).__name__}: {e}") from e
@@ -123,9 +125,11 @@ class ObjectResult:
 class TaskRun:
     """One episode of a task on a MuJoCo backend (call from the thread that steps it)."""
 
-    def __init__(self, spec: TaskSpec, backend: MujocoBackend, robot: str) -> None:
+    def __init__(
+        self, spec: TaskSpec, backend: MujocoBackend, robot: str, objects: int | None = None
+    ) -> None:
         self.spec, self.backend = spec, backend
-        self.n_objects = spec.objects(robot)
+        self.n_objects = spec.objects(robot) if objects is None else objects
         m = backend.model
         self._adr: dict[str, tuple[int, int]] = {}
         for kind in spec.kinds:
@@ -172,8 +176,14 @@ class TaskRun:
     def done(self) -> bool:
         return self.current >= len(self._order)
 
-    def step(self) -> None:
-        """Judge the object in play; when it is placed, fails or times out, bring on the next."""
+    def next_object(self) -> None:
+        """Bring on the next object now (a scripted operator says when it is through)."""
+        with self.backend.lock:
+            self._next()
+
+    def step(self, advance: bool = True) -> None:
+        """Judge the object in play; with ``advance``, bring on the next once it is placed, is
+        lost or has timed out."""
         if self.done:
             return
         d = self.backend.data
@@ -186,10 +196,13 @@ class TaskRun:
             v = float(np.linalg.norm(d.qvel[self._adr[name][1] : self._adr[name][1] + 3]))
             if self.inside(name, kind.target) and v < self.spec.at_rest:
                 res.stages["place"] = True
+            elif res.stages["place"] and not self.inside(name, kind.target):
+                res.stages["place"] = False  # it bounced out again
             elapsed = float(d.time) - self._spawn_time
             gone = p[2] < 0.5  # fell off the table
             wrong = any(self.inside(name, k.target) for k in self.spec.kinds if k.target != kind.target)
-            if res.stages["place"] or gone or elapsed > self.spec.seconds_per_object or (wrong and v < 0.05):
+            over = res.stages["place"] or gone or elapsed > self.spec.seconds_per_object
+            if advance and (over or (wrong and v < 0.05)):
                 self._next()
 
     def rates(self) -> dict[str, float]:

@@ -89,3 +89,13 @@ def test_an_episode_ends_after_every_can(run: TaskRun):
         _settle(run, 0.4)
         run.step()
     assert run.done and run.rates() == {"pick": 0.0, "place": 1.0}
+
+
+def test_the_scripted_operator_sorts_through_the_whole_stack():
+    """Operator poses (WebXR frames) -> retarget -> IK -> safety -> sim: two cans picked and sorted."""
+    from studio.evaluate import run_episode
+
+    o = run_episode("can_sorting", "h1_inspire", seed=0, objects=2)
+    assert len(o.objects) == 2
+    assert all(r.stages["pick"] for r in o.objects), o.objects
+    assert all(r.stages["place"] for r in o.objects), o.objects

@@ -1,0 +1,115 @@
+"""Evaluating an operator on a task: seeded episodes, success per sub-stage, the paper's table.
+
+``studio eval`` runs episodes headless through the whole stack (operator input -> retarget ->
+IK -> safety -> simulation), each from ``reset(seed + i)``, and reports, per sub-stage, the
+fraction of objects for which it succeeded (the paper's tables count the same way: e.g. H1 can
+sorting, pick 92 %, place 88 %).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from studio.errors import StudioError
+from studio.robot import load_robot
+from studio.scripted import CanSortingOperator, Grasp
+from studio.sim import MujocoBackend
+from studio.tasks import ObjectResult, TaskRun, load_task
+from studio.teleop import TeleopLoop
+
+
+@dataclass(frozen=True)
+class EpisodeOutcome:
+    seed: int
+    objects: list[ObjectResult]
+    seconds: float
+
+
+def scripted_operator(run: TaskRun, loop: TeleopLoop, robot: str) -> CanSortingOperator:
+    g = run.spec.grasps.get(robot)
+    if g is None:
+        raise StudioError(
+            f"task {run.spec.name} has no scripted grasp for {robot}; grasps: {', '.join(run.spec.grasps) or '(none)'}"
+        )
+    return CanSortingOperator(run, loop, Grasp(tuple(g["offset"]), float(g.get("closure", 1.0))))
+
+
+def run_episode(
+    task: str, robot: str, seed: int, max_seconds: float | None = None, objects: int | None = None
+) -> EpisodeOutcome:
+    """One scripted episode, headless, ticking the control loop in simulated time (``objects``:
+    a shorter episode than the task's)."""
+    spec_t = load_task(task)
+    spec = load_robot(robot)
+    backend = MujocoBackend(spec, spec_t.scene)
+    loop = TeleopLoop(spec, backend)
+    run = TaskRun(spec_t, backend, robot, objects)
+    run.reset(seed)
+    loop.reset()
+    op = scripted_operator(run, loop, robot)
+    limit = max_seconds if max_seconds is not None else run.n_objects * spec_t.seconds_per_object
+    t = 0.0
+    while not run.done and t < limit:
+        loop.tick(op(t), now=t)
+        run.step(advance=False)
+        if op.finished_plan(t):
+            run.step(advance=False)
+            run.next_object()
+        t += loop.dt
+    return EpisodeOutcome(seed, list(run.results), t)
+
+
+def evaluate(task: str, robot: str, episodes: int, seed: int, out: Path | None = None) -> dict[str, Any]:
+    """Run ``episodes`` seeded episodes; write results.json and results.csv to ``out``."""
+    stages = load_task(task).stages
+    outcomes = []
+    for i in range(episodes):
+        o = run_episode(task, robot, seed + i)
+        outcomes.append(o)
+        done = {s: np.mean([r.stages[s] for r in o.objects]) for s in stages}
+        print(
+            f"episode {i + 1}/{episodes} (seed {seed + i}): "
+            + ", ".join(f"{s} {100 * v:.0f} %" for s, v in done.items()),
+            file=sys.stderr,
+        )
+    objs = [r for o in outcomes for r in o.objects]
+    rates = {s: float(np.mean([r.stages[s] for r in objs])) if objs else 0.0 for s in stages}
+    result = {
+        "task": task,
+        "robot": robot,
+        "operator": "scripted",
+        "episodes": episodes,
+        "seed": seed,
+        "objects": len(objs),
+        "rates": rates,
+        "per_episode": [
+            {"seed": o.seed, "seconds": round(o.seconds, 1), "objects": [r.__dict__ for r in o.objects]}
+            for o in outcomes
+        ],
+    }
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "results.json").write_text(json.dumps(result, indent=2))
+        with open(out / "results.csv", "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["task", "robot", "operator", "episodes", "objects", *stages])
+            w.writerow([task, robot, "scripted", episodes, len(objs), *(f"{rates[s]:.3f}" for s in stages)])
+    return result
+
+
+def format_table(result: dict[str, Any]) -> str:
+    stages = list(result["rates"])
+    head = f"{'task':14s} {'robot':12s} " + " ".join(f"{s:>8s}" for s in stages)
+    row = f"{result['task']:14s} {result['robot']:12s} " + " ".join(
+        f"{100 * result['rates'][s]:7.0f}%" for s in stages
+    )
+    return (
+        f"{head}\n{row}\n({result['episodes']} episodes, {result['objects']} objects, seed {result['seed']})"
+    )
