@@ -29,6 +29,11 @@ class IKConfig:
     singular_gain: float = 0.4  # extra pull when manipulability is below the threshold
     manipulability_threshold: float = 0.01
     filter_alpha: float = 0.35  # SE(3) target filter: fraction of the way to the new target per tick
+    # An arm whose target has stayed this far away (m) for `restart_after` solves is stuck in a
+    # local minimum (an elbow against its limit): try again from the rest posture, keep the better.
+    restart_error: float = 0.02
+    restart_after: int = 15
+    restart_iterations: int = 30
 
     def __post_init__(self) -> None:
         if not (0.0 < self.filter_alpha <= 1.0):
@@ -92,6 +97,8 @@ class BimanualIK:
         self._q = self.rest.copy()
         self._W = np.diag([1.0, 1.0, 1.0] + [self.config.rotation_weight] * 3)
         self.filters = [SE3Filter(self.config.filter_alpha) for _ in SIDES]
+        self._stuck = np.zeros(2, dtype=int)
+        self.restarts = 0
 
     @property
     def q(self) -> np.ndarray:
@@ -165,6 +172,23 @@ class BimanualIK:
         self._w = w
         return err, J
 
+    def _restart(self, k: int, targets: list[pin.SE3], pe: float, re: float) -> tuple[float, float]:
+        """Solve arm ``k`` again from the rest posture; keep it if it gets closer. The joint
+        command may then move far in one tick: the safety filter limits how fast it is followed."""
+        keep = self._q.copy()
+        self._q[k] = self.rest[k]
+        for _ in range(self.config.restart_iterations):
+            err, _ = self.step(targets)
+        err, _ = self._errors(targets)
+        pe2, re2 = float(np.linalg.norm(err[k, :3])), float(np.linalg.norm(err[k, 3:]))
+        if pe2 < pe:
+            self.restarts += 1
+            other = 1 - k
+            self._q[other] = keep[other]  # the other arm is as it was
+            return pe2, re2
+        self._q = keep
+        return pe, re
+
     def solve(
         self,
         T_world_targets: np.ndarray,
@@ -196,5 +220,10 @@ class BimanualIK:
                 break
         err, J = self._errors(targets)
         pe, re = np.linalg.norm(err[:, :3], axis=1), np.linalg.norm(err[:, 3:], axis=1)
+        self._stuck = np.where(pe > self.config.restart_error, self._stuck + 1, 0)
+        for k in np.flatnonzero(self._stuck >= self.config.restart_after):
+            pe[k], re[k] = self._restart(int(k), targets, float(pe[k]), float(re[k]))
+            self._stuck[k] = 0
+        err, J = self._errors(targets)
         w = np.sqrt(np.maximum(np.linalg.det(J @ np.swapaxes(J, 1, 2)), 0.0))
         return IKResult(self.q, pe, re, w, done, bool(np.all(pe < tol[0]) and np.all(re < tol[1])))

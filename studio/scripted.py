@@ -16,6 +16,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+import pinocchio as pin
 
 from studio.frames import pose, robot_to_xr, rot
 from studio.operator import OperatorInput, hand_input
@@ -126,8 +127,8 @@ class CanSortingOperator:
             a = a * a * (3 - 2 * a)  # smooth start and stop
             T = seg.goal.copy()
             T[:3, 3] = seg.start[:3, 3] + a * (seg.goal[:3, 3] - seg.start[:3, 3])
-            if a < 0.5:
-                T[:3, :3] = seg.start[:3, :3]
+            R0 = seg.start[:3, :3]  # turn the wrist smoothly, as a person does
+            T[:3, :3] = R0 @ pin.exp3(a * pin.log3(R0.T @ seg.goal[:3, :3]))
             self._targets[seg.side] = T
             self._curls[seg.side] = seg.curl0 + a * (seg.curl1 - seg.curl0)
             self._look = seg.look

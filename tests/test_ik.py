@@ -87,3 +87,18 @@ def test_bad_targets_raise(spec):
     T[0, 0, 3] = np.nan
     with pytest.raises(ValueError, match="finite"):
         ik.solve(T)
+
+
+def test_a_stuck_arm_restarts_from_its_rest_posture():
+    """An elbow bent against its limit is a local minimum for DLS (seen after nine scripted cans):
+    after ``restart_after`` solves the arm is solved again from rest and reaches its target."""
+    from studio.robot import load_robot
+
+    ik = BimanualIK(load_robot("h1_inspire"))
+    home = ik.forward(ik.rest)
+    q = ik.rest.copy()
+    q[0] = [0.87, 0.01, -1.24, -0.24, 1.3, -0.77, -0.17]  # where the left arm was stuck
+    ik.reset(q.reshape(-1))
+    errors = [ik.solve(home).position_error[0] for _ in range(ik.config.restart_after + 5)]
+    assert errors[0] > 0.05, "the configuration is a local minimum to begin with"
+    assert errors[-1] < 1e-3 and ik.restarts >= 1
