@@ -38,7 +38,8 @@ def scripted_operator(run: TaskRun, loop: TeleopLoop, robot: str) -> CanSortingO
         raise StudioError(
             f"task {run.spec.name} has no scripted grasp for {robot}; grasps: {', '.join(run.spec.grasps) or '(none)'}"
         )
-    return CanSortingOperator(run, loop, Grasp(tuple(g["offset"]), float(g.get("closure", 1.0))))
+    grasp = Grasp(tuple(g["offset"]), float(g.get("closure", 1.0)), style=str(g.get("style", "side")))
+    return CanSortingOperator(run, loop, grasp)
 
 
 def run_episode(

@@ -34,8 +34,11 @@ class Grasp:
 
     offset: tuple[float, float, float]
     closure: float = 1.0
-    approach: float = 0.06  # how far out to the side the hand comes down before closing in
+    approach: float = 0.06  # how far out the hand comes down before closing in
     above: float = 0.12  # how high above the grasp the hand arrives
+    # "side": palm toward the can from the bin's side, fingers forward (a hand);
+    # "behind": level, from behind the can, jaws closing sideways (a gripper)
+    style: str = "side"
 
 
 @dataclass
@@ -86,8 +89,12 @@ class CanSortingOperator:
         bin_c = self.run.backend.data.xpos[self.run._region_body[target]].copy()
         g = self.grasp
         off = np.array([g.offset[0], s * g.offset[1], g.offset[2]])
-        R = rot("x", -s * math.pi / 2)  # palm toward the can, fingers forward
-        beside = can - off + np.array([0.0, s * g.approach, 0.0])
+        if g.style == "side":
+            R = rot("x", -s * math.pi / 2)  # palm toward the can, fingers forward
+            beside = can - off + np.array([0.0, s * g.approach, 0.0])
+        else:
+            R = np.eye(3)
+            beside = can - off - np.array([g.approach, 0.0, 0.0])
         hold = can - off
         lift = hold + np.array([0.0, 0.0, 0.16])
         # drop each can of a bin on its own spot, so that they do not pile up
@@ -156,6 +163,8 @@ class CanSortingOperator:
         for k, side in enumerate(SIDES):
             W = T_ee[k].copy()
             W[:3, 3] = self._head + W[:3, 3] - self._anchor - self._offset  # the wrist mapping, inverted
-            hands.append(hand_input(side, W, curl=float(curls[k])))
+            c = float(curls[k])
+            # a gripper follows the thumb-index distance: close it with a pinch too
+            hands.append(hand_input(side, W, curl=c, pinch=c if self.grasp.style == "behind" else 0.0))
         self.seq += 1
         return OperatorInput(robot_to_xr(head), (hands[0], hands[1]), t, self.seq, "scripted")

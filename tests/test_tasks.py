@@ -91,11 +91,12 @@ def test_an_episode_ends_after_every_can(run: TaskRun):
     assert run.done and run.rates() == {"pick": 0.0, "place": 1.0}
 
 
-def test_the_scripted_operator_sorts_through_the_whole_stack():
-    """Operator poses (WebXR frames) -> retarget -> IK -> safety -> sim: two cans picked and sorted."""
+def test_the_scripted_operator_sorts_through_the_whole_stack(spec: RobotSpec):
+    """Operator poses (WebXR frames) -> retarget -> IK -> safety -> sim: two cans picked and sorted
+    (the H1 hand from the bin's side, the GR-1 gripper from behind)."""
     from studio.evaluate import run_episode
 
-    o = run_episode("can_sorting", "h1_inspire", seed=0, objects=2)
+    o = run_episode("can_sorting", spec.name, seed=0, objects=2)
     assert len(o.objects) == 2
     assert all(r.stages["pick"] for r in o.objects), o.objects
     assert all(r.stages["place"] for r in o.objects), o.objects
