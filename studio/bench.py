@@ -122,7 +122,7 @@ def bench_loop_with_rendering(
     assert isinstance(backend, MujocoBackend)
     cam = CameraStream(
         backend.model,
-        lambda: (backend.qpos(), float(backend.data.time), loop.applied_seq, None),
+        lambda: (backend.qpos(), float(backend.data.time), loop.applied_seq),
         width=width,
         height=height,
         rate=render_rate,

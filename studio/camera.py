@@ -19,7 +19,6 @@ from dataclasses import dataclass
 from multiprocessing import shared_memory
 from multiprocessing.connection import Connection
 from multiprocessing.process import BaseProcess
-from typing import Any
 
 import cv2
 import mujoco
@@ -32,9 +31,7 @@ from studio.sim import EYES, eye_camera_name
 class StereoFrame:
     """One stereo pair. images: (2, H, W, 3) uint8 RGB (left, right). jpeg: both side by side.
     sim_time: simulator time of the state rendered (s). seq: frame counter. stamp: perf_counter
-    time when the state was captured (s). marker: applied pose sequence number, if any. tag:
-    whatever the snapshot attached (the studio attaches the loop's TickSample, so a recorder
-    gets each image with the exact state it shows)."""
+    time when the state was captured (s). marker: applied pose sequence number, if any."""
 
     images: np.ndarray
     jpeg: bytes | None
@@ -44,7 +41,6 @@ class StereoFrame:
     render_ms: float
     encode_ms: float
     marker: int = -1
-    tag: Any = None
 
 
 class StereoRenderer:
@@ -187,18 +183,21 @@ def render_cpus() -> set[int] | None:
 
 
 class CameraStream:
-    """Stereo frames at ``rate`` Hz from ``snapshot()`` -> (qpos, sim_time, marker, tag).
+    """Stereo frames at ``rate`` Hz from ``snapshot()`` -> (qpos, sim_time, marker).
 
     Rendering and encoding run in a child process (its own interpreter, so neither the GIL nor
     the GL driver's threads stall the control loop); a thread here hands it the newest
     simulator state through shared memory and publishes what comes back. ``latest()`` returns the
     newest frame; ``wait(after_seq)`` blocks until a newer one exists.
+
+    ``paced``: the snapshot itself blocks until the next state is due (the studio paces frames by
+    control ticks) and returns None when none came; the camera then keeps no clock of its own.
     """
 
     def __init__(
         self,
         model: mujoco.MjModel,
-        snapshot: Callable[[], tuple[np.ndarray, float, int, Any] | None],
+        snapshot: Callable[[], tuple[np.ndarray, float, int] | None],
         *,
         width: int,
         height: int,
@@ -220,7 +219,6 @@ class CameraStream:
         # studio then draws nothing); the first frame is always drawn
         self.on_demand = on_demand
         self.paced = paced
-        self.listeners: list[Callable[[StereoFrame], None]] = []
         self._demand = time.perf_counter()
         self._cond = threading.Condition()
         self._frame: StereoFrame | None = None
@@ -323,7 +321,7 @@ class CameraStream:
                 snap = self.snapshot()
                 if snap is None:
                     continue
-                qpos, sim_time, marker, tag = snap
+                qpos, sim_time, marker = snap
                 stamp = time.perf_counter()
                 self._qpos[:] = qpos
                 self._conn.send(1)
@@ -332,13 +330,11 @@ class CameraStream:
                 kind, payload = self._conn.recv()
                 jpeg, render_ms, encode_ms = payload
                 frame = StereoFrame(
-                    self._images.copy(), jpeg, sim_time, seq, stamp, render_ms, encode_ms, marker, tag
+                    self._images.copy(), jpeg, sim_time, seq, stamp, render_ms, encode_ms, marker
                 )
                 with self._cond:
                     self._frame = frame
                     self._cond.notify_all()
-                for fn in list(self.listeners):
-                    fn(frame)
                 seq += 1
                 self.frames = seq
                 self._times.append(stamp)

@@ -227,7 +227,7 @@ def demo(
     if render:
         cam = CameraStream(
             backend.model,
-            lambda: (backend.qpos(), float(backend.data.time), loop.applied_seq, None),
+            lambda: (backend.qpos(), float(backend.data.time), loop.applied_seq),
             width=width,
             height=height,
         ).start()

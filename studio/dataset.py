@@ -22,8 +22,7 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
@@ -267,17 +266,6 @@ class VideoWriter:
         self._c.close()
 
 
-def encode_video(path: Path, frames: Iterator[np.ndarray] | np.ndarray, fps: int, hw: tuple[int, int]) -> int:
-    """Encode RGB frames (H, W, 3) uint8 into an AV1 mp4; returns the count."""
-    w = VideoWriter(path, fps, hw)
-    try:
-        for img in frames:
-            w.write(img)
-    finally:
-        w.close()
-    return w.frames
-
-
 def decode_video(path: Path, start: float = 0.0, end: float | None = None) -> np.ndarray:
     """RGB frames (n, H, W, 3) uint8 with start <= time < end (seconds), decoded with PyAV."""
     out = []
@@ -421,7 +409,6 @@ class LeRobotDataset:
             if features is None or fps is None:
                 raise DatasetError(f"{self.root}: not a dataset (no meta/info.json)")
             self.info = self._new_info(features, fps, robot_type, extra_info or {})
-        self._read_only = False
 
     # -- metadata --
     @staticmethod
@@ -696,7 +683,3 @@ class LeRobotDataset:
                 key, name = k[len("stats/") :].rsplit("/", 1)
                 out.setdefault(key, {})[name] = np.asarray(v, dtype=np.float64)
         return out
-
-    def delete(self) -> None:
-        """Remove the whole dataset directory."""
-        shutil.rmtree(self.root)

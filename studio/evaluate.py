@@ -61,7 +61,6 @@ def run_episode(
         loop.tick(op(t), now=t)
         run.step(advance=False)
         if op.finished_plan(t):
-            run.step(advance=False)
             run.next_object()
         t += loop.dt
     return EpisodeOutcome(seed, list(run.results), t)

@@ -81,12 +81,11 @@ class EpisodeBuffer:
         self._file: Any = None
         self.columns: dict[str, list[np.ndarray]] = {}
         self.ticks: list[int] = []
-        self.stamps: list[float] = []
 
     def __len__(self) -> int:
         return len(self.ticks)
 
-    def add(self, sample: TickSample, images: np.ndarray | None, stamp: float) -> None:
+    def add(self, sample: TickSample, images: np.ndarray | None) -> None:
         if images is not None:
             if images.shape != (2, *self.hw, 3):
                 raise DatasetError(f"stereo images {images.shape}; this recording takes (2, {self.hw}, 3)")
@@ -96,7 +95,6 @@ class EpisodeBuffer:
         for k, v in sample_columns(sample).items():
             self.columns.setdefault(k, []).append(np.asarray(v, dtype=np.float32))
         self.ticks.append(sample.tick)
-        self.stamps.append(stamp)
 
     def finish(self, keep: int | None = None) -> tuple[dict[str, np.ndarray], Path | None, int]:
         """Close the spool; the first ``keep`` frames (all by default) make the episode.
@@ -348,11 +346,6 @@ class Recorder:
                 buf.discard()
                 self._say("episode discarded")
 
-    def rerecord(self) -> None:
-        """Discard the episode being recorded and start a new one at once."""
-        self.discard()
-        self.start()
-
     def wait_saved(self, timeout: float = 120.0) -> None:
         """Block until every save has finished (raises the first save error)."""
         for f in list(self._futures):
@@ -383,12 +376,6 @@ class Recorder:
         """A frame with its images (a real camera's)."""
         if self.status.state == "recording":
             self._queue.put((sample, images, stamp))
-
-    def on_camera_frame(self, frame: Any) -> None:
-        """A :class:`~studio.camera.StereoFrame` listener: frames tagged with a live tick."""
-        tag = frame.tag
-        if isinstance(tag, TickSample) and tag.tick >= 0:
-            self.on_frame(tag, frame.images, frame.stamp)
 
     # -- internals --
     def _run(self) -> None:
@@ -425,7 +412,7 @@ class Recorder:
             return  # the same tick twice (a paused loop): one frame
         self._last_tick = sample.tick
         try:
-            buf.add(sample, images, stamp)
+            buf.add(sample, images)
         except OSError as e:
             self._buffer = None
             buf.discard()

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -101,7 +102,7 @@ class Replayer:
             self.step()
         return ReplayResult(out, self.q)
 
-    def play(self, stop: threading.Event, on_frame: object = None) -> None:
+    def play(self, stop: threading.Event, on_frame: Callable[[int], None] | None = None) -> None:
         """Play in real time until the end or ``stop`` is set (call on a thread of its own)."""
         period = 1.0 / self.fps
         next_t = time.perf_counter()
@@ -110,7 +111,7 @@ class Replayer:
             while not stop.is_set() and self.playing:
                 if not self.step():
                     break
-                if callable(on_frame):
+                if on_frame is not None:
                     on_frame(self.index)
                 next_t += period
                 stop.wait(max(0.0, next_t - time.perf_counter()))

@@ -68,7 +68,6 @@ class CanSortingOperator:
     seq: int = 0
     _plan: list[_Segment] = field(default_factory=list)
     _planned_for: int = -1
-    _end_at: float | None = None
 
     def __post_init__(self) -> None:
         self._home = self.loop.ik.forward(self.loop.ik.rest)
@@ -147,8 +146,6 @@ class CanSortingOperator:
 
     def _ending(self, t: float) -> OperatorInput:
         """Both hands open, palms up, held: the ending gesture."""
-        if self._end_at is None:
-            self._end_at = t
         T = self._home.copy()
         for k in range(2):
             T[k, :3, :3] = rot("x", math.pi)  # back of the hand down

@@ -123,7 +123,7 @@ class Session:
         self._replay_thread: threading.Thread | None = None
         self._replay_tick = 0
 
-    def _snapshot(self) -> tuple[np.ndarray, float, int, TickSample] | None:
+    def _snapshot(self) -> tuple[np.ndarray, float, int] | None:
         """The next tick due for a frame (the camera thread waits here), or None if none came."""
         last, every = self._frame_tick, self.frame_every
         # the newest tick at least a frame after the last one drawn (a slow render draws fewer
@@ -136,7 +136,7 @@ class Session:
                 return None
         self._frame_tick = s.tick
         assert s.sim_state is not None
-        return self.backend.qpos_of(s.sim_state), s.time, self.loop.applied_seq, s
+        return self.backend.qpos_of(s.sim_state), s.time, self.loop.applied_seq
 
     def _hold_sample(self) -> TickSample:
         js = self.backend.read()

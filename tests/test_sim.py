@@ -46,7 +46,7 @@ def test_two_eyes_render_different_non_black_images(spec: RobotSpec):
 def test_camera_stream_hands_out_newest_frames(spec: RobotSpec):
     b = MujocoBackend(spec)
     cam = CameraStream(
-        b.model, lambda: (b.qpos(), float(b.data.time), 7, None), width=80, height=60, rate=50
+        b.model, lambda: (b.qpos(), float(b.data.time), 7), width=80, height=60, rate=50
     ).start()
     try:
         f1 = cam.wait(-1, timeout=20)
