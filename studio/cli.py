@@ -7,7 +7,7 @@ import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Literal
 
 import numpy as np
 import tyro
@@ -33,6 +33,7 @@ def serve(
     dataset: str | None = None,
     task: str | None = None,
     replay: int | None = None,
+    policies: Path = Path("policies"),
 ) -> None:
     """Run the studio: the browser UI, the headset page and the API on one port.
 
@@ -53,6 +54,8 @@ def serve(
             exists).
         task: the task name stored with each episode (default: the scene's name).
         replay: open this episode of the dataset in the replay panel at start.
+        policies: where the policy panel finds checkpoints (training folders with last.pt, or
+            .pt files) and puts the ones it trains.
     """
     from studio.server.app import ServeConfig
     from studio.server.app import serve as run_server
@@ -71,7 +74,7 @@ def serve(
             dataset=dataset,
             task=task,
         ),
-        ServeConfig(host=host, port=port, lan=lan, replay=replay),
+        ServeConfig(host=host, port=port, lan=lan, replay=replay, policies=policies),
     )
 
 
@@ -130,6 +133,7 @@ def eval(
     seed: int = 0,
     operator: str = "scripted",
     out: Path = Path("eval"),
+    device: str = "cpu",
 ) -> None:
     """Run seeded episodes of a task and print the success rate per sub-stage (the paper's table);
     writes OUT/results.json and OUT/results.csv.
@@ -139,16 +143,86 @@ def eval(
         robot: the robot.
         episodes: how many episodes.
         seed: episode i is reset with seed + i.
-        operator: "scripted" (policy checkpoints come with the policy issue).
+        operator: "scripted", or a policy checkpoint (a file, or a training folder's last.pt).
         out: where the results go.
+        device: where a policy runs (cpu, cuda).
     """
     from studio.evaluate import evaluate, format_table
 
-    if operator != "scripted":
-        raise StudioError(f"unknown operator {operator!r}; operators: scripted")
-    result = evaluate(task, robot, episodes, seed, out)
+    if operator != "scripted" and not Path(operator).exists():
+        raise StudioError(f"operator {operator!r} is neither 'scripted' nor a policy checkpoint")
+    result = evaluate(task, robot, episodes, seed, out, operator=operator, device=device)
     print(format_table(result))
     print(f"wrote {out / 'results.json'} and {out / 'results.csv'}")
+
+
+def train(
+    dataset: Path,
+    out: Path = Path("policy"),
+    config: Literal["tiny", "paper"] = "tiny",
+    backbone: Literal["dinov2_vits14", "resnet18", "tiny_cnn"] | None = None,
+    backbone_weights: str | None = None,
+    freeze_backbone: bool = False,
+    cameras: Literal["stereo", "left"] = "stereo",
+    steps: int = 2000,
+    batch: int | None = None,
+    lr: float | None = None,
+    chunk: int | None = None,
+    augment: bool = True,
+    save_every: int = 500,
+    seed: int = 0,
+    device: str = "auto",
+    resume: bool = False,
+    threads: int = 0,
+    minutes: float | None = None,
+) -> None:
+    """Train an ACT policy on a recorded dataset; checkpoints, losses.csv and loss.png go to OUT.
+
+    Args:
+        dataset: a LeRobot v3 dataset recorded by the studio.
+        out: the training folder (OUT/last.pt is the checkpoint).
+        config: "tiny" (CPU: 3-layer CNN on 64x80) or "paper" (DINOv2 ViT-S/14 on 224x308 stereo,
+            hidden 512, 4 + 7 layers, chunk 60: needs a GPU).
+        backbone: override the configuration's image encoder (the paper's ablation: resnet18).
+        backbone_weights: a local pretrained backbone file (dinov2_vits14_pretrain.pth, or
+            torchvision's resnet18 state dict) or an https URL; random initialisation otherwise.
+        freeze_backbone: keep the backbone fixed.
+        cameras: "stereo" or "left" (single-image ablation).
+        steps: optimiser steps in all (with --resume, the total to reach).
+        batch: batch size (paper 45, tiny 16).
+        lr: learning rate.
+        chunk: actions per prediction (paper 60).
+        augment: the paper's image augmentations.
+        save_every: steps between checkpoints.
+        seed: initialisation and batches.
+        device: cpu, cuda or auto. Several GPUs: torchrun --nproc_per_node N -m studio.cli train ...
+        resume: continue OUT/last.pt.
+        threads: torch CPU threads (0: default).
+        minutes: stop (and save) after this much training time, even before --steps.
+    """
+    from studio.policy.config import PolicyConfig
+    from studio.policy.train import TrainConfig
+    from studio.policy.train import train as run_train
+
+    changes: dict[str, object] = {"cameras": cameras, "augment": augment, "freeze_backbone": freeze_backbone}
+    for k, v in (
+        ("backbone", backbone),
+        ("backbone_weights", backbone_weights),
+        ("batch", batch),
+        ("lr", lr),
+        ("chunk", chunk),
+    ):
+        if v is not None:
+            changes[k] = v
+    policy = PolicyConfig.tiny(**changes) if config == "tiny" else PolicyConfig.paper(**changes)
+    summary = run_train(
+        policy,
+        TrainConfig(dataset, out, steps, save_every, seed, device, resume, threads=threads, minutes=minutes),
+    )
+    print(
+        f"trained {summary['steps']} steps on {summary['frames']} frames in {summary['seconds']:.0f} s; "
+        f"loss {summary['loss']:.4f}; checkpoint {summary['checkpoint']}"
+    )
 
 
 def render_dataset(
@@ -283,6 +357,7 @@ def main(argv: list[str] | None = None) -> int:
         "replay": replay,
         "render-dataset": render_dataset,
         "eval": eval,
+        "train": train,
     }
     try:
         tyro.extras.subcommand_cli_from_dict(

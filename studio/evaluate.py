@@ -66,12 +66,75 @@ def run_episode(
     return EpisodeOutcome(seed, list(run.results), t)
 
 
-def evaluate(task: str, robot: str, episodes: int, seed: int, out: Path | None = None) -> dict[str, Any]:
-    """Run ``episodes`` seeded episodes; write results.json and results.csv to ``out``."""
+def run_policy_episode(
+    task: str,
+    robot: str,
+    seed: int,
+    runner: Any,
+    max_seconds: float | None = None,
+    objects: int | None = None,
+) -> EpisodeOutcome:
+    """One episode driven by a trained policy (a :class:`studio.policy.runner.PolicyRunner`):
+    at every dataset frame the head camera's stereo pair is rendered at the recorded size from
+    the simulator, the policy steps, and the loop holds its aggregated action for the frame's
+    control ticks (through the safety filter). The task brings on the next object when one is
+    placed, lost or timed out."""
+    from studio.camera import StereoRenderer
+
+    spec_t = load_task(task)
+    spec = load_robot(robot)
+    runner.check_robot(spec)
+    backend = MujocoBackend(spec, spec_t.scene)
+    loop = TeleopLoop(spec, backend)
+    run = TaskRun(spec_t, backend, robot, objects)
+    run.reset(seed)
+    loop.reset()
+    runner.reset()
+    every = max(1, round(loop.config.rate / runner.fps))
+    h, w = runner.recorded_hw
+    renderer = StereoRenderer(backend.model, w, h)
+    limit = max_seconds if max_seconds is not None else run.n_objects * spec_t.seconds_per_object
+    t, k = 0.0, 0
+    try:
+        while not run.done and t < limit:
+            if k % every == 0:
+                js = backend.read()
+                loop.set_action(runner.step(js.q, renderer.render(backend.data.qpos)))
+            loop.tick(None, now=t)
+            run.step(advance=True)
+            t += loop.dt
+            k += 1
+    finally:
+        renderer.close()
+    return EpisodeOutcome(seed, list(run.results), t)
+
+
+def evaluate(
+    task: str,
+    robot: str,
+    episodes: int,
+    seed: int,
+    out: Path | None = None,
+    operator: str = "scripted",
+    device: str = "cpu",
+    objects: int | None = None,
+    max_seconds: float | None = None,
+) -> dict[str, Any]:
+    """Run ``episodes`` seeded episodes with ``operator`` ("scripted" or a policy checkpoint);
+    write results.json and results.csv to ``out``. ``objects``, ``max_seconds``: shorter
+    episodes than the task's."""
     stages = load_task(task).stages
+    runner = None
+    if operator != "scripted":
+        from studio.policy.runner import PolicyRunner
+
+        runner = PolicyRunner(operator, device)
     outcomes = []
     for i in range(episodes):
-        o = run_episode(task, robot, seed + i)
+        if runner is None:
+            o = run_episode(task, robot, seed + i, max_seconds, objects)
+        else:
+            o = run_policy_episode(task, robot, seed + i, runner, max_seconds, objects)
         outcomes.append(o)
         done = {s: np.mean([r.stages[s] for r in o.objects]) for s in stages}
         print(
@@ -84,7 +147,7 @@ def evaluate(task: str, robot: str, episodes: int, seed: int, out: Path | None =
     result = {
         "task": task,
         "robot": robot,
-        "operator": "scripted",
+        "operator": operator,
         "episodes": episodes,
         "seed": seed,
         "objects": len(objs),
@@ -100,7 +163,7 @@ def evaluate(task: str, robot: str, episodes: int, seed: int, out: Path | None =
         with open(out / "results.csv", "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(["task", "robot", "operator", "episodes", "objects", *stages])
-            w.writerow([task, robot, "scripted", episodes, len(objs), *(f"{rates[s]:.3f}" for s in stages)])
+            w.writerow([task, robot, operator, episodes, len(objs), *(f"{rates[s]:.3f}" for s in stages)])
     return result
 
 

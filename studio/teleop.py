@@ -188,6 +188,8 @@ class TeleopLoop:
         self._grip: list[float | None] = [None, None]
         self._grip_done: list[float | None] = [None, None]
         self._look: np.ndarray | None = None
+        self._action: np.ndarray | None = None
+        self._action_ticked = False
         self.last_held: tuple[str, ...] = ()
 
     @property
@@ -230,6 +232,25 @@ class TeleopLoop:
         self._look = self.neck(R)
         return self._look.copy()
 
+    def set_action(self, action: np.ndarray | None) -> None:
+        """Drive the robot with joint-position targets in the action layout (a policy), through
+        the safety filter, while no live operator input drives it; None stops. The IK and hand
+        state follow the action, so an operator who takes over starts from where it left the
+        robot (no jump)."""
+        if action is None:
+            self._action = None
+            return
+        a = np.asarray(action, dtype=float)
+        if a.shape != (self.spec.nu,) or not np.isfinite(a).all():
+            self.rejected["action"] += 1
+            raise ValueError(f"an action is {self.spec.nu} finite joint positions, not {a.shape}")
+        self._action = a.copy()
+
+    @property
+    def action_driven(self) -> bool:
+        """The last tick's command came from :meth:`set_action` (no live operator)."""
+        return self._action_ticked
+
     def neck_angles(self) -> np.ndarray:
         """The neck command of the last tick (rad)."""
         return self._neck_q.copy()
@@ -267,10 +288,12 @@ class TeleopLoop:
             if bad is not None:
                 self.rejected[f"head_{bad}"] += 1
                 reason = "head"
+        driven = False
         if reason is not None or inp is None:
             held.append(reason or "no_input")
             self._reanchor[:] = [True, True]  # the operator may move meanwhile: re-anchor on resuming
             self._apply_manual()
+            driven = self._action is not None
         else:
             T_head = xr_to_robot(inp.head)
             self._neck_q = self.neck(T_head[:3, :3])
@@ -309,6 +332,8 @@ class TeleopLoop:
             self.applied_seq = inp.seq
         # Targets that have not moved for a while, reached: nothing to solve (an idle studio
         # then costs little more than its physics).
+        if driven:
+            return self._send_action(t0, inp, held)
         if np.array_equal(self._targets, self._solved_targets):
             self._still_ticks += 1
         else:
@@ -325,6 +350,24 @@ class TeleopLoop:
             cmd[self._arm_idx[k]] = arms[k]
             cmd[self._hand_idx[k]] = self._hand_q[k]
         cmd[self._neck_idx] = self._neck_q
+        self._action_ticked = False
+        return self._send(cmd, t0, inp, held)
+
+    def _send_action(self, t0: float, inp: OperatorInput | None, held: list[str]) -> TickInfo:
+        """A tick driven by :meth:`set_action`: the IK, hands and neck follow the action."""
+        assert self._action is not None
+        a = self._action
+        self.ik.reset(np.concatenate([a[i] for i in self._arm_idx]))
+        self._targets = self.ik.forward()
+        self._solved_targets = self._targets.copy()
+        self._still_ticks = 0
+        self.tracking_error = np.zeros(2)
+        self._hand_q = [a[i].copy() for i in self._hand_idx]
+        self._neck_q = a[self._neck_idx].copy()
+        self._action_ticked = True
+        return self._send(a.copy(), t0, inp, [*held, "policy"])
+
+    def _send(self, cmd: np.ndarray, t0: float, inp: OperatorInput | None, held: list[str]) -> TickInfo:
         safe = self.safety(cmd, self.dt)
         self._command = safe
         self.backend.command(safe)

@@ -118,6 +118,7 @@ class ServeConfig:
     look_gain: float = 0.004
     config_dir: Path | None = None
     replay: int | None = None
+    policies: Path = Path("policies")
 
 
 class StudioServer:
@@ -140,6 +141,8 @@ class StudioServer:
         self.ui: Any = None
         self._stopping = asyncio.Event()
         self.look: list[float] | None = None  # yaw, pitch from drag-to-look (rad); None: not used yet
+        self.rollout: Any = None  # studio.rollout.Rollout while a policy is loaded
+        self.training: Any = None  # studio.policy.train.TrainingJob started from the panel
 
     # -- lifecycle ------------------------------------------------------------------------
     def start_backend(self) -> None:
@@ -175,6 +178,7 @@ class StudioServer:
                 scene=scene or self.session_config.scene,
             )
             new = Session(cfg)  # raises before anything stops if the robot or scene is bad
+            self._drop_rollout()
             self.session.stop()
             self.session = self._starter.submit(new.start).result()
             self._attach(self.session)
@@ -186,12 +190,76 @@ class StudioServer:
     def stop(self) -> None:
         with contextlib.suppress(Exception):
             self.viser.stop()
+        self._drop_rollout()
+        if self.training is not None:
+            self.training.stop()
         self.session.stop()
+
+    # -- policies -------------------------------------------------------------------------
+    def _drop_rollout(self) -> None:
+        if self.rollout is not None:
+            self.rollout.stop()
+            self.rollout = None
+
+    def checkpoints(self) -> list[str]:
+        from studio.policy.train import list_checkpoints
+
+        return [str(p) for p in list_checkpoints(self.serve_config.policies)]
+
+    def policy(
+        self, cmd: str, checkpoint: str | None = None, m: float | None = None, steps: int | None = None
+    ) -> dict[str, Any]:
+        """Policy panel and API: status | start | stop | reset | train | train_stop."""
+        if cmd == "start":
+            if checkpoint is None and self.rollout is None:
+                raise StudioError("choose a checkpoint to start")
+            if checkpoint is not None and (
+                self.rollout is None
+                or self.rollout.checkpoint != checkpoint
+                or (m is not None and m != self.rollout.runner.aggregator.m)
+            ):
+                from studio.rollout import Rollout
+
+                self._drop_rollout()
+                self.rollout = Rollout(self.session, checkpoint, m=m)
+            self.rollout.start()
+        elif cmd == "stop":
+            if self.rollout is not None:
+                self.rollout.stop()
+        elif cmd == "reset":
+            if self.rollout is not None:
+                self.rollout.reset()
+        elif cmd == "train":
+            from studio.policy.train import TrainingJob
+
+            if self.training is not None and self.training.running:
+                raise StudioError(f"already training into {self.training.out}")
+            dataset = self.session.recorder.root
+            out = self.serve_config.policies / f"{dataset.name}-{time.strftime('%Y%m%d-%H%M%S')}"
+            self.training = TrainingJob(dataset, out, int(steps or 2000))
+        elif cmd == "train_stop":
+            if self.training is not None:
+                self.training.stop()
+        elif cmd != "status":
+            raise StudioError(
+                f"unknown policy command {cmd!r}; commands: status, start, stop, reset, train, train_stop"
+            )
+        return self.policy_status()
+
+    def policy_status(self) -> dict[str, Any]:
+        return {
+            "checkpoints": self.checkpoints(),
+            "rollout": self.rollout.status() if self.rollout is not None else None,
+            "training": self.training.status() if self.training is not None else None,
+        }
 
     def _attach(self, session: Session) -> None:
         """Let the session's loop rest while nobody looks and nothing records or replays."""
         session.loop.may_rest = lambda: (
-            not self.clients and not (self.ui is not None and self.ui.panels) and not session.busy
+            not self.clients
+            and not (self.ui is not None and self.ui.panels)
+            and not session.busy
+            and not (self.rollout is not None and self.rollout.state != "stopped")
         )
 
     def record(self, cmd: str, task: str | None = None, dataset: str | None = None) -> dict[str, Any]:
@@ -232,6 +300,8 @@ class StudioServer:
         app.router.add_get("/api/clients", self._clients)
         app.router.add_get("/api/record", self._record)
         app.router.add_post("/api/record", self._record)
+        app.router.add_get("/api/policy", self._policy)
+        app.router.add_post("/api/policy", self._policy)
         app.router.add_get("/ca.crt", self._ca)
         app.router.add_get("/ui/ws", self._ui_ws)
         app.router.add_get("/xr/ws", self._xr_ws)
@@ -327,6 +397,28 @@ class StudioServer:
                 self.record, str(body.get("cmd", "status")), body.get("task"), body.get("dataset")
             )
         except (ValueError, StudioError) as e:
+            return web.json_response({"error": str(e)}, status=400)
+        return web.json_response(st)
+
+    async def _policy(self, request: web.Request) -> web.Response:
+        """GET: checkpoints, rollout and training status. POST {"cmd": start|stop|reset|train|
+        train_stop, "checkpoint"?: path, "m"?: float, "steps"?: int}."""
+        if request.method == "GET":
+            return web.json_response(await asyncio.to_thread(self.policy_status))
+        try:
+            body = await request.json()
+            if not isinstance(body, dict):
+                raise ValueError("expected a JSON object")
+            m = body.get("m")
+            steps = body.get("steps")
+            st = await asyncio.to_thread(
+                self.policy,
+                str(body.get("cmd", "status")),
+                None if body.get("checkpoint") is None else str(body["checkpoint"]),
+                None if m is None else float(m),
+                None if steps is None else int(steps),
+            )
+        except (ValueError, TypeError, StudioError) as e:
             return web.json_response({"error": str(e)}, status=400)
         return web.json_response(st)
 

@@ -11,6 +11,7 @@ import contextlib
 import threading
 import time
 from collections import deque
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import cv2
@@ -79,6 +80,27 @@ class _ClientPanel:
             self.rep_shown = -1
             if ui.app.session.replayer is not None:
                 self.rep_frame.max = max(1, len(ui.app.session.replayer) - 1)
+        with gui.add_folder("Policy", expand_by_default=False):
+            ckpts = ui.app.checkpoints()
+            self.pol_ckpt = gui.add_dropdown(
+                "Checkpoint", ckpts or ["(none)"], initial_value=(ckpts or ["(none)"])[0]
+            )
+            self.pol_m = gui.add_number("Aggregation m", 0.01, min=0.0, max=1.0, step=0.005)
+            self.pol_buttons = gui.add_button_group("Rollout", ["Start policy", "Stop policy", "Reset scene"])
+            self.pol_refresh = gui.add_button("Refresh checkpoints")
+            self.pol_status = gui.add_markdown(
+                "No policy running. Train one below, or put checkpoints under `policies/`."
+            )
+            self.pol_steps = gui.add_number("Training steps", 2000, min=10, step=100)
+            self.pol_train = gui.add_button_group("Train on the dataset", ["Train", "Stop training"])
+            self.pol_plot = gui.add_uplot(
+                data=(np.zeros(1), np.zeros(1)),
+                series=({"label": "step"}, {"label": "loss", "stroke": "#1c7ed6", "width": 2}),
+                title="Training loss",
+                scales={"x": {"time": False}, "y": {"distr": 3}},
+                aspect=2.0,
+            )
+            self.pol_shown = (-1, -1)
         with gui.add_folder("Status"):
             self.status = gui.add_markdown("")
             self.plot = gui.add_uplot(
@@ -116,6 +138,9 @@ class _ClientPanel:
         self.rec_buttons.on_click(lambda ev: self._record(ev))
         self.rep_buttons.on_click(lambda ev: self._replay(ev))
         self.rep_frame.on_update(lambda ev: self._scrub(ev))
+        self.pol_buttons.on_click(lambda ev: self._policy(ev.target.value))
+        self.pol_train.on_click(lambda ev: self._policy(ev.target.value))
+        self.pol_refresh.on_click(lambda _: self.show_checkpoints())
         self.robot.on_update(lambda _: self._switch(robot=self.robot.value))
         self.scene.on_update(lambda _: self._switch(scene=self.scene.value))
         self.refresh(ui.app.control.holder)
@@ -172,6 +197,65 @@ class _ClientPanel:
                 self.ui.replay_loaded(None)
 
         self._guarded(run)
+
+    def _policy(self, what: str) -> None:
+        app = self.ui.app
+        ckpt = None if self.pol_ckpt.value == "(none)" else str(self.pol_ckpt.value)
+        cmd = {
+            "Start": "start",
+            "Stop": "stop",
+            "Reset": "reset",
+            "Train": "train",
+            "Stop training": "train_stop",
+        }[what]
+        self._guarded(lambda: app.policy(cmd, ckpt, float(self.pol_m.value), int(self.pol_steps.value)))
+        self.show_policy(app.policy_status())
+
+    def show_checkpoints(self) -> None:
+        ckpts = self.ui.app.checkpoints() or ["(none)"]
+        current = self.pol_ckpt.value
+        self.pol_ckpt.options = ckpts
+        if current not in ckpts:
+            self.pol_ckpt.value = ckpts[0]  # type: ignore[misc]
+
+    def show_policy(self, st: dict[str, Any]) -> None:
+        """The rollout's and the training's state, and the loss curve while training."""
+        lines = []
+        r = st["rollout"]
+        if r is not None:
+            who = {
+                "running": "**policy drives**",
+                "takeover": "**operator took over** (recording a correction)",
+            }
+            lines.append(
+                f"{who.get(r['state'], 'stopped')} · `{Path(r['checkpoint']).parent.name}/{Path(r['checkpoint']).name}`"
+            )
+            lines.append(
+                f"steps {r['steps']} · {r['policy_hz']:.1f} Hz · inference {r['inference_ms']:.1f} ms · corrections {r['corrections']}"
+            )
+            if r["error"]:
+                lines.append(f"**Error:** {r['error']}")
+        t = st["training"]
+        if t is not None:
+            state = "training" if t["running"] else ("trained" if t["exit_code"] == 0 else "training failed")
+            loss = "" if t["loss"] is None else f" · loss {t['loss']:.4f}"
+            lines.append(f"{state}: step {t['step']} / {t['steps']}{loss} · `{t['out']}`")
+            if t["error"] and not t["running"] and t["exit_code"]:
+                lines.append(f"**Error:** {t['error']}")
+            job = self.ui.app.training
+            key = (id(job), t["step"])
+            if job is not None and key != self.pol_shown:
+                self.pol_shown = key
+                h = job.history()
+                if h:
+                    self.pol_plot.data = (np.array([x["step"] for x in h]), np.array([x["loss"] for x in h]))
+            if (
+                not t["running"]
+                and t["exit_code"] == 0
+                and str(Path(t["out"]) / "last.pt") not in self.pol_ckpt.options
+            ):
+                self.show_checkpoints()
+        self.pol_status.content = "  \n".join(lines) if lines else "No policy running."
 
     def _scrub(self, ev: Any) -> None:
         s = self.ui.app.session
@@ -434,6 +518,11 @@ class StudioUI:
         for p in panels:
             with contextlib.suppress(Exception):
                 p.show_recorder(rst, msgs)
+        if self.app.rollout is not None or self.app.training is not None:
+            pst = self.app.policy_status()
+            for p in panels:
+                with contextlib.suppress(Exception):
+                    p.show_policy(pst)
         st = self.app.session.stats()
         lat = [c.stats()["latency_ms_p50"] for c in self.app.clients.values()]
         lat_v = (

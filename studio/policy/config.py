@@ -1,0 +1,126 @@
+"""What a policy is: its architecture and training settings, as one frozen dataclass.
+
+``PolicyConfig.paper()`` is ACT as Open-TeleVision trains it (DINOv2 ViT-S/14 on both stereo
+images of 224x308, a CVAE transformer with 4 encoder and 7 decoder layers, hidden 512,
+feedforward 3200, chunk 60, KL weight 10); ``PolicyConfig.tiny()`` is a CPU-sized one for tests
+and for training on a laptop (a 3-layer CNN on 64x80 images, width 64).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields, replace
+from typing import Any, Literal
+
+from studio.errors import StudioError
+
+Backbone = Literal["dinov2_vits14", "resnet18", "tiny_cnn"]
+Cameras = Literal["stereo", "left"]
+BACKBONES: tuple[str, ...] = ("dinov2_vits14", "resnet18", "tiny_cnn")
+CAMERAS: tuple[str, ...] = ("stereo", "left")
+
+
+class PolicyError(StudioError):
+    """A policy configuration, checkpoint or dataset the policy code cannot use."""
+
+
+@dataclass(frozen=True)
+class PolicyConfig:
+    """ACT's architecture and training settings.
+
+    backbone: image encoder; ``dinov2_vits14`` needs image sides that are multiples of 14.
+    cameras: ``stereo`` (both eyes, the paper) or ``left`` (the single-image ablation).
+    image_hw: the size images are resized to before the backbone (H, W) px.
+    backbone_weights: a local checkpoint for the backbone (DINOv2's ``dinov2_vits14_pretrain.pth``
+        or torchvision's ResNet18 state dict); None: random initialisation, with a warning.
+    freeze_backbone: keep the backbone's weights fixed (its features are then computed without
+        gradients: much cheaper training).
+    hidden, ff, heads, enc_layers, dec_layers, dropout: the transformer (the CVAE encoder uses
+        ``enc_layers`` too, as ACT does). latent: CVAE latent size. chunk: actions predicted per
+        step. kl_weight: the KL term's weight.
+    lr, lr_backbone, weight_decay, batch: AdamW and the batch size. augment: the paper's image
+    augmentations during training. temporal_m: temporal aggregation's m in w_i = exp(-m i).
+    """
+
+    backbone: Backbone = "dinov2_vits14"
+    cameras: Cameras = "stereo"
+    image_hw: tuple[int, int] = (224, 308)
+    backbone_weights: str | None = None
+    freeze_backbone: bool = False
+    hidden: int = 512
+    ff: int = 3200
+    heads: int = 8
+    enc_layers: int = 4
+    dec_layers: int = 7
+    dropout: float = 0.1
+    latent: int = 32
+    chunk: int = 60
+    kl_weight: float = 10.0
+    lr: float = 5e-5
+    lr_backbone: float = 5e-6
+    weight_decay: float = 1e-4
+    batch: int = 45
+    augment: bool = True
+    temporal_m: float = 0.01
+
+    def __post_init__(self) -> None:
+        if self.backbone not in BACKBONES:
+            raise PolicyError(f"unknown backbone {self.backbone!r}; backbones: {', '.join(BACKBONES)}")
+        if self.cameras not in CAMERAS:
+            raise PolicyError(f"unknown cameras {self.cameras!r}; cameras: {', '.join(CAMERAS)}")
+        h, w = self.image_hw
+        if h < 16 or w < 16:
+            raise PolicyError(f"image size {h}x{w} is too small (16 px a side at least)")
+        if self.backbone == "dinov2_vits14" and (h % 14 or w % 14):
+            raise PolicyError(f"DINOv2 ViT-S/14 needs image sides that are multiples of 14, not {h}x{w}")
+        if self.hidden % self.heads:
+            raise PolicyError(f"hidden {self.hidden} must be a multiple of heads {self.heads}")
+        for name in ("hidden", "ff", "heads", "enc_layers", "dec_layers", "latent", "chunk", "batch"):
+            if getattr(self, name) < 1:
+                raise PolicyError(f"{name} must be at least 1")
+        if self.temporal_m < 0:
+            raise PolicyError("temporal_m must be >= 0")
+
+    @staticmethod
+    def paper(**changes: Any) -> PolicyConfig:
+        """The paper's configuration (Open-TeleVision's ACT)."""
+        return replace(PolicyConfig(), **changes)
+
+    @staticmethod
+    def tiny(**changes: Any) -> PolicyConfig:
+        """A CPU-sized configuration: 3-layer CNN on 64x80, width 64, two layers each side."""
+        base = PolicyConfig(
+            backbone="tiny_cnn",
+            image_hw=(64, 80),
+            hidden=64,
+            ff=256,
+            heads=4,
+            enc_layers=2,
+            dec_layers=2,
+            latent=16,
+            chunk=30,
+            lr=1e-3,
+            lr_backbone=1e-3,
+            batch=16,
+            dropout=0.0,
+        )
+        return replace(base, **changes)
+
+    @property
+    def n_cameras(self) -> int:
+        return 2 if self.cameras == "stereo" else 1
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["image_hw"] = list(self.image_hw)
+        return d
+
+    @staticmethod
+    def from_dict(d: dict[str, Any]) -> PolicyConfig:
+        known = {f.name for f in fields(PolicyConfig)}
+        extra = sorted(set(d) - known)
+        if extra:
+            raise PolicyError(f"unknown policy settings: {', '.join(extra)}")
+        d = dict(d)
+        if "image_hw" in d:
+            d["image_hw"] = tuple(int(v) for v in d["image_hw"])
+        return PolicyConfig(**d)

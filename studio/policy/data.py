@@ -1,0 +1,126 @@
+"""Training data for ACT from the studio's LeRobot v3 datasets.
+
+Every episode's joint positions, actions and camera images are loaded once (images resized to
+the policy's size, kept as uint8), and batches are drawn at random frames: the state and images
+at frame t and the action chunk t .. t+k-1, padded with the episode's last action (and marked as
+padding) past its end.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+import torch
+
+from studio.dataset import IMAGE_KEYS, DatasetError, LeRobotDataset
+from studio.policy.config import PolicyConfig, PolicyError
+
+
+def resize_images(images: np.ndarray, hw: tuple[int, int]) -> np.ndarray:
+    """(..., H, W, 3) uint8 -> (..., h, w, 3) uint8, area-averaged (the same path for training
+    and for rollouts)."""
+    h, w = hw
+    if images.shape[-3:-1] == (h, w):
+        return np.ascontiguousarray(images)
+    flat = images.reshape(-1, *images.shape[-3:])
+    out = np.stack([cv2.resize(im, (w, h), interpolation=cv2.INTER_AREA) for im in flat])
+    return out.reshape(*images.shape[:-3], h, w, 3)
+
+
+def to_tensor(images: np.ndarray) -> torch.Tensor:
+    """(..., K, H, W, 3) uint8 -> (..., K, 3, H, W) float in [0, 1]."""
+    t = torch.from_numpy(np.ascontiguousarray(images)).float().div_(255.0)
+    return t.movedim(-1, -3)
+
+
+@dataclass
+class Episode:
+    state: np.ndarray  # (n, J)
+    action: np.ndarray  # (n, J)
+    images: np.ndarray  # (n, K, h, w, 3) uint8
+
+
+class ChunkDataset:
+    """The episodes of a dataset, ready to sample training batches from.
+
+    Args:
+        root: the dataset's directory. config: the policy (image size, cameras, chunk).
+        episodes: which episodes (all by default).
+    """
+
+    def __init__(self, root: str | Path, config: PolicyConfig, episodes: list[int] | None = None) -> None:
+        try:
+            self.dataset = LeRobotDataset(root)
+        except DatasetError as e:
+            raise PolicyError(f"cannot train on {root}: {e}") from e
+        ds = self.dataset
+        if ds.num_episodes == 0:
+            raise PolicyError(f"dataset {root} has no episodes")
+        feats = ds.features
+        for key in ("observation.state", "action"):
+            if key not in feats:
+                raise PolicyError(f"dataset {root} has no {key!r} feature")
+        keys = IMAGE_KEYS[: config.n_cameras]
+        for key in keys:
+            if key not in ds.video_keys:
+                raise PolicyError(f"dataset {root} has no {key!r} video; videos: {', '.join(ds.video_keys)}")
+        self.config = config
+        self.action_names = list(feats["action"].get("names") or [])
+        self.image_hw = tuple(int(v) for v in feats[keys[0]]["shape"][:2])
+        self.fps = ds.fps
+        ids = list(range(ds.num_episodes)) if episodes is None else episodes
+        self.episodes: list[Episode] = []
+        for i in ids:
+            fr = ds.frames(i)
+            cams = []
+            for key in keys:
+                video = ds.video(i, key)
+                if len(video) != len(fr["action"]):
+                    raise PolicyError(
+                        f"episode {i}: {len(video)} frames of {key} but {len(fr['action'])} actions"
+                    )
+                cams.append(resize_images(video, config.image_hw))
+            self.episodes.append(
+                Episode(
+                    fr["observation.state"].astype(np.float32),
+                    fr["action"].astype(np.float32),
+                    np.stack(cams, axis=1),
+                )
+            )
+        self.n_joints = self.episodes[0].action.shape[1]
+        self._lengths = np.array([len(e.action) for e in self.episodes])
+        self._starts = np.concatenate([[0], np.cumsum(self._lengths)])
+
+    def __len__(self) -> int:
+        return int(self._starts[-1])
+
+    def stats(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Mean and std of the state and of the action over every frame."""
+        s = np.concatenate([e.state for e in self.episodes])
+        a = np.concatenate([e.action for e in self.episodes])
+        return s.mean(0), s.std(0), a.mean(0), a.std(0)
+
+    def item(self, index: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Frame ``index`` over all episodes: state, images, action chunk, padding mask."""
+        e = int(np.searchsorted(self._starts, index, side="right") - 1)
+        t = index - int(self._starts[e])
+        ep = self.episodes[e]
+        k = self.config.chunk
+        chunk = ep.action[t : t + k]
+        pad = np.zeros(k, dtype=bool)
+        if len(chunk) < k:
+            pad[len(chunk) :] = True
+            chunk = np.concatenate([chunk, np.repeat(ep.action[-1:], k - len(chunk), axis=0)])
+        return ep.state[t], ep.images[t], chunk, pad
+
+    def batch(self, indices: np.ndarray) -> dict[str, torch.Tensor]:
+        items = [self.item(int(i)) for i in indices]
+        return {
+            "state": torch.from_numpy(np.stack([it[0] for it in items])),
+            "images": to_tensor(np.stack([it[1] for it in items])),
+            "actions": torch.from_numpy(np.stack([it[2] for it in items])),
+            "is_pad": torch.from_numpy(np.stack([it[3] for it in items])),
+        }

@@ -1,0 +1,333 @@
+"""Training ACT on a studio dataset: ``studio train --dataset D``.
+
+AdamW (the backbone at its own learning rate), the paper's augmentations, a progress line with
+the loss, checkpoints (``last.pt`` every ``save_every`` steps and at the end, each holding the
+configuration, normalisation and optimiser so that ``--resume`` continues exactly), the loss
+history as ``losses.csv`` and a ``loss.png`` plot. Several GPUs: launch with PyTorch's own
+``torchrun --nproc_per_node N -m studio.cli train ...``; each process then draws its own
+batches, gradients are averaged by DistributedDataParallel, and rank 0 writes the files.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+import torch
+import torch.distributed as dist
+
+from studio.policy.act import ACT
+from studio.policy.augment import Augment
+from studio.policy.checkpoint import read_checkpoint, save_checkpoint
+from studio.policy.config import PolicyConfig, PolicyError
+from studio.policy.data import ChunkDataset
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """dataset: the LeRobot v3 dataset. out: where checkpoints and plots go. steps: optimiser
+    steps in all. save_every: steps between checkpoints. seed: batches and initialisation.
+    device: ``cpu``, ``cuda`` or ``auto``. resume: continue from ``out/last.pt``. episodes: a
+    subset of the dataset's episodes (all by default). threads: torch CPU threads (0: torch's
+    default). minutes: stop (and checkpoint) once this much training time has passed, even
+    before ``steps``."""
+
+    dataset: Path
+    out: Path
+    steps: int = 2000
+    save_every: int = 500
+    seed: int = 0
+    device: str = "auto"
+    resume: bool = False
+    episodes: tuple[int, ...] | None = None
+    threads: int = 0
+    minutes: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.steps < 1 or self.save_every < 1:
+            raise PolicyError("steps and save_every must be at least 1")
+
+
+@dataclass(frozen=True)
+class Progress:
+    step: int
+    steps: int
+    loss: float
+    l1: float
+    kl: float
+    seconds: float
+
+
+def _device(name: str) -> torch.device:
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    if name.startswith("cuda") and not torch.cuda.is_available():
+        raise PolicyError("device cuda asked for, but torch sees no GPU")
+    return torch.device(name)
+
+
+def plot_losses(history: list[dict[str, float]], path: Path, size: tuple[int, int] = (480, 720)) -> None:
+    """The loss curve (log scale, total and L1) as a PNG, drawn with OpenCV."""
+    H, W = size
+    img = np.full((H, W, 3), 255, np.uint8)
+    if len(history) >= 2:
+        steps = np.array([h["step"] for h in history], float)
+        pad_l, pad_r, pad_t, pad_b = 70, 20, 30, 45
+        series = {"loss": (200, 60, 30), "l1": (40, 140, 40)}
+        vals = np.concatenate([[h[k] for h in history] for k in series])
+        vals = np.log10(np.clip(vals, 1e-6, None))
+        lo, hi = float(vals.min()), float(vals.max())
+        hi = hi if hi > lo else lo + 1
+
+        def xy(s: float, v: float) -> tuple[int, int]:
+            x = pad_l + (s - steps[0]) / max(steps[-1] - steps[0], 1) * (W - pad_l - pad_r)
+            y = pad_t + (hi - math.log10(max(v, 1e-6))) / (hi - lo) * (H - pad_t - pad_b)
+            return int(x), int(y)
+
+        cv2.rectangle(img, (pad_l, pad_t), (W - pad_r, H - pad_b), (180, 180, 180), 1)
+        for e in range(math.floor(lo), math.ceil(hi) + 1):
+            if lo <= e <= hi:
+                y = xy(steps[0], 10.0**e)[1]
+                cv2.line(img, (pad_l, y), (W - pad_r, y), (225, 225, 225), 1)
+                cv2.putText(img, f"1e{e}", (8, y + 4), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (80, 80, 80), 1)
+        for k, colour in series.items():
+            pts = np.array([xy(h["step"], h[k]) for h in history], np.int32)
+            cv2.polylines(img, [pts], False, colour, 2, cv2.LINE_AA)
+        cv2.putText(
+            img, f"step {int(steps[0])}", (pad_l, H - 15), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1
+        )
+        label = f"step {int(steps[-1])}"
+        cv2.putText(img, label, (W - pad_r - 90, H - 15), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1)
+        cv2.putText(img, "loss (L1 + KL)", (pad_l + 10, 20), cv2.FONT_HERSHEY_SIMPLEX, 0.5, series["loss"], 1)
+        cv2.putText(img, "L1", (pad_l + 170, 20), cv2.FONT_HERSHEY_SIMPLEX, 0.5, series["l1"], 1)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    cv2.imwrite(str(path), img)
+
+
+def _write_history(history: list[dict[str, float]], out: Path, plot: bool = True) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    tmp = out / "losses.csv.partial"
+    with open(tmp, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=["step", "loss", "l1", "kl", "seconds"])
+        w.writeheader()
+        w.writerows(history)
+    os.replace(tmp, out / "losses.csv")  # a reader (the policy panel) never sees half a file
+    if plot:
+        plot_losses(history, out / "loss.png")
+
+
+def _bar(p: Progress) -> None:
+    n = 30
+    done = int(n * p.step / p.steps)
+    rate = p.step / p.seconds if p.seconds > 0 else 0.0
+    eta = (p.steps - p.step) / rate if rate > 0 else 0.0
+    sys.stderr.write(
+        f"\rtrain [{'#' * done}{'.' * (n - done)}] {p.step}/{p.steps}  loss {p.loss:.4f} "
+        f"(l1 {p.l1:.4f}, kl {p.kl:.4f})  {rate:.2f} step/s  eta {eta:.0f} s "
+    )
+    sys.stderr.flush()
+
+
+def train(
+    policy: PolicyConfig,
+    cfg: TrainConfig,
+    on_progress: Callable[[Progress], None] | None = _bar,
+    log_every: int = 10,
+) -> dict[str, Any]:
+    """Train (or resume) and return a summary (steps, final loss, checkpoint path, seconds)."""
+    distributed = int(os.environ.get("WORLD_SIZE", "1")) > 1
+    rank = 0
+    device = _device(cfg.device)
+    if distributed:
+        if device.type == "cuda":
+            local = int(os.environ.get("LOCAL_RANK", "0"))
+            torch.cuda.set_device(local)
+            device = torch.device("cuda", local)
+        dist.init_process_group("nccl" if device.type == "cuda" else "gloo")
+        rank = dist.get_rank()
+    if cfg.threads:
+        torch.set_num_threads(cfg.threads)
+    out = cfg.out
+    ckpt_path = out / "last.pt"
+    payload: dict[str, Any] | None = None
+    if cfg.resume:
+        if not ckpt_path.exists():
+            raise PolicyError(f"nothing to resume: {ckpt_path} does not exist")
+        payload = read_checkpoint(ckpt_path)
+        policy = PolicyConfig.from_dict(payload["config"])
+    elif ckpt_path.exists():
+        raise PolicyError(f"{ckpt_path} exists: pass --resume to continue it, or another --out")
+    data = ChunkDataset(cfg.dataset, policy, list(cfg.episodes) if cfg.episodes is not None else None)
+    torch.manual_seed(cfg.seed)
+    model = ACT(policy, data.n_joints, load_weights=payload is None).to(device)
+    if payload is None:
+        model.set_stats(*data.stats())
+    else:
+        model.load_state_dict(payload["model"], strict=True)
+        if int(payload["n_joints"]) != data.n_joints:
+            raise PolicyError("the dataset's robot differs from the checkpoint's")
+    optim = torch.optim.AdamW(model.param_groups(), lr=policy.lr, weight_decay=policy.weight_decay)
+    step, history = 0, []
+    if payload is not None:
+        if payload.get("optimizer") is not None:
+            optim.load_state_dict(payload["optimizer"])
+        step = int(payload["step"])
+        history = list(payload["meta"].get("history", []))
+    net: torch.nn.Module = model
+    if distributed:
+        net = torch.nn.parallel.DistributedDataParallel(
+            model, device_ids=[device.index] if device.type == "cuda" else None
+        )
+    info = data.dataset.info
+    studio_info = info.get("studio", {})
+    meta: dict[str, Any] = {
+        "robot": studio_info.get("robot") or info.get("robot_type"),
+        "scene": studio_info.get("scene"),
+        "action_names": data.action_names,
+        "fps": data.fps,
+        "control_rate": studio_info.get("control_rate"),
+        "recorded_hw": list(data.image_hw),
+        "dataset": str(cfg.dataset),
+        "episodes": len(data.episodes),
+        "frames": len(data),
+    }
+    rng = np.random.default_rng(cfg.seed + 1000 * rank + step)
+    gen = torch.Generator().manual_seed(cfg.seed + 1000 * rank + step)
+    aug = Augment() if policy.augment else None
+    t_start = time.perf_counter()
+    seconds0 = history[-1]["seconds"] if history else 0.0
+    first = step
+    model.train()
+    deadline = None if cfg.minutes is None else time.perf_counter() + 60.0 * cfg.minutes
+    while step < cfg.steps:
+        b = data.batch(rng.integers(0, len(data), size=policy.batch))
+        images = aug(b["images"], gen) if aug is not None else b["images"]
+        loss, parts = _loss(net, model, b, images, device)
+        optim.zero_grad(set_to_none=True)
+        loss.backward()
+        optim.step()
+        step += 1
+        elapsed = seconds0 + time.perf_counter() - t_start
+        last = step == cfg.steps or (deadline is not None and time.perf_counter() >= deadline)
+        if step % log_every == 0 or last or step == first + 1:
+            history.append({"step": step, **parts, "seconds": round(elapsed, 2)})
+            if rank == 0:
+                _write_history(history, out, plot=False)
+                if on_progress is not None:
+                    on_progress(Progress(step, cfg.steps, parts["loss"], parts["l1"], parts["kl"], elapsed))
+        if rank == 0 and (step % cfg.save_every == 0 or last):
+            save_checkpoint(ckpt_path, model, {**meta, "history": history}, optim, step)
+            _write_history(history, out)
+        if last:
+            break
+    if on_progress is _bar and rank == 0:
+        sys.stderr.write("\n")
+    if distributed:
+        dist.destroy_process_group()
+    return {
+        "steps": step,
+        "loss": history[-1]["loss"] if history else float("nan"),
+        "checkpoint": str(ckpt_path),
+        "seconds": history[-1]["seconds"] if history else 0.0,
+        "frames": len(data),
+    }
+
+
+def _loss(
+    net: torch.nn.Module, model: ACT, b: dict[str, torch.Tensor], images: torch.Tensor, device: torch.device
+) -> tuple[torch.Tensor, dict[str, float]]:
+    """The batch's loss; the forward goes through ``net`` (under DDP, the wrapper that
+    synchronises gradients)."""
+    s, a, pad = b["state"].to(device), b["actions"].to(device), b["is_pad"].to(device)
+    pred, mu, logvar = net(s, images.to(device), a, pad)
+    return model.loss_terms(pred, mu, logvar, a, pad)
+
+
+def list_checkpoints(root: Path) -> list[Path]:
+    """Checkpoints under ``root``: training folders' ``last.pt`` and loose ``*.pt`` files."""
+    if not root.is_dir():
+        return []
+    found = {p for p in root.glob("*/last.pt")} | {p for p in root.glob("*.pt")}
+    return sorted(found, key=lambda p: p.stat().st_mtime, reverse=True)
+
+
+class TrainingJob:
+    """``studio train`` in a child process (the policy panel's Train button): the studio keeps
+    its loop to itself, and the loss is read back from the run's ``losses.csv`` as it grows."""
+
+    def __init__(
+        self, dataset: Path, out: Path, steps: int, config: str = "tiny", device: str = "auto"
+    ) -> None:
+        import subprocess
+
+        if not (dataset / "meta" / "info.json").exists():
+            raise PolicyError(f"no dataset at {dataset} to train on (record some episodes first)")
+        self.dataset, self.out, self.steps = dataset, out, steps
+        out.mkdir(parents=True, exist_ok=True)
+        self.log = open(out / "train.log", "wb")  # noqa: SIM115 (closed in poll/stop)
+        cmd = [
+            sys.executable,
+            "-m",
+            "studio.cli",
+            "train",
+            "--dataset",
+            str(dataset),
+            "--out",
+            str(out),
+            "--config",
+            config,
+            "--steps",
+            str(steps),
+            "--save-every",
+            str(max(1, min(500, steps // 4))),
+            "--device",
+            device,
+        ]
+        preexec = (lambda: os.nice(10)) if hasattr(os, "nice") else None
+        self.proc = subprocess.Popen(cmd, stdout=self.log, stderr=subprocess.STDOUT, preexec_fn=preexec)
+        self.started = time.time()
+
+    @property
+    def running(self) -> bool:
+        return self.proc.poll() is None
+
+    def history(self) -> list[dict[str, float]]:
+        p = self.out / "losses.csv"
+        if not p.exists():
+            return []
+        with open(p, newline="") as f:
+            return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
+
+    def status(self) -> dict[str, Any]:
+        code = self.proc.poll()
+        tail = ""
+        if code not in (None, 0):
+            tail = (self.out / "train.log").read_text(errors="replace")[-400:]
+        h = self.history()
+        return {
+            "running": code is None,
+            "exit_code": code,
+            "out": str(self.out),
+            "steps": self.steps,
+            "step": int(h[-1]["step"]) if h else 0,
+            "loss": h[-1]["loss"] if h else None,
+            "error": tail.strip().splitlines()[-1] if tail.strip() else None,
+        }
+
+    def stop(self) -> None:
+        if self.running:
+            self.proc.terminate()
+            try:
+                self.proc.wait(timeout=10)
+            except Exception:
+                self.proc.kill()
+        self.log.close()

@@ -1,0 +1,382 @@
+"""Policies: ACT's pieces (DINOv2 with official names, ResNet18, temporal aggregation), a
+training step that lowers the loss, a tiny policy that overfits a recorded episode, checkpoints
+that reload exactly or fail clearly, and a policy driving the simulated robot."""
+
+from __future__ import annotations
+
+import re
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from studio.dataset import studio_features  # noqa: E402
+from studio.operator import ScriptedOperator  # noqa: E402
+from studio.policy.act import ACT  # noqa: E402
+from studio.policy.aggregate import TemporalAggregator  # noqa: E402
+from studio.policy.augment import Augment  # noqa: E402
+from studio.policy.backbones import ResNet18  # noqa: E402
+from studio.policy.checkpoint import load_policy, save_checkpoint  # noqa: E402
+from studio.policy.config import PolicyConfig, PolicyError  # noqa: E402
+from studio.policy.data import ChunkDataset  # noqa: E402
+from studio.policy.dinov2 import DinoV2, dinov2_vits14  # noqa: E402
+from studio.policy.runner import PolicyRunner  # noqa: E402
+from studio.policy.train import TrainConfig, train  # noqa: E402
+from studio.recorder import Recorder, record_headless  # noqa: E402
+from studio.robot import load_robot  # noqa: E402
+from studio.sim import MujocoBackend  # noqa: E402
+from studio.teleop import TeleopLoop  # noqa: E402
+
+HW = (48, 64)
+
+
+def _batch(config: PolicyConfig, n: int, B: int = 4, seed: int = 0) -> dict[str, torch.Tensor]:
+    g = torch.Generator().manual_seed(seed)
+    pad = torch.zeros(B, config.chunk, dtype=torch.bool)
+    pad[0, -3:] = True
+    return {
+        "state": torch.randn(B, n, generator=g),
+        "images": torch.rand(B, config.n_cameras, 3, *config.image_hw, generator=g),
+        "actions": torch.randn(B, config.chunk, n, generator=g),
+        "is_pad": pad,
+    }
+
+
+@pytest.fixture(scope="module")
+def episode_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """One scripted H1 episode (4 s at 30 fps, 48x64 stereo) recorded through the real stack."""
+    root = tmp_path_factory.mktemp("policy") / "ds"
+    spec = load_robot("h1_inspire")
+    backend = MujocoBackend(spec)
+    loop = TeleopLoop(spec, backend)
+    rec = Recorder(
+        root,
+        studio_features(spec.action_names, HW, backend.state_size),
+        30,
+        HW,
+        frame_every=2,
+        robot_type=spec.name,
+        task="wave",
+        model=backend.model,
+        extra_info={"studio": {"robot": spec.name, "scene": "can_sorting", "control_rate": 60.0}},
+    )
+    op = ScriptedOperator.for_loop(loop, period=2.0, grip_period=2.0)
+    record_headless(loop, op, rec, seconds=4.0)
+    rec.wait_saved()
+    rec.close()
+    return root
+
+
+# -- pieces ---------------------------------------------------------------------------------
+
+
+def test_dinov2_has_the_official_parameter_names_and_loads_strictly(tmp_path: Path) -> None:
+    net = DinoV2()
+    keys = set(net.state_dict())
+    block = {
+        f"blocks.{i}.{p}"
+        for i in range(12)
+        for p in (
+            "norm1.weight",
+            "norm1.bias",
+            "attn.qkv.weight",
+            "attn.qkv.bias",
+            "attn.proj.weight",
+            "attn.proj.bias",
+            "ls1.gamma",
+            "norm2.weight",
+            "norm2.bias",
+            "mlp.fc1.weight",
+            "mlp.fc1.bias",
+            "mlp.fc2.weight",
+            "mlp.fc2.bias",
+            "ls2.gamma",
+        )
+    }
+    top = {
+        "cls_token",
+        "pos_embed",
+        "mask_token",
+        "patch_embed.proj.weight",
+        "patch_embed.proj.bias",
+        "norm.weight",
+        "norm.bias",
+    }
+    assert keys == block | top
+    assert net.pos_embed.shape == (1, 1 + 37 * 37, 384)  # trained at 518 px
+    assert sum(p.numel() for p in net.parameters()) == pytest.approx(22.06e6, rel=0.01)  # ViT-S/14
+    # a user's file loads strictly; a file with another layout is refused by name
+    path = tmp_path / "dinov2_vits14_pretrain.pth"
+    torch.save(net.state_dict(), path)
+    loaded = dinov2_vits14(path)
+    assert torch.equal(loaded.pos_embed, net.pos_embed)
+    bad = dict(net.state_dict())
+    bad["blocks.0.attn.qkv.weight"] = bad.pop("blocks.0.attn.qkv.weight")[:10]
+    torch.save(bad, tmp_path / "bad.pth")
+    with pytest.raises(PolicyError, match="do not fit"):
+        dinov2_vits14(tmp_path / "bad.pth")
+    with pytest.raises(PolicyError, match="not found"):
+        dinov2_vits14(tmp_path / "missing.pth")
+    with pytest.warns(UserWarning, match="randomly initialised"):
+        dinov2_vits14(None)
+
+
+def test_dinov2_position_grid_interpolates_and_keeps_the_patch_layout() -> None:
+    net = DinoV2(depth=0)
+    with torch.no_grad():
+        m = 37
+        rows = torch.linspace(-1, 1, m)[:, None].expand(m, m)
+        net.pos_embed[0, 1:, 0] = rows.reshape(-1)  # channel 0: the row; channel 1: a constant
+        net.pos_embed[0, 1:, 1] = 0.5
+        pos = net.interpolate_pos_encoding(16, 22)
+    assert pos.shape == (1, 1 + 16 * 22, 384)
+    grid = pos[0, 1:].reshape(16, 22, 384)
+    assert torch.allclose(grid[..., 1], torch.full((16, 22), 0.5), atol=1e-5)  # constant stays
+    col = grid[:, 5, 0]
+    assert bool((col[1:] > col[:-1]).all())  # the row ramp runs down the rows, not the columns
+    assert torch.allclose(grid[:, 0, 0], grid[:, 21, 0], atol=1e-5)
+    assert torch.equal(net.interpolate_pos_encoding(37, 37), net.pos_embed)
+    # a patch that differs shows up at its own (row, col) of the feature map (224x308: 16x22)
+    x = torch.zeros(1, 3, 224, 308)
+    x[:, :, 3 * 14 : 4 * 14, 17 * 14 : 18 * 14] = 1.0
+    with torch.no_grad():
+        base = net(torch.zeros(1, 3, 224, 308))
+        hit = net(x)
+    assert hit.shape == (1, 384, 16, 22)
+    change = (hit - base).abs().sum(1)[0]
+    assert divmod(int(change.argmax()), 22) == (3, 17)
+
+
+def test_resnet18_has_torchvision_parameter_names() -> None:
+    keys = list(ResNet18().state_dict())
+    assert len(keys) == 122  # torchvision's resnet18 state dict
+    for k in (
+        "conv1.weight",
+        "bn1.running_var",
+        "layer2.0.downsample.0.weight",
+        "layer4.1.bn2.bias",
+        "fc.weight",
+    ):
+        assert k in keys
+    assert all(re.match(r"^(conv1|bn1|layer[1-4]\.[01]|fc)\.", k) for k in keys)
+
+
+def test_temporal_aggregation_matches_a_hand_computed_example() -> None:
+    agg = TemporalAggregator(chunk=3, m=0.5)
+    agg.add(0, np.array([[0.0], [1.0], [2.0]]))  # predicts steps 0, 1, 2
+    assert agg(0) == pytest.approx([0.0])
+    agg.add(1, np.array([[10.0], [11.0], [12.0]]))  # steps 1, 2, 3
+    w0, w1 = 1.0, np.exp(-0.5)  # the oldest prediction weighs most
+    assert agg(1) == pytest.approx([(w0 * 1.0 + w1 * 10.0) / (w0 + w1)])
+    agg.add(2, np.array([[20.0], [21.0], [22.0]]))  # steps 2, 3, 4
+    w2 = np.exp(-1.0)
+    assert agg(2) == pytest.approx([(w0 * 2.0 + w1 * 11.0 + w2 * 20.0) / (w0 + w1 + w2)])
+    agg.add(3, np.array([[30.0], [31.0], [32.0]]))  # the chunk from step 0 no longer covers 3
+    assert agg(3) == pytest.approx([(w0 * 12.0 + w1 * 21.0 + w2 * 30.0) / (w0 + w1 + w2)])
+    assert TemporalAggregator(2, m=0.0).__class__  # m = 0 is an even average
+    even = TemporalAggregator(2, m=0.0)
+    even.add(0, np.array([[0.0], [4.0]]))
+    even.add(1, np.array([[8.0], [9.0]]))
+    assert even(1) == pytest.approx([6.0])
+    with pytest.raises(ValueError, match="finite"):
+        agg.add(4, np.full((3, 1), np.nan))
+
+
+def test_augmentation_is_the_same_draw_for_both_eyes_and_identity_when_off() -> None:
+    x = torch.rand(3, 1, 3, 48, 64).expand(3, 2, 3, 48, 64).contiguous()
+    y = Augment()(x, torch.Generator().manual_seed(1))
+    assert torch.allclose(y[:, 0], y[:, 1], atol=1e-6)  # one warp and colour for both eyes
+    assert float((y - x).abs().mean()) > 0.01 and float(y.min()) >= 0 and float(y.max()) <= 1
+    off = Augment(0, 0, 0, 0, 0, 0, 0, (1.0, 1.0), (0.1, 0.1), 0.0)
+    assert torch.allclose(off(x), x, atol=1e-4)
+
+
+def test_config_checks() -> None:
+    with pytest.raises(PolicyError, match="multiples of 14"):
+        PolicyConfig.paper(image_hw=(224, 300))
+    with pytest.raises(PolicyError, match="unknown backbone"):
+        PolicyConfig(backbone="vgg")  # type: ignore[arg-type]
+    c = PolicyConfig.paper()
+    assert (c.enc_layers, c.dec_layers, c.hidden, c.ff, c.chunk, c.kl_weight) == (4, 7, 512, 3200, 60, 10.0)
+    assert PolicyConfig.from_dict(c.to_dict()) == c
+
+
+# -- learning ---------------------------------------------------------------------------------
+
+
+def test_one_training_step_lowers_the_loss_on_a_fixed_batch() -> None:
+    torch.manual_seed(0)
+    config = PolicyConfig.tiny()
+    model = ACT(config, 28)
+    b = _batch(config, 28)
+    opt = torch.optim.AdamW(model.param_groups(), lr=config.lr)
+
+    def loss() -> float:
+        torch.manual_seed(7)  # the same latent draw each time
+        return float(model.loss(b["state"], b["images"], b["actions"], b["is_pad"])[0])
+
+    before = loss()
+    torch.manual_seed(7)
+    total, _ = model.loss(b["state"], b["images"], b["actions"], b["is_pad"])
+    opt.zero_grad()
+    total.backward()
+    opt.step()
+    assert loss() < before
+
+
+def test_every_decoder_layer_reaches_the_loss() -> None:
+    config = PolicyConfig.tiny(dec_layers=3)
+    model = ACT(config, 28)
+    b = _batch(config, 28)
+    model.loss(b["state"], b["images"], b["actions"], b["is_pad"])[0].backward()
+    for i, layer in enumerate(model.decoder):
+        g = layer.ff[0].weight.grad
+        assert g is not None and float(g.abs().sum()) > 0, f"decoder layer {i} gets no gradient"
+
+
+def test_a_tiny_policy_overfits_one_recorded_episode(episode_dataset: Path, tmp_path: Path) -> None:
+    """Trained on one scripted episode (250 steps), the policy replayed open-loop on that
+    episode's observations (with temporal aggregation) tracks its recorded actions: mean error
+    under 0.05 rad over all joints and frames (measured 0.02-0.03), a fifth or less of the
+    actions' own spread (0.22)."""
+    config = PolicyConfig.tiny(augment=False, chunk=10, batch=16, lr=2e-3, lr_backbone=2e-3, kl_weight=1.0)
+    out = tmp_path / "run"
+    summary = train(
+        config,
+        TrainConfig(episode_dataset, out, steps=250, save_every=250, seed=0, threads=1),
+        on_progress=None,
+    )
+    assert (out / "last.pt").exists() and (out / "loss.png").exists() and (out / "losses.csv").exists()
+    history = load_policy(out)[1]["meta"]["history"]
+    assert history[-1]["l1"] < 0.3 * history[0]["l1"]
+    data = ChunkDataset(episode_dataset, config)
+    ep = data.episodes[0]
+    runner = PolicyRunner(out)
+    runner.reset()
+    pred = np.stack([runner.step(ep.state[t], ep.images[t]) for t in range(len(ep.action))])
+    err = np.abs(pred - ep.action)
+    spread = np.abs(ep.action - ep.action.mean(0)).mean()
+    assert err.mean() < 0.05, f"mean error {err.mean():.3f} rad"
+    assert err.mean() < 0.2 * spread, f"error {err.mean():.3f} vs spread {spread:.3f}"
+    assert summary["steps"] == 250
+
+
+def test_training_resumes_where_it_stopped_and_refuses_to_overwrite(
+    episode_dataset: Path, tmp_path: Path
+) -> None:
+    config = PolicyConfig.tiny(chunk=5, batch=4)
+    out = tmp_path / "run"
+    train(config, TrainConfig(episode_dataset, out, steps=4, save_every=2), on_progress=None, log_every=1)
+    with pytest.raises(PolicyError, match="--resume"):
+        train(config, TrainConfig(episode_dataset, out, steps=8), on_progress=None)
+    s = train(config, TrainConfig(episode_dataset, out, steps=8, resume=True), on_progress=None, log_every=1)
+    assert s["steps"] == 8
+    _, payload = load_policy(out)
+    assert [h["step"] for h in payload["meta"]["history"]] == list(range(1, 9))
+    assert payload["step"] == 8 and payload["optimizer"] is not None
+
+
+def test_checkpoints_reload_to_identical_outputs(tmp_path: Path) -> None:
+    config = PolicyConfig.tiny()
+    model = ACT(config, 28).eval()
+    model.set_stats(np.zeros(28), np.full(28, 0.5), np.ones(28), np.full(28, 2.0))
+    path = save_checkpoint(
+        tmp_path / "p.pt", model, {"action_names": [f"j{i}" for i in range(28)], "fps": 30}
+    )
+    again, payload = load_policy(path)
+    b = _batch(config, 28, B=2)
+    assert torch.equal(model.predict(b["state"], b["images"]), again.predict(b["state"], b["images"]))
+    assert payload["meta"]["fps"] == 30
+
+
+def test_a_corrupt_checkpoint_gives_a_clear_error(tmp_path: Path) -> None:
+    config = PolicyConfig.tiny()
+    path = save_checkpoint(tmp_path / "p.pt", ACT(config, 28), {})
+    data = path.read_bytes()
+    (tmp_path / "truncated.pt").write_bytes(data[: len(data) // 2])
+    (tmp_path / "noise.pt").write_bytes(np.random.default_rng(0).bytes(4096))
+    torch.save({"weights": 1}, tmp_path / "other.pt")
+    for name, match in (
+        ("truncated.pt", "corrupt"),
+        ("noise.pt", "corrupt"),
+        ("other.pt", "not a studio policy checkpoint"),
+        ("missing.pt", "not found"),
+    ):
+        with pytest.raises(PolicyError, match=match):
+            load_policy(tmp_path / name)
+    payload = torch.load(path, weights_only=True)
+    payload["model"]["action_head.weight"] = torch.zeros(3, 3)
+    torch.save(payload, tmp_path / "mismatch.pt")
+    with pytest.raises(PolicyError, match="does not fit"):
+        load_policy(tmp_path / "mismatch.pt")
+
+
+# -- driving the robot ------------------------------------------------------------------------
+
+
+def test_a_policy_action_drives_the_robot_and_an_operator_takes_over_without_a_jump() -> None:
+    spec = load_robot("h1_inspire")
+    backend = MujocoBackend(spec)
+    loop = TeleopLoop(spec, backend)
+    goal = np.array(spec.home, dtype=float)
+    arm = spec.indices("left_arm")
+    goal[arm[0]] += 0.3
+    loop.set_action(goal)
+    for _ in range(120):
+        info = loop.tick(None, now=0.0)
+    assert "policy" in info.held and loop.action_driven
+    assert abs(backend.read().q[arm[0]] - goal[arm[0]]) < 0.05
+    with pytest.raises(ValueError, match="finite"):
+        loop.set_action(np.full(spec.nu, np.nan))
+    assert loop.rejected["action"] == 1
+    # an operator engages: the arms stay where the policy left them, then follow the operator
+    ee = loop.ik.forward()[:, :3, 3].copy()
+    op = ScriptedOperator.for_loop(loop)
+    info = loop.tick(op(0.0), now=0.0)
+    assert not loop.action_driven and "policy" not in info.held
+    assert np.abs(loop.ik.forward()[:, :3, 3] - ee).max() < 0.01
+
+
+def test_studio_eval_runs_a_policy_checkpoint(episode_dataset: Path, tmp_path: Path) -> None:
+    from studio.evaluate import evaluate
+
+    config = PolicyConfig.tiny(chunk=5, batch=4)
+    out = tmp_path / "run"
+    train(config, TrainConfig(episode_dataset, out, steps=2, save_every=2), on_progress=None)
+    result = evaluate(
+        "can_sorting",
+        "h1_inspire",
+        1,
+        0,
+        tmp_path / "eval",
+        operator=str(out / "last.pt"),
+        objects=1,
+        max_seconds=2.0,
+    )
+    assert result["operator"].endswith("last.pt") and set(result["rates"]) == {"pick", "place"}
+    assert (tmp_path / "eval" / "results.json").exists()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        gr1 = load_robot("gr1_gripper")
+    with pytest.raises(PolicyError, match="trained on h1_inspire"):
+        PolicyRunner(out).check_robot(gr1)
+
+
+def test_training_runs_under_torchrun_with_two_processes(episode_dataset: Path, tmp_path: Path) -> None:
+    """PyTorch's own launcher, two CPU processes (gloo): DDP averages the gradients, rank 0 writes."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "ddp"
+    cmd = [
+        *(sys.executable, "-m", "torch.distributed.run", "--standalone", "--nproc_per_node", "2"),
+        *("-m", "studio.cli", "train", "--dataset", str(episode_dataset), "--out", str(out)),
+        *("--steps", "3", "--batch", "2", "--chunk", "5", "--device", "cpu", "--threads", "1"),
+    ]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=Path(__file__).parent.parent)
+    assert r.returncode == 0, r.stderr[-2000:]
+    _, payload = load_policy(out)
+    assert payload["step"] == 3
