@@ -151,6 +151,59 @@ def eval(
     print(f"wrote {out / 'results.json'} and {out / 'results.csv'}")
 
 
+def collect(
+    task: str = "can_sorting",
+    robot: str = DEFAULT_ROBOT,
+    episodes: int = 10,
+    seed: int = 0,
+    dataset: Path = Path("datasets/collect"),
+    objects: int | None = None,
+    width: int = 320,
+    height: int = 240,
+    fps: int = 30,
+    verify: bool = False,
+) -> None:
+    """Record scripted demonstrations of a task into a LeRobot v3 dataset.
+
+    The task's scripted operator works through the whole teleoperation stack, as a person would
+    from a headset, and ends each episode with the ending gesture. Episode i uses seed + i and
+    stores its seed and task outcome. Rerun the same command after an interruption: it goes on
+    after the last complete episode.
+
+    Args:
+        task: a task under scenes/ (a folder with task.toml).
+        robot: the robot.
+        episodes: how many episodes the dataset holds when done.
+        seed: episode i is reset with seed + i.
+        dataset: the dataset directory (created, or continued).
+        objects: objects per episode (default: the task's number for the robot).
+        width: per-eye image width (px; re-render larger later with `studio render-dataset`).
+        height: per-eye image height (px).
+        fps: frames recorded per second (divides the 60 Hz control rate).
+        verify: then replay every episode in simulation and check it ends in the same outcome.
+    """
+    from studio.collect import CollectConfig
+    from studio.collect import collect as run_collect
+    from studio.collect import verify as verify_episodes
+    from studio.dataset import LeRobotDataset
+
+    cfg = CollectConfig(task, robot, episodes, seed, dataset, objects, width, height, fps)
+    done = run_collect(cfg)
+    n = LeRobotDataset(dataset).num_episodes
+    if done:
+        wall = np.array([e.wall for e in done])
+        print(
+            f"collected {len(done)} episodes into {dataset} ({n} in all): "
+            f"{wall.mean():.1f} s an episode to simulate (min {wall.min():.1f}, max {wall.max():.1f})"
+        )
+    if verify:
+        checks = verify_episodes(dataset, list(range(min(n, episodes))), progress=sys.stderr)
+        bad = [c.index for c in checks if not c.same]
+        print(f"replay reaches the recorded outcome in {len(checks) - len(bad)}/{len(checks)} episodes")
+        if bad:
+            raise StudioError(f"replayed outcome differs from the recorded one in episodes {bad}")
+
+
 def render_dataset(
     dataset: tyro.conf.Positional[Path], out: Path, width: int = 640, height: int = 480
 ) -> None:
@@ -283,6 +336,7 @@ def main(argv: list[str] | None = None) -> int:
         "replay": replay,
         "render-dataset": render_dataset,
         "eval": eval,
+        "collect": collect,
     }
     try:
         tyro.extras.subcommand_cli_from_dict(

@@ -46,6 +46,7 @@ QUANTILES = (0.01, 0.10, 0.50, 0.90, 0.99)
 #: What LeRobot writes by default (frequent keyframes so that training can seek anywhere fast).
 VIDEO_OPTIONS = {"g": "2", "crf": "30", "preset": "12"}
 _PARTIAL = ".partial"
+META_PREFIX = "studio/"  # per-episode metadata columns in meta/episodes
 
 
 class DatasetError(StudioError):
@@ -123,6 +124,9 @@ class EpisodeData:
     task: str
     render: Callable[[int], np.ndarray] | None = None
     size: tuple[int, int] | None = None  # (H, W) when rendered
+    # per-episode values stored in the episode's row of meta/episodes as ``studio/<key>``
+    # columns (int, float, bool or str; LeRobot readers carry extra columns along)
+    meta: dict[str, Any] | None = None
 
     @property
     def length(self) -> int:
@@ -482,6 +486,11 @@ class LeRobotDataset:
                 return r
         raise DatasetError(f"{self.root}: no episode {index}; episodes: 0..{self.num_episodes - 1}")
 
+    def episode_meta(self, index: int) -> dict[str, Any]:
+        """The studio's per-episode metadata (see :class:`EpisodeData`), empty if none."""
+        row = self.episode(index)
+        return {k[len(META_PREFIX) :]: v for k, v in row.items() if k.startswith(META_PREFIX)}
+
     def stats(self) -> dict[str, Any]:
         p = self.root / "meta" / "stats.json"
         return json.loads(p.read_text()) if p.exists() else {}
@@ -644,6 +653,10 @@ class LeRobotDataset:
         }
         row |= {k: pa.array([v]) for k, v in video_cols.items()}
         row |= _stats_columns(stats)
+        for k, v in (episode.meta or {}).items():
+            if not isinstance(v, (bool, int, float, str)):
+                raise DatasetError(f"episode metadata {k!r} is a {type(v).__name__}; int, float, bool or str")
+            row[f"{META_PREFIX}{k}"] = pa.array([v])
         row |= {"meta/episodes/chunk_index": pa.array([chunk]), "meta/episodes/file_index": pa.array([file])}
         final = self.root / EPISODES_PATH.format(chunk_index=chunk, file_index=file)
         tmp = _partial(final)

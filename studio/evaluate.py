@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import json
 import sys
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -43,16 +44,22 @@ def scripted_operator(run: TaskRun, loop: TeleopLoop, robot: str) -> CanSortingO
 
 
 def run_episode(
-    task: str, robot: str, seed: int, max_seconds: float | None = None, objects: int | None = None
+    task: str,
+    robot: str,
+    seed: int,
+    max_seconds: float | None = None,
+    objects: int | None = None,
+    layout: Sequence[tuple[str, float, float]] | None = None,
 ) -> EpisodeOutcome:
     """One scripted episode, headless, ticking the control loop in simulated time (``objects``:
-    a shorter episode than the task's)."""
+    a shorter episode than the task's; ``layout``: these objects at these spots, see
+    :meth:`TaskRun.reset`)."""
     spec_t = load_task(task)
     spec = load_robot(robot)
     backend = MujocoBackend(spec, spec_t.scene)
     loop = TeleopLoop(spec, backend)
-    run = TaskRun(spec_t, backend, robot, objects)
-    run.reset(seed)
+    run = TaskRun(spec_t, backend, robot, len(layout) if layout is not None else objects)
+    run.reset(seed, layout)
     loop.reset()
     op = scripted_operator(run, loop, robot)
     limit = max_seconds if max_seconds is not None else run.n_objects * spec_t.seconds_per_object

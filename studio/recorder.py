@@ -27,6 +27,7 @@ import queue
 import threading
 import time
 import uuid
+from collections.abc import Callable
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -144,15 +145,17 @@ def save_episode(
     hw: tuple[int, int],
     task: str,
     model: mujoco.MjModel | None = None,
+    meta: dict[str, Any] | None = None,
 ) -> tuple[int, float]:
     """Encode and write one episode (runs in the save process); returns its index and the
     seconds it took. Images come from the spool, or are rendered from each frame's simulator
-    state with ``model``. The spool is removed once the episode is committed."""
+    state with ``model``. ``meta``: the episode's metadata (:class:`EpisodeData`). The spool is
+    removed once the episode is committed."""
     t0 = time.perf_counter()
     ds = LeRobotDataset(root, features, fps, robot_type, extra_info)
     if spool is not None:
         images = np.memmap(spool, dtype=np.uint8, mode="r", shape=(n, 2, *hw, 3))
-        index = ds.append(EpisodeData(columns, images, task))
+        index = ds.append(EpisodeData(columns, images, task, meta=meta))
         del images
         with contextlib.suppress(OSError):
             os.unlink(spool)
@@ -171,6 +174,7 @@ def save_episode(
                     task,
                     render=lambda i: renderer.render(qpos_of_state(model, states[i])),
                     size=hw,
+                    meta=meta,
                 )
             )
         finally:
@@ -242,6 +246,7 @@ class Recorder:
         self._last_tick = -1
         self._gesture_frame: int | None = None
         self._end_at: int | None = None
+        self._meta: dict[str, Any] = {}
         self._draining = False
         self._pool: ProcessPoolExecutor | None = None
         self._futures: list[Future[tuple[int, float]]] = []
@@ -275,9 +280,9 @@ class Recorder:
         with self._lock:
             self.status.task = task
 
-    def start(self) -> None:
-        """Begin an episode. Raises DatasetError (and sets ``status.error``) if the dataset
-        directory cannot be written."""
+    def start(self, meta: dict[str, Any] | None = None) -> None:
+        """Begin an episode. ``meta``: values stored with it (see :meth:`annotate`). Raises
+        DatasetError (and sets ``status.error``) if the dataset directory cannot be written."""
         with self._lock:
             if self.status.state == "recording":
                 return
@@ -293,8 +298,15 @@ class Recorder:
             self._last_tick = -1
             self._gesture_frame = None
             self._end_at = None
+            self._meta = dict(meta or {})
             if self.gesture is not None:
                 self.gesture.reset()
+
+    def annotate(self, **meta: Any) -> None:
+        """Add values to the episode being recorded, stored in its row of meta/episodes as
+        ``studio/<key>`` columns (int, float, bool or str)."""
+        with self._lock:
+            self._meta.update(meta)
 
     def stop(self, keep: int | None = None) -> Future[tuple[int, float]] | None:
         """End the episode and save it in the background; returns the save's future (None if
@@ -330,6 +342,7 @@ class Recorder:
                 self.hw,
                 self.status.task,
                 self.model if spool is None else None,
+                dict(self._meta) or None,
             )
             self.status.saving += 1
             self._futures.append(fut)
@@ -464,12 +477,16 @@ def record_headless(
     recorder: Recorder,
     seconds: float,
     renderer: Any = None,
+    after_tick: Callable[[float], None] | None = None,
+    meta: dict[str, Any] | None = None,
 ) -> int:
     """Record one episode without threads: tick ``loop`` with ``operator(t)`` (sim time), the
     same path the live studio takes, step by step (tests, scripted collection). Frames are
     samples (the recorder renders them when saving) or, with ``renderer`` (a StereoRenderer),
-    rendered here and given with their images as a camera would. Returns the episode's frames."""
-    recorder.start()
+    rendered here and given with their images as a camera would. ``after_tick(t)`` runs after
+    each tick (a task judging the scene); ``meta`` goes with the episode. Returns the episode's
+    frames."""
+    recorder.start(meta)
     backend = loop.backend
     n = round(seconds * loop.config.rate)
     for i in range(n):
@@ -480,6 +497,8 @@ def record_headless(
             recorder.on_sample(s)
         elif s.tick % recorder.frame_every == 0:
             recorder.on_frame(s, renderer.render(backend.qpos_of(s.sim_state)), time.perf_counter())
+        if after_tick is not None:
+            after_tick(i * loop.dt)
         if recorder.status.state != "recording":
             break  # the ending gesture closed it
     recorder.stop()

@@ -14,6 +14,7 @@ judged per object; the episode's rate for a stage is successes over objects.
 from __future__ import annotations
 
 import sys
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -149,19 +150,44 @@ class TaskRun:
         self.results: list[ObjectResult] = []
         self.current: int = -1
         self._order: list[tuple[str, Kind]] = []
+        self._layout: list[tuple[str, float, float]] | None = None
 
     # -- episode --
-    def reset(self, seed: int) -> None:
-        """Park every object, draw the episode's order of objects, bring on the first."""
+    def reset(self, seed: int, layout: Sequence[tuple[str, float, float]] | None = None) -> None:
+        """Park every object, draw the episode's order of objects, bring on the first.
+
+        Args:
+            seed: the episode's seed (order of objects and where each appears).
+            layout: instead of drawing them, these objects in this order: (kind name, x, y) of
+                each, where it appears (m, world), e.g. a probe of one spot.
+        """
         rng = np.random.default_rng(seed)
         self._rng = rng
-        per = [
-            self.n_objects // 2 + (1 if k < self.n_objects % 2 else 0) for k in range(len(self.spec.kinds))
-        ]
-        order = [
-            (kind.objects[i], kind) for kind, n in zip(self.spec.kinds, per, strict=True) for i in range(n)
-        ]
-        rng.shuffle(order)
+        self._layout = list(layout) if layout is not None else None
+        if self._layout is not None:
+            kinds = {k.name: k for k in self.spec.kinds}
+            used = dict.fromkeys(kinds, 0)
+            order = []
+            for name, _, _ in self._layout:
+                if name not in kinds:
+                    raise TaskError(unknown(f"kind of task {self.spec.name}", name, sorted(kinds)))
+                if used[name] >= len(kinds[name].objects):
+                    raise TaskError(
+                        f"task {self.spec.name}: more than {used[name]} {name} objects in the layout"
+                    )
+                order.append((kinds[name].objects[used[name]], kinds[name]))
+                used[name] += 1
+        else:
+            per = [
+                self.n_objects // 2 + (1 if k < self.n_objects % 2 else 0)
+                for k in range(len(self.spec.kinds))
+            ]
+            order = [
+                (kind.objects[i], kind)
+                for kind, n in zip(self.spec.kinds, per, strict=True)
+                for i in range(n)
+            ]
+            rng.shuffle(order)
         self._order = order
         self.results = []
         self.current = -1
@@ -248,7 +274,10 @@ class TaskRun:
             return
         name, kind = self._order[self.current]
         (x0, x1), (y0, y1), z = self.spec.spawn
-        x, y = float(self._rng.uniform(x0, x1)), float(self._rng.uniform(y0, y1))
+        if self._layout is not None:
+            x, y = self._layout[self.current][1:]
+        else:
+            x, y = float(self._rng.uniform(x0, x1)), float(self._rng.uniform(y0, y1))
         self._place(name, (x, y, z))
         self._spawn_time = float(self.backend.data.time)
         self.results.append(ObjectResult(name, kind.name, (x, y), {s: False for s in self.spec.stages}))

@@ -1,0 +1,401 @@
+"""Collecting scripted demonstrations into a dataset, resumably, and checking them by replay.
+
+``studio collect`` records episodes of a task with its scripted operator through the same path
+a person's take: operator input (WebXR frames) -> retarget -> IK -> safety -> simulation, frames
+taken by the :class:`~studio.recorder.Recorder` from the loop's samples, the ending gesture
+closing each episode, images rendered from the recorded states when it is saved (they can be
+rendered again at any size later: ``studio render-dataset``).
+
+Episode ``i`` is reset with seed ``seed + i``. Each episode's row of ``meta/episodes`` carries
+its seed and its task outcome (``studio/seed``, ``studio/outcome``: JSON, one entry per object
+with its sub-stage successes; ``studio/advanced_at``: the simulated times at which the next
+object was brought on), written with the episode itself, so what is counted always has them.
+Rerunning the same command after a kill continues after the last complete episode (the dataset
+drops a half-written save when opened), so nothing is duplicated or lost beyond the episode in
+progress.
+
+:func:`verify` replays episodes from their recorded initial state with the recorded actions
+(:class:`~studio.replay.Replayer`), brings objects on at the recorded times and judges the
+replayed simulation with a fresh :class:`~studio.tasks.TaskRun`: the outcome must be the same.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, TextIO
+
+from studio.dataset import LeRobotDataset, studio_features
+from studio.errors import StudioError
+from studio.evaluate import scripted_operator
+from studio.recorder import Recorder, record_headless
+from studio.replay import Replayer
+from studio.robot import load_robot
+from studio.sim import MujocoBackend
+from studio.tasks import ObjectResult, TaskRun, load_task
+from studio.teleop import LoopConfig, TeleopLoop
+
+#: simulated seconds an episode may run beyond its objects' time (the ending gesture's hold)
+_ENDING_SECONDS = 5.0
+
+
+class CollectError(StudioError):
+    """A collection that cannot go on (a dataset of another robot, task or seed, ...)."""
+
+
+@dataclass(frozen=True)
+class CollectConfig:
+    """What ``studio collect`` records.
+
+    Args:
+        task: a task under scenes/ (a folder with task.toml).
+        robot: the robot.
+        episodes: how many episodes the dataset should hold when done.
+        seed: episode i is reset with seed + i.
+        dataset: the dataset directory (created, or continued if it holds fewer episodes).
+        objects: objects per episode (default: the task's number for this robot).
+        width, height: per-eye image size (px).
+        fps: frames per second recorded (divides ``rate``).
+        rate: control rate (Hz).
+    """
+
+    task: str = "can_sorting"
+    robot: str = "h1_inspire"
+    episodes: int = 10
+    seed: int = 0
+    dataset: Path = Path("datasets/collect")
+    objects: int | None = None
+    width: int = 320
+    height: int = 240
+    fps: int = 30
+    rate: float = 60.0
+
+    def __post_init__(self) -> None:
+        if self.episodes < 1:
+            raise CollectError(f"episodes {self.episodes}: collect at least one")
+        if self.objects is not None and self.objects < 1:
+            raise CollectError(f"objects {self.objects}: at least one per episode")
+        if not (16 <= self.width <= 4096 and 16 <= self.height <= 4096):
+            raise CollectError(f"image size {self.width}x{self.height} must be within 16..4096")
+        if self.fps < 1 or abs(self.rate / self.fps - round(self.rate / self.fps)) > 1e-9:
+            raise CollectError(f"{self.fps} fps does not divide the control rate {self.rate} Hz")
+
+    @property
+    def frame_every(self) -> int:
+        return round(self.rate / self.fps)
+
+
+@dataclass(frozen=True)
+class CollectedEpisode:
+    """One episode recorded by :func:`collect`. seconds: simulated; wall: seconds it took to
+    simulate (its save runs meanwhile in the background). ended_by_gesture: False if the
+    episode ran out of time before the ending gesture closed it."""
+
+    index: int
+    seed: int
+    objects: list[ObjectResult]
+    frames: int
+    seconds: float
+    wall: float
+    ended_by_gesture: bool
+
+
+def _results_json(results: list[ObjectResult]) -> str:
+    return json.dumps(
+        [
+            {"object": r.object, "kind": r.kind, "spawned_at": list(r.spawned_at), "stages": r.stages}
+            for r in results
+        ]
+    )
+
+
+def outcome_of(meta: dict[str, Any]) -> list[ObjectResult]:
+    """The task outcome stored with an episode (its ``studio/outcome`` column)."""
+    return [
+        ObjectResult(o["object"], o["kind"], (o["spawned_at"][0], o["spawned_at"][1]), dict(o["stages"]))
+        for o in json.loads(meta["outcome"])
+    ]
+
+
+def _summary(results: list[ObjectResult], stages: tuple[str, ...]) -> str:
+    n = len(results)
+    return " ".join(f"{s} {sum(r.stages[s] for r in results)}/{n}" for s in stages)
+
+
+def _clock(s: float) -> str:
+    s = max(0, round(s))
+    return f"{s // 3600}:{s // 60 % 60:02d}:{s % 60:02d}" if s >= 3600 else f"{s // 60}:{s % 60:02d}"
+
+
+class _Progress:
+    """A one-line progress bar on a terminal (carriage return), one line per update elsewhere."""
+
+    def __init__(self, out: TextIO | None, total: int, first: int) -> None:
+        self.out, self.total, self.first = out, total, first
+        self.t0 = time.perf_counter()
+        self.tty = bool(out is not None and out.isatty())
+
+    def update(self, done: int, note: str = "") -> None:
+        if self.out is None:
+            return
+        elapsed = time.perf_counter() - self.t0
+        ran = done - self.first
+        eta = elapsed / ran * (self.total - done) if ran > 0 else float("nan")
+        width = 24
+        fill = round(width * done / self.total)
+        bar = "#" * fill + "-" * (width - fill)
+        eta_s = _clock(eta) if ran > 0 else "?"
+        line = f"[{bar}] {done}/{self.total} episodes  elapsed {_clock(elapsed)}  ETA {eta_s}  {note}"
+        if self.tty:
+            self.out.write("\r" + line.ljust(110))
+        else:
+            self.out.write(line + "\n")
+        self.out.flush()
+
+    def close(self) -> None:
+        if self.out is not None and self.tty:
+            self.out.write("\n")
+            self.out.flush()
+
+
+def _studio_info(ds: LeRobotDataset) -> dict[str, Any]:
+    meta = ds.info.get("studio")
+    if not isinstance(meta, dict):
+        raise CollectError(f"{ds.root} was not recorded by the studio (no robot and scene in meta/info.json)")
+    return meta
+
+
+def _check_existing(root: Path, config: CollectConfig, objects: int, scene: str) -> int:
+    """The number of complete episodes a dataset holds that this collection continues (0 for a
+    new one); raises CollectError where it would not be the same collection."""
+    if not (root / "meta" / "info.json").exists():
+        return 0
+    ds = LeRobotDataset(root)
+    ds.repair()
+    info = _studio_info(ds)
+    where = f"{root} was recorded"
+    if info.get("robot") != config.robot:
+        raise CollectError(
+            f"{where} with robot {info.get('robot')!r}, not {config.robot!r}: collect into it with "
+            f"--robot {info.get('robot')} or use another --dataset"
+        )
+    if info.get("scene") != scene:
+        raise CollectError(f"{where} in scene {info.get('scene')!r}; task {config.task} uses {scene!r}")
+    c = info.get("collect")
+    if not isinstance(c, dict):
+        raise CollectError(
+            f"{where} by hand (no collection settings in meta/info.json); use another --dataset"
+        )
+    for key, want in (("task", config.task), ("objects", objects)):
+        if c.get(key) != want:
+            raise CollectError(f"{where} with {key} {c.get(key)!r}, this collection's is {want!r}")
+    if ds.fps != config.fps:
+        raise CollectError(f"{where} at {ds.fps} fps; continue it with --fps {ds.fps}")
+    h, w = ds.features["observation.images.left"]["shape"][:2]
+    if (w, h) != (config.width, config.height):
+        raise CollectError(f"{where} at {w}x{h} per eye; continue it with --width {w} --height {h}")
+    for i in range(ds.num_episodes):
+        seed = ds.episode_meta(i).get("seed")
+        if seed != config.seed + i:
+            hint = f"; rerun with --seed {seed - i}" if isinstance(seed, int) else ""
+            raise CollectError(f"{where} with seed {seed} for episode {i}, not {config.seed + i}{hint}")
+    return ds.num_episodes
+
+
+def collect(config: CollectConfig, progress: TextIO | None = sys.stderr) -> list[CollectedEpisode]:
+    """Record episodes until the dataset holds ``config.episodes``; returns those recorded now.
+
+    Raises:
+        CollectError, TaskError, RobotSpecError: for an unknown task or robot, or a dataset that
+            is not this collection's.
+    """
+    task = load_task(config.task)
+    spec = load_robot(config.robot)
+    objects = config.objects if config.objects is not None else task.objects(spec.name)
+    if spec.name not in task.grasps:
+        raise CollectError(
+            f"task {task.name} has no scripted operator for {spec.name}; robots: {', '.join(sorted(task.grasps))}"
+        )
+    root = config.dataset.expanduser()
+    scene = task.scene.parent.name
+    first = _check_existing(root, config, objects, scene)
+    if first >= config.episodes:
+        if progress is not None:
+            print(
+                f"{root} already holds {first} episodes (asked for {config.episodes}): nothing to do",
+                file=progress,
+            )
+        return []
+    backend = MujocoBackend(spec, task.scene)
+    hw = (config.height, config.width)
+    recorder = Recorder(
+        root,
+        studio_features(spec.action_names, hw, backend.state_size),
+        config.fps,
+        hw,
+        frame_every=config.frame_every,
+        robot_type=spec.name,
+        extra_info={
+            "studio": {
+                "robot": spec.name,
+                "scene": scene,
+                "control_rate": config.rate,
+                "camera": {"fovx_deg": spec.camera.fovx_deg, "fovy_deg": spec.camera.fovy_deg},
+                "collect": {
+                    "task": task.name,
+                    "objects": objects,
+                    "seed": config.seed,
+                    "operator": "scripted",
+                },
+            }
+        },
+        task=task.description or task.name,
+        end_gesture=True,
+        model=backend.model,
+    )
+    bar = _Progress(progress, config.episodes, first)
+    if progress is not None and first:
+        print(
+            f"{root}: {first} episodes there, continuing with episode {first} (seed {config.seed + first})",
+            file=progress,
+        )
+    bar.update(first, "starting")
+    out: list[CollectedEpisode] = []
+    try:
+        for i in range(first, config.episodes):
+            out.append(_collect_one(config, task, spec, backend, recorder, objects, i))
+            while recorder.status.saving > 1:  # at most one episode waits for its save
+                time.sleep(0.1)
+            if recorder.status.error:
+                raise CollectError(recorder.status.error)
+            e = out[-1]
+            note = f"last: seed {e.seed} {_summary(e.objects, task.stages)}, saving {recorder.status.saving}"
+            bar.update(i + 1, note)
+        recorder.wait_saved(timeout=3600)
+        if recorder.status.error:
+            raise CollectError(recorder.status.error)
+    finally:
+        recorder.close()
+        bar.close()
+    return out
+
+
+def _collect_one(
+    config: CollectConfig,
+    task: Any,
+    spec: Any,
+    backend: MujocoBackend,
+    recorder: Recorder,
+    objects: int,
+    index: int,
+) -> CollectedEpisode:
+    """One episode from a fresh scene and loop (so that it depends on its seed alone)."""
+    seed = config.seed + index
+    t0 = time.perf_counter()
+    backend.reset()
+    loop = TeleopLoop(spec, backend, LoopConfig(rate=config.rate))
+    run = TaskRun(task, backend, spec.name, objects)
+    run.reset(seed)
+    loop.reset()
+    op = scripted_operator(run, loop, spec.name)
+    advanced: list[float] = []
+    last_t = [0.0]
+
+    def judge(t: float) -> None:
+        last_t[0] = t
+        if run.done:
+            return
+        run.step(advance=False)
+        if op.finished_plan(t):
+            run.next_object()
+            advanced.append(float(backend.data.time))
+            recorder.annotate(outcome=_results_json(run.results), advanced_at=json.dumps(advanced))
+
+    frames = record_headless(
+        loop,
+        op,
+        recorder,
+        objects * task.seconds_per_object + _ENDING_SECONDS,
+        after_tick=judge,
+        meta={"seed": seed, "outcome": _results_json([]), "advanced_at": "[]"},
+    )
+    return CollectedEpisode(
+        index,
+        seed,
+        list(run.results),
+        frames,
+        last_t[0],
+        time.perf_counter() - t0,
+        recorder.gesture is not None and recorder.gesture.since is not None,
+    )
+
+
+@dataclass(frozen=True)
+class ReplayCheck:
+    """An episode's recorded outcome and the outcome judged on its replay."""
+
+    index: int
+    seed: int
+    recorded: list[ObjectResult]
+    replayed: list[ObjectResult]
+
+    @property
+    def same(self) -> bool:
+        def key(rs: list[ObjectResult]) -> list[tuple[str, dict[str, bool]]]:
+            return [(r.object, r.stages) for r in rs]
+
+        return key(self.recorded) == key(self.replayed)
+
+
+def verify(
+    dataset: str | Path, episodes: list[int] | None = None, progress: TextIO | None = None
+) -> list[ReplayCheck]:
+    """Replay collected episodes in simulation and judge each replay with the task again.
+
+    Each replay starts from the episode's recorded first state and sends its recorded actions;
+    objects come on at the recorded simulated times, drawn from the episode's seed as when it
+    was collected.
+    """
+    ds = LeRobotDataset(dataset)
+    info = _studio_info(ds)
+    c = info.get("collect")
+    if not isinstance(c, dict):
+        raise CollectError(f"{dataset} was not collected by `studio collect` (no task outcome to compare)")
+    task = load_task(str(c["task"]))
+    spec = load_robot(str(info["robot"]))
+    backend = MujocoBackend(spec, task.scene)
+    which = list(range(ds.num_episodes)) if episodes is None else episodes
+    out = []
+    for k, i in enumerate(which):
+        meta = ds.episode_meta(i)
+        run = TaskRun(task, backend, spec.name, int(c["objects"]))
+        run.reset(int(meta["seed"]))
+        rep = Replayer(ds, i, backend, float(info.get("control_rate", 60.0)))
+        rep.seek(0)
+        pending = list(json.loads(meta["advanced_at"]))
+        half_step = 0.5 * backend.timestep
+        for _ in range(len(rep)):
+            rep.step()
+            if run.done:
+                continue
+            run.step(advance=False)
+            while pending and backend.data.time >= pending[0] - half_step:
+                run.next_object()
+                pending.pop(0)
+        while pending and not run.done:  # brought on after the last frame was taken
+            run.next_object()
+            pending.pop(0)
+        check = ReplayCheck(i, int(meta["seed"]), outcome_of(meta), list(run.results))
+        out.append(check)
+        if progress is not None:
+            print(
+                f"replay {k + 1}/{len(which)} episode {i} (seed {check.seed}): recorded "
+                f"{_summary(check.recorded, task.stages)}, replayed {_summary(check.replayed, task.stages)}: "
+                + ("same" if check.same else "DIFFERENT"),
+                file=progress,
+                flush=True,
+            )
+    return out
