@@ -130,9 +130,13 @@ def eval(
     seed: int = 0,
     operator: str = "scripted",
     out: Path = Path("eval"),
+    heatmap: bool = False,
+    cells: int = 4,
+    trials: int = 5,
 ) -> None:
     """Run seeded episodes of a task and print the success rate per sub-stage (the paper's table);
-    writes OUT/results.json and OUT/results.csv.
+    writes OUT/results.json and OUT/results.csv. With --heatmap: pick success over where the
+    object appears instead (the paper's generalisation figure), OUT/heatmap.png and heatmap.json.
 
     Args:
         task: a task under scenes/ (a folder with task.toml).
@@ -141,11 +145,22 @@ def eval(
         seed: episode i is reset with seed + i.
         operator: "scripted" (policy checkpoints come with the policy issue).
         out: where the results go.
+        heatmap: one-object trials over a grid of cells of the spawn area, instead of episodes.
+        cells: the heatmap grid is cells x cells.
+        trials: heatmap trials a cell, each at a random point of its cell.
     """
     from studio.evaluate import evaluate, format_table
 
     if operator != "scripted":
         raise StudioError(f"unknown operator {operator!r}; operators: scripted")
+    if heatmap:
+        from studio.heatmap import format_heatmap
+        from studio.heatmap import heatmap as run_heatmap
+
+        hm = run_heatmap(task, robot, cells, trials, seed, out)
+        print(format_heatmap(hm))
+        print(f"wrote {out / 'heatmap.png'} and {out / 'heatmap.json'}")
+        return
     result = evaluate(task, robot, episodes, seed, out)
     print(format_table(result))
     print(f"wrote {out / 'results.json'} and {out / 'results.csv'}")

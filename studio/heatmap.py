@@ -1,0 +1,199 @@
+"""Pick success over where the object appears: the paper's generalisation heatmap.
+
+The task's spawn rectangle is cut into ``cells x cells`` cells (can sorting: 12 x 12 cm, 4 x 4
+cells of 3 cm). Each trial is a one-object episode with the object at a seeded random point
+inside its cell, the scripted operator working through the whole stack; a cell's figure is its
+trials' pick success rate. Colours alternate between trials (and cells) so that both hands get
+as many trials.
+
+Drawn as a top view with the robot's forward direction (+x) up and its left (+y) to the left,
+as the robot sees the table.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any, TextIO
+
+import cv2
+import numpy as np
+
+from studio.errors import StudioError
+from studio.evaluate import run_episode
+from studio.tasks import TaskSpec, load_task
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One trial: cell (row along x, col along y, both from the low end), its index in the
+    cell, the object's kind, where it appears (m, world) and the episode's seed."""
+
+    row: int
+    col: int
+    k: int
+    kind: str
+    x: float
+    y: float
+    seed: int
+
+
+def cell_edges(spec: TaskSpec, cells: int) -> tuple[np.ndarray, np.ndarray]:
+    """Edges of the cells along x and y, (cells + 1,) each (m)."""
+    if cells < 1:
+        raise StudioError(f"cells {cells}: at least one")
+    (x0, x1), (y0, y1), _ = spec.spawn
+    return np.linspace(x0, x1, cells + 1), np.linspace(y0, y1, cells + 1)
+
+
+def trials(spec: TaskSpec, cells: int = 4, per_cell: int = 5, seed: int = 0) -> list[Trial]:
+    """The trials of a heatmap, deterministic for a seed: each at a uniform random point of its
+    cell, drawn from its own seed (seed, row, col, k), so that a cell's trials do not change when
+    the grid's other cells or the trial count do."""
+    if per_cell < 1:
+        raise StudioError(f"trials per cell {per_cell}: at least one")
+    xe, ye = cell_edges(spec, cells)
+    kinds = [k.name for k in spec.kinds]
+    out = []
+    for r in range(cells):
+        for c in range(cells):
+            for k in range(per_cell):
+                ss = np.random.SeedSequence([seed, r, c, k])
+                rng = np.random.default_rng(ss)
+                x = float(rng.uniform(xe[r], xe[r + 1]))
+                y = float(rng.uniform(ye[c], ye[c + 1]))
+                kind = kinds[(r * cells + c + k) % len(kinds)]
+                out.append(Trial(r, c, k, kind, x, y, int(ss.generate_state(1)[0])))
+    return out
+
+
+def heatmap(
+    task: str,
+    robot: str,
+    cells: int = 4,
+    per_cell: int = 5,
+    seed: int = 0,
+    out: Path | None = None,
+    progress: TextIO | None = sys.stderr,
+) -> dict[str, Any]:
+    """Run every trial; returns (and writes to ``out`` as heatmap.json and heatmap.png) the pick
+    rate of each cell. ``rates[r][c]``: row r along x (forward), col c along y (left)."""
+    spec = load_task(task)
+    spec.objects(robot)  # a robot the task knows
+    xe, ye = cell_edges(spec, cells)
+    done = []
+    for i, t in enumerate(trials(spec, cells, per_cell, seed)):
+        o = run_episode(task, robot, t.seed, layout=[(t.kind, t.x, t.y)])
+        stages = o.objects[0].stages
+        done.append({**asdict(t), **stages})
+        if progress is not None:
+            print(
+                f"trial {i + 1}/{cells * cells * per_cell}: cell ({t.row}, {t.col}) {t.kind} at "
+                f"({100 * t.x:.1f}, {100 * t.y:.1f}) cm: "
+                + ", ".join(f"{s} {'yes' if v else 'no'}" for s, v in stages.items()),
+                file=progress,
+                flush=True,
+            )
+    rates = [
+        [float(np.mean([d["pick"] for d in done if d["row"] == r and d["col"] == c])) for c in range(cells)]
+        for r in range(cells)
+    ]
+    result: dict[str, Any] = {
+        "task": task,
+        "robot": robot,
+        "operator": "scripted",
+        "stage": "pick",
+        "cells": cells,
+        "trials_per_cell": per_cell,
+        "seed": seed,
+        "x_edges_m": xe.tolist(),
+        "y_edges_m": ye.tolist(),
+        "rates": rates,
+        "pick": float(np.mean([d["pick"] for d in done])),
+        "place": float(np.mean([d["place"] for d in done])) if "place" in spec.stages else None,
+        "trials": done,
+    }
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "heatmap.json").write_text(json.dumps(result, indent=2))
+        if not cv2.imwrite(str(out / "heatmap.png"), draw(result)):
+            raise StudioError(f"could not write {out / 'heatmap.png'}")
+    return result
+
+
+def format_heatmap(result: dict[str, Any]) -> str:
+    """The rates as a table: rows from far (large x) to near, columns from left (large y)."""
+    xe, ye, n = result["x_edges_m"], result["y_edges_m"], result["cells"]
+    cols = [f"y {100 * ye[c + 1]:+.0f}..{100 * ye[c]:+.0f}" for c in reversed(range(n))]
+    lines = [f"{'x (cm)':>10s} " + " ".join(f"{h:>11s}" for h in cols)]
+    for r in reversed(range(n)):
+        cells = " ".join(f"{100 * result['rates'][r][c]:10.0f}%" for c in reversed(range(n)))
+        lines.append(f"{100 * xe[r]:4.0f}..{100 * xe[r + 1]:<4.0f} {cells}")
+    lines.append(
+        f"(pick success, {result['trials_per_cell']} trials a cell, {n * n * result['trials_per_cell']} in all: "
+        f"pick {100 * result['pick']:.0f} %"
+        + (f", place {100 * result['place']:.0f} %)" if result["place"] is not None else ")")
+    )
+    return "\n".join(lines)
+
+
+def _colour(rate: float) -> tuple[int, int, int]:
+    """Red (0) through yellow (0.5) to green (1), BGR."""
+    a = min(1.0, max(0.0, rate))
+    r = 220 if a < 0.5 else round(220 * (1 - a) * 2)
+    g = round(200 * a * 2) if a < 0.5 else 200
+    return (60, g, r)
+
+
+def _text(img: np.ndarray, s: str, centre: tuple[int, int], scale: float, thick: int = 1) -> None:
+    font = cv2.FONT_HERSHEY_SIMPLEX
+    (w, h), _ = cv2.getTextSize(s, font, scale, thick)
+    cv2.putText(
+        img, s, (centre[0] - w // 2, centre[1] + h // 2), font, scale, (20, 20, 20), thick, cv2.LINE_AA
+    )
+
+
+def draw(result: dict[str, Any], cell_px: int = 110) -> np.ndarray:
+    """The heatmap as a BGR image: top view, robot forward (+x) up, its left (+y) to the left."""
+    n = result["cells"]
+    xe, ye = result["x_edges_m"], result["y_edges_m"]
+    left, top, right, bottom = 110, 70, 130, 90
+    W, H = left + n * cell_px + right, top + n * cell_px + bottom
+    img = np.full((H, W, 3), 255, np.uint8)
+    per = result["trials_per_cell"]
+    for r in range(n):
+        for c in range(n):
+            rate = result["rates"][r][c]
+            x0 = left + (n - 1 - c) * cell_px  # large y (the robot's left) on the left
+            y0 = top + (n - 1 - r) * cell_px  # large x (forward) at the top
+            cv2.rectangle(img, (x0, y0), (x0 + cell_px, y0 + cell_px), _colour(rate), -1)
+            cv2.rectangle(img, (x0, y0), (x0 + cell_px, y0 + cell_px), (90, 90, 90), 1)
+            _text(img, f"{100 * rate:.0f}%", (x0 + cell_px // 2, y0 + cell_px // 2 - 8), 0.8, 2)
+            _text(img, f"{round(rate * per)}/{per}", (x0 + cell_px // 2, y0 + cell_px // 2 + 22), 0.5)
+    # axes: x (forward) along the left side, y (left) along the bottom, in cm
+    for r in range(n + 1):
+        yy = top + (n - r) * cell_px
+        cv2.line(img, (left - 6, yy), (left, yy), (0, 0, 0), 1)
+        _text(img, f"{100 * xe[r]:.0f}", (left - 26, yy), 0.5)
+    for c in range(n + 1):
+        xx = left + (n - c) * cell_px
+        cv2.line(img, (xx, top + n * cell_px), (xx, top + n * cell_px + 6), (0, 0, 0), 1)
+        _text(img, f"{100 * ye[c]:+.0f}" if ye[c] else "0", (xx, top + n * cell_px + 20), 0.5)
+    _text(img, "y (cm, robot's left +)", (left + n * cell_px // 2, top + n * cell_px + 48), 0.55)
+    label = np.full((24, n * cell_px, 3), 255, np.uint8)
+    _text(label, "x (cm, forward from the robot)", (n * cell_px // 2, 12), 0.55)
+    img[top : top + n * cell_px, 18:42] = np.rot90(label)  # the x label reads bottom to top
+    # the robot's forward direction, beside the grid
+    ax = left + n * cell_px + 65
+    cv2.arrowedLine(
+        img, (ax, top + n * cell_px - 10), (ax, top + 30), (0, 0, 0), 2, cv2.LINE_AA, tipLength=0.08
+    )
+    _text(img, "forward", (ax, top + 12), 0.5)
+    _text(img, "robot", (ax, top + n * cell_px + 12), 0.5)
+    _text(img, "(x = 0)", (ax, top + n * cell_px + 32), 0.45)
+    title = f"{result['task']} on {result['robot']}: pick success ({per} trials a cell)"
+    _text(img, title, (W // 2, 24), 0.6, 1)
+    _text(img, f"overall pick {100 * result['pick']:.0f} %, seed {result['seed']}", (W // 2, 48), 0.5)
+    return img

@@ -1,0 +1,151 @@
+"""Collecting scripted demonstrations: through the whole stack into a dataset, resumable without
+duplicates, each episode replaying to the outcome it recorded; the pick heatmap's trials."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from studio.cli import main
+from studio.collect import CollectConfig, CollectError, ReplayCheck, collect, outcome_of, verify
+from studio.dataset import DATA_PATH, LeRobotDataset
+from studio.errors import RobotSpecError
+from studio.heatmap import cell_edges, draw, heatmap, trials
+from studio.tasks import ObjectResult, TaskError, load_task
+
+H1 = "h1_inspire"
+SMALL = {"width": 64, "height": 48}
+
+
+def _config(root: Path, **kw) -> CollectConfig:
+    return CollectConfig(**{"robot": H1, "episodes": 1, "objects": 1, "dataset": root, **SMALL, **kw})
+
+
+@pytest.fixture(scope="module")
+def one_can(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A collected dataset: one H1 episode of one can."""
+    root = tmp_path_factory.mktemp("collect") / "ds"
+    collect(_config(root), progress=None)
+    return root
+
+
+def test_a_collected_episode_replays_to_the_same_outcome(tmp_path: Path):
+    """Two cans on H1: the episode stores its seed and per-can outcome, and its replay from the
+    recorded initial state, judged again by the task, ends the same."""
+    root = tmp_path / "ds"
+    (ep,) = collect(_config(root, objects=2, seed=3), progress=None)
+    assert ep.ended_by_gesture and len(ep.objects) == 2
+    ds = LeRobotDataset(root)
+    meta = ds.episode_meta(0)
+    assert meta["seed"] == 3
+    stored = outcome_of(meta)
+    assert [(r.object, r.stages) for r in stored] == [(r.object, r.stages) for r in ep.objects]
+    assert len(json.loads(meta["advanced_at"])) == 2
+    (check,) = verify(root)
+    assert check.same, (check.recorded, check.replayed)
+    assert all(r.stages["pick"] for r in check.replayed), "the scripted operator picks both cans"
+    # the comparison does tell outcomes apart
+    other = [
+        ObjectResult(r.object, r.kind, r.spawned_at, {**r.stages, "pick": not r.stages["pick"]})
+        for r in stored
+    ]
+    assert not ReplayCheck(0, 3, stored, other).same
+
+
+def test_collect_resumes_after_an_interruption_without_duplicates(one_can: Path, tmp_path: Path):
+    root = tmp_path / "ds"
+    shutil.copytree(one_can, root)
+    first = LeRobotDataset(root).frames(0)
+    # what a save killed half-way leaves: the next episode's data file and a partial video
+    (root / DATA_PATH.format(chunk_index=0, file_index=1)).write_bytes(b"half a parquet file")
+    part = root / "videos/observation.images.left/chunk-000/file-001.mp4.partial"
+    part.write_bytes(b"half a video")
+    (done,) = collect(_config(root, episodes=2), progress=None)
+    assert done.index == 1 and done.seed == 1
+    ds = LeRobotDataset(root)
+    assert ds.num_episodes == 2 and [ds.episode_meta(i)["seed"] for i in range(2)] == [0, 1]
+    for k, v in first.items():
+        np.testing.assert_array_equal(ds.frames(0)[k], v, err_msg=k)
+    assert not part.exists()
+    assert collect(_config(root, episodes=2), progress=None) == [], "a complete dataset is left as it is"
+    # resumed or not, an episode depends on its seed alone
+    straight = tmp_path / "straight"
+    collect(_config(straight, seed=1), progress=None)
+    a, b = LeRobotDataset(straight).frames(0), ds.frames(1)
+    for k in ("action", "observation.state", "sim.state"):
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+
+
+def test_collect_refuses_what_is_not_the_same_collection(one_can: Path, tmp_path: Path):
+    with pytest.raises(CollectError, match=r"robot 'h1_inspire', not 'gr1_gripper'.*--robot h1_inspire"):
+        collect(_config(one_can, robot="gr1_gripper", episodes=2), progress=None)
+    with pytest.raises(CollectError, match=r"seed 0 for episode 0, not 5; rerun with --seed 0"):
+        collect(_config(one_can, seed=5, episodes=2), progress=None)
+    with pytest.raises(CollectError, match=r"objects 1, this collection's is 2"):
+        collect(_config(one_can, objects=2, episodes=2), progress=None)
+    with pytest.raises(CollectError, match=r"--width 64 --height 48"):
+        collect(_config(one_can, episodes=2, width=96), progress=None)
+    with pytest.raises(CollectError, match=r"--fps 30"):
+        collect(_config(one_can, episodes=2, fps=15), progress=None)
+    by_hand = tmp_path / "by_hand"
+    shutil.copytree(one_can, by_hand)
+    info = json.loads((by_hand / "meta/info.json").read_text())
+    del info["studio"]["collect"]
+    (by_hand / "meta/info.json").write_text(json.dumps(info))
+    with pytest.raises(CollectError, match=r"by hand"):
+        collect(_config(by_hand, episodes=2), progress=None)
+    with pytest.raises(CollectError, match=r"not collected"):
+        verify(by_hand)
+    with pytest.raises(TaskError, match=r"tasks: .*can_sorting"):
+        collect(_config(tmp_path / "x", task="no_such_task"), progress=None)
+    with pytest.raises(RobotSpecError, match=r"robots: .*h1_inspire"):
+        collect(_config(tmp_path / "x", robot="nao"), progress=None)
+    with pytest.raises(CollectError, match=r"does not divide"):
+        _config(tmp_path / "x", fps=25)
+    assert not (tmp_path / "x").exists()
+
+
+def test_cli_collect_names_the_error(capsys: pytest.CaptureFixture[str], tmp_path: Path):
+    assert main(["collect", "--task", "no_such_task", "--dataset", str(tmp_path / "x")]) == 2
+    assert "unknown task 'no_such_task'" in capsys.readouterr().err
+
+
+def test_heatmap_trials_fall_inside_their_cells_and_repeat_for_a_seed():
+    spec = load_task("can_sorting")
+    xe, ye = cell_edges(spec, 4)
+    np.testing.assert_allclose(np.diff(xe), 0.03)
+    np.testing.assert_allclose(np.diff(ye), 0.03)
+    ts = trials(spec, 4, 5, seed=0)
+    assert len(ts) == 80 and len({(t.row, t.col) for t in ts}) == 16
+    for t in ts:
+        assert xe[t.row] <= t.x <= xe[t.row + 1] and ye[t.col] <= t.y <= ye[t.col + 1], t
+    assert [t.kind for t in ts].count("red") == 40, "both hands get as many trials"
+    assert ts == trials(spec, 4, 5, seed=0)
+    other = trials(spec, 4, 5, seed=1)
+    assert all((a.x, a.y) != (b.x, b.y) for a, b in zip(ts, other, strict=True))
+    # a cell's trials stay where they are with more trials a cell
+    assert [t for t in trials(spec, 4, 6, seed=0) if t.k < 5] == ts
+    spread = np.array([(t.x - xe[t.row], t.y - ye[t.col]) for t in ts])
+    assert spread.min() >= 0 and spread.max() <= 0.03 and spread.std() > 0.005, "spread over the cells"
+
+
+def test_heatmap_runs_a_trial_through_the_stack_and_draws_it(tmp_path: Path):
+    hm = heatmap("can_sorting", H1, cells=1, per_cell=1, seed=0, out=tmp_path, progress=None)
+    assert hm["rates"] == [[1.0]] and hm["trials"][0]["pick"], "a can in the spawn square is picked"
+    saved = json.loads((tmp_path / "heatmap.json").read_text())
+    assert saved["rates"] == hm["rates"] and saved["x_edges_m"] == [0.38, 0.5]
+    import cv2
+
+    img = cv2.imread(str(tmp_path / "heatmap.png"))
+    assert img is not None and img.shape == draw(hm).shape
+    # colour follows the rate: a failed cell red, a good one green (BGR)
+    two = {**hm, "cells": 2, "rates": [[0.0, 1.0], [1.0, 0.0]], "x_edges_m": [0.38, 0.44, 0.5]}
+    two["y_edges_m"] = [-0.06, 0.0, 0.06]
+    im = draw(two, cell_px=100)
+    # the cell of row 0 (near), col 1 (left) is drawn bottom-left, row 0 col 0 bottom-right
+    bottom_left, bottom_right = im[70 + 150, 110 + 10], im[70 + 150, 110 + 190]
+    assert bottom_left[1] > bottom_left[2] and bottom_right[2] > bottom_right[1]
