@@ -173,9 +173,9 @@ def collect(
     seed: int = 0,
     dataset: Path = Path("datasets/collect"),
     objects: int | None = None,
-    width: int = 320,
-    height: int = 240,
-    fps: int = 30,
+    width: int = 160,
+    height: int = 120,
+    fps: int = 60,
     verify: bool = False,
 ) -> None:
     """Record scripted demonstrations of a task into a LeRobot v3 dataset.
@@ -183,7 +183,8 @@ def collect(
     The task's scripted operator works through the whole teleoperation stack, as a person would
     from a headset, and ends each episode with the ending gesture. Episode i uses seed + i and
     stores its seed and task outcome. Rerun the same command after an interruption: it goes on
-    after the last complete episode.
+    after the last complete episode. Images are small by default (every frame keeps its full
+    simulator state: `studio render-dataset` draws them again at any size).
 
     Args:
         task: a task under scenes/ (a folder with task.toml).
@@ -194,7 +195,9 @@ def collect(
         objects: objects per episode (default: the task's number for the robot).
         width: per-eye image width (px; re-render larger later with `studio render-dataset`).
         height: per-eye image height (px).
-        fps: frames recorded per second (divides the 60 Hz control rate).
+        fps: frames recorded per second: every control tick by default, so that a replay of the
+            recorded actions is exactly the demonstration (fewer: a replay holds each action
+            for several ticks and, contact being chaotic, may end differently).
         verify: then replay every episode in simulation and check it ends in the same outcome.
     """
     from studio.collect import CollectConfig

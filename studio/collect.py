@@ -17,6 +17,13 @@ progress.
 :func:`verify` replays episodes from their recorded initial state with the recorded actions
 (:class:`~studio.replay.Replayer`), brings objects on at the recorded times and judges the
 replayed simulation with a fresh :class:`~studio.tasks.TaskRun`: the outcome must be the same.
+
+Grasping and dropping cans onto cans is chaotic: a replay that differs from the recording by
+float32 rounding (1e-7) was measured to drift by centimetres within 30 s and to flip 1 to 4 of
+10 place outcomes an episode, at 30 fps (actions held two ticks) and even at 60. So a collection
+records what the robot got exactly: it starts each episode from a state rounded as the dataset
+stores it, sends commands rounded the same way, and records every control tick (``fps`` equal
+to the control rate, the default); its replay is then the demonstration itself, bit for bit.
 """
 
 from __future__ import annotations
@@ -27,6 +34,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
+
+import numpy as np
 
 from studio.dataset import LeRobotDataset, studio_features
 from studio.errors import StudioError
@@ -58,7 +67,8 @@ class CollectConfig:
         dataset: the dataset directory (created, or continued if it holds fewer episodes).
         objects: objects per episode (default: the task's number for this robot).
         width, height: per-eye image size (px).
-        fps: frames per second recorded (divides ``rate``).
+        fps: frames per second recorded (divides ``rate``; below it a replay holds each action
+            for several ticks and is no longer exact).
         rate: control rate (Hz).
     """
 
@@ -68,9 +78,9 @@ class CollectConfig:
     seed: int = 0
     dataset: Path = Path("datasets/collect")
     objects: int | None = None
-    width: int = 320
-    height: int = 240
-    fps: int = 30
+    width: int = 160
+    height: int = 120
+    fps: int = 60
     rate: float = 60.0
 
     def __post_init__(self) -> None:
@@ -101,6 +111,14 @@ class CollectedEpisode:
     seconds: float
     wall: float
     ended_by_gesture: bool
+
+
+class _StoredPrecision(MujocoBackend):
+    """The simulated robot, commanded with float32 values (what the dataset stores), so that a
+    replay of the recorded actions sends exactly what it got."""
+
+    def command(self, q: np.ndarray) -> None:
+        super().command(np.asarray(q, dtype=np.float32).astype(np.float64))
 
 
 def _results_json(results: list[ObjectResult]) -> str:
@@ -229,7 +247,7 @@ def collect(config: CollectConfig, progress: TextIO | None = sys.stderr) -> list
                 file=progress,
             )
         return []
-    backend = MujocoBackend(spec, task.scene)
+    backend = _StoredPrecision(spec, task.scene)
     hw = (config.height, config.width)
     recorder = Recorder(
         root,
@@ -299,6 +317,8 @@ def _collect_one(
     loop = TeleopLoop(spec, backend, LoopConfig(rate=config.rate))
     run = TaskRun(task, backend, spec.name, objects)
     run.reset(seed)
+    # the first state as the dataset stores it: where a replay starts
+    backend.set_sim_state(backend.sim_state().astype(np.float32).astype(np.float64))
     loop.reset()
     op = scripted_operator(run, loop, spec.name)
     advanced: list[float] = []

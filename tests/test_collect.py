@@ -89,7 +89,7 @@ def test_collect_refuses_what_is_not_the_same_collection(one_can: Path, tmp_path
         collect(_config(one_can, objects=2, episodes=2), progress=None)
     with pytest.raises(CollectError, match=r"--width 64 --height 48"):
         collect(_config(one_can, episodes=2, width=96), progress=None)
-    with pytest.raises(CollectError, match=r"--fps 30"):
+    with pytest.raises(CollectError, match=r"--fps 60"):
         collect(_config(one_can, episodes=2, fps=15), progress=None)
     by_hand = tmp_path / "by_hand"
     shutil.copytree(one_can, by_hand)
