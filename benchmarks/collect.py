@@ -40,6 +40,7 @@ def replay_check(root: Path) -> dict:
             "episode": c.index,
             "seed": c.seed,
             "same": c.same,
+            "state_error": c.state_error,
             **{f"{s}_recorded": sum(r.stages[s] for r in c.recorded) for s in stages},
             **{f"{s}_replayed": sum(r.stages[s] for r in c.replayed) for s in stages},
         }
@@ -58,6 +59,7 @@ def replay_check(root: Path) -> dict:
         ),
         "recorded_rates": {s: float(np.mean([r.stages[s] for r in objs])) for s in stages},
         "replay_s_per_episode": round(seconds / max(1, len(checks)), 1),
+        "max_state_error": max((c.state_error for c in checks), default=0.0),
         "per_episode": per,
     }
 
@@ -97,7 +99,8 @@ def main() -> None:
     print(
         f"{r['episodes']} episodes: replay reaches the recorded outcome in {r['same_outcome']}/{r['episodes']} "
         f"({r['objects_same']}/{r['objects']} objects); recorded pick {100 * r['recorded_rates']['pick']:.0f} %, "
-        f"place {100 * r['recorded_rates']['place']:.0f} %; {r['replay_s_per_episode']} s a replay"
+        f"place {100 * r['recorded_rates']['place']:.0f} %; replayed states within {r['max_state_error']:.1e} of "
+        f"the recording; {r['replay_s_per_episode']} s a replay"
     )
     if "collect" in out:
         c = out["collect"]

@@ -43,7 +43,7 @@ from studio.evaluate import scripted_operator
 from studio.recorder import Recorder, record_headless
 from studio.replay import Replayer
 from studio.robot import load_robot
-from studio.sim import MujocoBackend
+from studio.sim import MujocoBackend, qpos_of_state
 from studio.tasks import ObjectResult, TaskRun, load_task
 from studio.teleop import LoopConfig, TeleopLoop
 
@@ -355,12 +355,15 @@ def _collect_one(
 
 @dataclass(frozen=True)
 class ReplayCheck:
-    """An episode's recorded outcome and the outcome judged on its replay."""
+    """An episode's recorded outcome and the outcome judged on its replay. state_error: the
+    largest difference between the replayed and the recorded configuration over all frames
+    (every joint and free body coordinate; m, rad or quaternion units)."""
 
     index: int
     seed: int
     recorded: list[ObjectResult]
     replayed: list[ObjectResult]
+    state_error: float
 
     @property
     def same(self) -> bool:
@@ -397,24 +400,28 @@ def verify(
         rep.seek(0)
         pending = list(json.loads(meta["advanced_at"]))
         half_step = 0.5 * backend.timestep
-        for _ in range(len(rep)):
+        error = 0.0
+        for f in range(len(rep)):
             rep.step()
-            if run.done:
-                continue
-            run.step(advance=False)
-            while pending and backend.data.time >= pending[0] - half_step:
-                run.next_object()
-                pending.pop(0)
+            if not run.done:
+                run.step(advance=False)
+                while pending and backend.data.time >= pending[0] - half_step:
+                    run.next_object()
+                    pending.pop(0)
+            if f + 1 < len(rep):
+                q = qpos_of_state(backend.model, rep.states[f + 1])
+                error = max(error, float(np.abs(backend.data.qpos - q).max()))
         while pending and not run.done:  # brought on after the last frame was taken
             run.next_object()
             pending.pop(0)
-        check = ReplayCheck(i, int(meta["seed"]), outcome_of(meta), list(run.results))
+        check = ReplayCheck(i, int(meta["seed"]), outcome_of(meta), list(run.results), error)
         out.append(check)
         if progress is not None:
             print(
                 f"replay {k + 1}/{len(which)} episode {i} (seed {check.seed}): recorded "
                 f"{_summary(check.recorded, task.stages)}, replayed {_summary(check.replayed, task.stages)}: "
-                + ("same" if check.same else "DIFFERENT"),
+                + ("same" if check.same else "DIFFERENT")
+                + f" (states within {check.state_error:.1e})",
                 file=progress,
                 flush=True,
             )

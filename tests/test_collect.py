@@ -47,13 +47,14 @@ def test_a_collected_episode_replays_to_the_same_outcome(tmp_path: Path):
     assert len(json.loads(meta["advanced_at"])) == 2
     (check,) = verify(root)
     assert check.same, (check.recorded, check.replayed)
+    assert check.state_error < 1e-5, "the replay is the demonstration, to the dataset's float32"
     assert all(r.stages["pick"] for r in check.replayed), "the scripted operator picks both cans"
     # the comparison does tell outcomes apart
     other = [
         ObjectResult(r.object, r.kind, r.spawned_at, {**r.stages, "pick": not r.stages["pick"]})
         for r in stored
     ]
-    assert not ReplayCheck(0, 3, stored, other).same
+    assert not ReplayCheck(0, 3, stored, other, 0.0).same
 
 
 def test_collect_resumes_after_an_interruption_without_duplicates(one_can: Path, tmp_path: Path):
