@@ -134,9 +134,13 @@ def eval(
     operator: str = "scripted",
     out: Path = Path("eval"),
     device: str = "cpu",
+    heatmap: bool = False,
+    cells: int = 4,
+    trials: int = 5,
 ) -> None:
     """Run seeded episodes of a task and print the success rate per sub-stage (the paper's table);
-    writes OUT/results.json and OUT/results.csv.
+    writes OUT/results.json and OUT/results.csv. With --heatmap: pick success over where the
+    object appears instead (the paper's generalisation figure), OUT/heatmap.png and heatmap.json.
 
     Args:
         task: a task under scenes/ (a folder with task.toml).
@@ -146,11 +150,24 @@ def eval(
         operator: "scripted", or a policy checkpoint (a file, or a training folder's last.pt).
         out: where the results go.
         device: where a policy runs (cpu, cuda).
+        heatmap: one-object trials over a grid of cells of the spawn area, instead of episodes.
+        cells: the heatmap grid is cells x cells.
+        trials: heatmap trials a cell, each at a random point of its cell.
     """
     from studio.evaluate import evaluate, format_table
 
     if operator != "scripted" and not Path(operator).exists():
         raise StudioError(f"operator {operator!r} is neither 'scripted' nor a policy checkpoint")
+    if heatmap:
+        if operator != "scripted":
+            raise StudioError("the heatmap runs the scripted operator (policy heatmaps: not yet)")
+        from studio.heatmap import format_heatmap
+        from studio.heatmap import heatmap as run_heatmap
+
+        hm = run_heatmap(task, robot, cells, trials, seed, out)
+        print(format_heatmap(hm))
+        print(f"wrote {out / 'heatmap.png'} and {out / 'heatmap.json'}")
+        return
     result = evaluate(task, robot, episodes, seed, out, operator=operator, device=device)
     print(format_table(result))
     print(f"wrote {out / 'results.json'} and {out / 'results.csv'}")
@@ -223,6 +240,62 @@ def train(
         f"trained {summary['steps']} steps on {summary['frames']} frames in {summary['seconds']:.0f} s; "
         f"loss {summary['loss']:.4f}; checkpoint {summary['checkpoint']}"
     )
+
+
+def collect(
+    task: str = "can_sorting",
+    robot: str = DEFAULT_ROBOT,
+    episodes: int = 10,
+    seed: int = 0,
+    dataset: Path = Path("datasets/collect"),
+    objects: int | None = None,
+    width: int = 160,
+    height: int = 120,
+    fps: int = 60,
+    verify: bool = False,
+) -> None:
+    """Record scripted demonstrations of a task into a LeRobot v3 dataset.
+
+    The task's scripted operator works through the whole teleoperation stack, as a person would
+    from a headset, and ends each episode with the ending gesture. Episode i uses seed + i and
+    stores its seed and task outcome. Rerun the same command after an interruption: it goes on
+    after the last complete episode. Images are small by default (every frame keeps its full
+    simulator state: `studio render-dataset` draws them again at any size).
+
+    Args:
+        task: a task under scenes/ (a folder with task.toml).
+        robot: the robot.
+        episodes: how many episodes the dataset holds when done.
+        seed: episode i is reset with seed + i.
+        dataset: the dataset directory (created, or continued).
+        objects: objects per episode (default: the task's number for the robot).
+        width: per-eye image width (px; re-render larger later with `studio render-dataset`).
+        height: per-eye image height (px).
+        fps: frames recorded per second: every control tick by default, so that a replay of the
+            recorded actions is exactly the demonstration (fewer: a replay holds each action
+            for several ticks and, contact being chaotic, may end differently).
+        verify: then replay every episode in simulation and check it ends in the same outcome.
+    """
+    from studio.collect import CollectConfig
+    from studio.collect import collect as run_collect
+    from studio.collect import verify as verify_episodes
+    from studio.dataset import LeRobotDataset
+
+    cfg = CollectConfig(task, robot, episodes, seed, dataset, objects, width, height, fps)
+    done = run_collect(cfg)
+    n = LeRobotDataset(dataset).num_episodes
+    if done:
+        wall = np.array([e.wall for e in done])
+        print(
+            f"collected {len(done)} episodes into {dataset} ({n} in all): "
+            f"{wall.mean():.1f} s an episode to simulate (min {wall.min():.1f}, max {wall.max():.1f})"
+        )
+    if verify:
+        checks = verify_episodes(dataset, list(range(min(n, episodes))), progress=sys.stderr)
+        bad = [c.index for c in checks if not c.same]
+        print(f"replay reaches the recorded outcome in {len(checks) - len(bad)}/{len(checks)} episodes")
+        if bad:
+            raise StudioError(f"replayed outcome differs from the recorded one in episodes {bad}")
 
 
 def render_dataset(
@@ -357,6 +430,7 @@ def main(argv: list[str] | None = None) -> int:
         "replay": replay,
         "render-dataset": render_dataset,
         "eval": eval,
+        "collect": collect,
         "train": train,
     }
     try:

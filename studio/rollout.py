@@ -125,6 +125,7 @@ class Rollout:
         seq = -1
         try:
             while not self._stop.is_set():
+                cam.demand()  # the policy needs frames whether or not anyone watches
                 frame = cam.wait(seq, timeout=0.5)
                 if frame is None:
                     continue
@@ -162,7 +163,7 @@ class Rollout:
         if not self.record_corrections or rec.status.state == "recording":
             return
         try:
-            rec.start()  # MERGE: meta={"correction": True, "policy": Path(self.checkpoint).name}
+            rec.start(meta={"correction": True, "policy": Path(self.checkpoint).name})
             self._correcting = True
         except StudioError as e:
             self.error = f"correction not recorded: {e}"
