@@ -170,7 +170,7 @@ class TaskRun:
             order = []
             for name, _, _ in self._layout:
                 if name not in kinds:
-                    raise TaskError(unknown(f"kind of task {self.spec.name}", name, sorted(kinds)))
+                    raise TaskError(f"task {self.spec.name}: " + unknown("kind", name, sorted(kinds)))
                 if used[name] >= len(kinds[name].objects):
                     raise TaskError(
                         f"task {self.spec.name}: more than {used[name]} {name} objects in the layout"

@@ -100,3 +100,16 @@ def test_the_scripted_operator_sorts_through_the_whole_stack(spec: RobotSpec):
     assert len(o.objects) == 2
     assert all(r.stages["pick"] for r in o.objects), o.objects
     assert all(r.stages["place"] for r in o.objects), o.objects
+
+
+def test_a_layout_puts_the_objects_it_names_where_it_says(run: TaskRun):
+    run.reset(0, layout=[("green", 0.40, 0.05), ("red", 0.49, -0.05)])
+    name, kind = run.current_object()  # type: ignore[misc]
+    assert kind == "green" and run.results[0].spawned_at == (0.40, 0.05)
+    np.testing.assert_allclose(run._pos(name), (0.40, 0.05, run.spec.spawn[2]))
+    run.next_object()
+    assert run.current_object()[1] == "red" and run.results[1].spawned_at == (0.49, -0.05)  # type: ignore[index]
+    run.next_object()
+    assert run.done
+    with pytest.raises(TaskError, match=r"task can_sorting: unknown kind 'blue'; kinds: green, red"):
+        run.reset(0, layout=[("blue", 0.4, 0.0)])
