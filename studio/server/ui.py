@@ -202,9 +202,9 @@ class _ClientPanel:
         app = self.ui.app
         ckpt = None if self.pol_ckpt.value == "(none)" else str(self.pol_ckpt.value)
         cmd = {
-            "Start": "start",
-            "Stop": "stop",
-            "Reset": "reset",
+            "Start policy": "start",
+            "Stop policy": "stop",
+            "Reset scene": "reset",
             "Train": "train",
             "Stop training": "train_stop",
         }[what]
