@@ -76,7 +76,9 @@ def test_policy_panel_starts_a_rollout_that_turns_the_head(policy_server, browse
             timeout=20,
             what="the head to turn left",
         )
-        page.get_by_text("policy drives").first.wait_for(timeout=10000)
+        status = page.get_by_text("policy drives").first
+        status.wait_for(timeout=10000)
+        status.scroll_into_view_if_needed()
         time.sleep(0.5)
         ARTIFACTS.mkdir(exist_ok=True)
         page.screenshot(path=str(ARTIFACTS / "policy_panel.png"))
