@@ -17,12 +17,14 @@ from typing import Any
 
 import numpy as np
 
-from studio.errors import StudioError
+from studio.errors import StudioError, unknown
 from studio.robot import load_robot
-from studio.scripted import CanSortingOperator, Grasp
+from studio.scripted import CanSortingOperator, Grasp, HandoverGrasp, UnloadingOperator
 from studio.sim import MujocoBackend
 from studio.tasks import ObjectResult, TaskRun, load_task
 from studio.teleop import TeleopLoop
+
+SCRIPTED_OPERATORS = ("can_sorting", "unloading")
 
 
 @dataclass(frozen=True)
@@ -32,12 +34,25 @@ class EpisodeOutcome:
     seconds: float
 
 
-def scripted_operator(run: TaskRun, loop: TeleopLoop, robot: str) -> CanSortingOperator:
+def scripted_operator(run: TaskRun, loop: TeleopLoop, robot: str) -> CanSortingOperator | UnloadingOperator:
+    """The scripted operator the task names (``operator`` in its task.toml), with its grasp for
+    ``robot``."""
     g = run.spec.grasps.get(robot)
     if g is None:
         raise StudioError(
             f"task {run.spec.name} has no scripted grasp for {robot}; grasps: {', '.join(run.spec.grasps) or '(none)'}"
         )
+    if run.spec.operator == "unloading":
+        hand = HandoverGrasp(
+            take=tuple(g["take"]),
+            receive=tuple(g["receive"]),
+            point=tuple(g["point"]),
+            inset=float(g.get("inset", HandoverGrasp.inset)),
+            closure=float(g.get("closure", 1.0)),
+        )
+        return UnloadingOperator(run, loop, hand, giver=run.spec.hand_over[0])  # type: ignore[arg-type]
+    if run.spec.operator != "can_sorting":
+        raise StudioError(unknown("scripted operator", run.spec.operator, SCRIPTED_OPERATORS))
     grasp = Grasp(tuple(g["offset"]), float(g.get("closure", 1.0)), style=str(g.get("style", "side")))
     return CanSortingOperator(run, loop, grasp)
 

@@ -6,17 +6,20 @@ success it detects from the simulator state. :class:`TaskRun` plays one episode 
 ``reset(seed)`` arranges the scene, ``step()`` (between control ticks) detects sub-stage
 successes, brings on the next object, and says when the episode is over.
 
-One object is in play at a time (the paper's can sorting: "cans appear one at a time"). The
-stages ``pick`` (lifted off the table) and ``place`` (at rest inside its kind's region) are
-judged per object; the episode's rate for a stage is successes over objects.
+One object is in play at a time (the paper's can sorting: "cans appear one at a time"). Each
+stage is judged per object by one of a few detectors (``[success.judge]``): ``lifted`` (risen
+clear of where it appeared), ``handed_over`` (held by the receiving hand alone), ``placed`` (at
+rest inside its kind's region) and ``released`` (placed, and touched by no hand). Can sorting's
+``pick`` and ``place`` are ``lifted`` and ``placed``. The episode's rate for a stage is successes
+over objects. An object appears at a random point of a square, or in one of a few slots.
 """
 
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import mujoco
 import numpy as np
@@ -32,6 +35,12 @@ else:  # pragma: no cover
 
 class TaskError(StudioError):
     """A task definition that does not fit its scene, or an unknown task."""
+
+
+Judge = Literal["lifted", "handed_over", "placed", "released"]
+JUDGES: tuple[str, ...] = ("lifted", "handed_over", "placed", "released")
+#: Stages judged without a ``[success.judge]`` entry.
+DEFAULT_JUDGES: dict[str, str] = {"pick": "lifted", "place": "placed"}
 
 
 @dataclass(frozen=True)
@@ -67,6 +76,12 @@ class TaskSpec:
     lifted: float
     at_rest: float
     grasps: dict[str, dict[str, Any]]  # per robot, for scripted operators
+    # spawn in one of these (x, y) slots (m, world) instead of the square, drawn uniformly
+    slots: tuple[tuple[float, float], ...] = ()
+    judges: dict[str, str] = field(default_factory=lambda: dict(DEFAULT_JUDGES))  # stage -> detector
+    hand_over: tuple[str, str] = ("right", "left")  # handed_over: from this hand to that one
+    keep_placed: bool = True  # a placed object stays where it is when the next one comes
+    operator: str = "can_sorting"  # which scripted operator plays the task (studio/scripted.py)
 
     def objects(self, robot: str) -> int:
         if robot not in self.objects_per_episode:
@@ -86,6 +101,11 @@ def load_task(name: str, scenes_dir: Path = SCENES_DIR) -> TaskSpec:
     try:
         d: dict[str, Any] = tomllib.loads(path.read_text())
         spawn = d["spawn"]
+        slots = tuple((float(x), float(y)) for x, y in spawn.get("slots", ()))
+        if slots:  # the square is the slots' bounding box (for a reader of the spec)
+            spawn.setdefault("x", [min(x for x, _ in slots), max(x for x, _ in slots)])
+            spawn.setdefault("y", [min(y for _, y in slots), max(y for _, y in slots)])
+        judges = {**DEFAULT_JUDGES, **d["success"].get("judge", {})}
         spec = TaskSpec(
             name=str(d["name"]),
             description=str(d.get("description", "")),
@@ -101,14 +121,26 @@ def load_task(name: str, scenes_dir: Path = SCENES_DIR) -> TaskSpec:
             lifted=float(d["success"]["lifted"]),
             at_rest=float(d["success"]["at_rest"]),
             grasps={str(k): dict(v) for k, v in d.get("grasp", {}).items()},
+            slots=slots,
+            judges={s: str(judges[s]) for s in d["stages"] if s in judges},
+            hand_over=tuple(d["success"].get("hand_over", ("right", "left"))),
+            keep_placed=bool(d["episode"].get("keep_placed", True)),
+            operator=str(d.get("operator", "can_sorting")),
         )
     except (KeyError, TypeError, ValueError, tomllib.TOMLDecodeError) as e:
         raise TaskError(f"{path}: {type(e).__name__}: {e}") from e
     for k in spec.kinds:
         if k.target not in spec.regions:
             raise TaskError(unknown(f"region for kind {k.name}", k.target, sorted(spec.regions)))
-    if set(spec.stages) - {"pick", "place"}:
-        raise TaskError(f"{path}: stages {spec.stages}; known: pick, place")
+    for stage in spec.stages:
+        if stage not in spec.judges:
+            raise TaskError(
+                f"{path}: stage {stage!r} has no judge; add it to [success.judge] ({', '.join(JUDGES)})"
+            )
+        if spec.judges[stage] not in JUDGES:
+            raise TaskError(unknown(f"judge for stage {stage}", spec.judges[stage], JUDGES))
+    if len(spec.hand_over) != 2 or set(spec.hand_over) != {"left", "right"}:
+        raise TaskError(f'{path}: hand_over {spec.hand_over}; give the two hands, e.g. ["right", "left"]')
     return spec
 
 
@@ -138,9 +170,18 @@ class TaskRun:
                 if jid < 0:
                     raise TaskError(f"task {spec.name}: the scene has no free joint {name}_free")
                 self._adr[name] = (int(m.jnt_qposadr[jid]), int(m.jnt_dofadr[jid]))
+        n_kinds = len(spec.kinds)
         for kind in spec.kinds:
-            if len(kind.objects) < (self.n_objects + 1) // 2:
+            if len(kind.objects) < -(-self.n_objects // n_kinds):
                 raise TaskError(f"task {spec.name}: {self.n_objects} objects need more {kind.name} ones")
+        # geoms of each object and of each hand (the subtree of the body holding the hand's base
+        # site), for the detectors that look at contacts
+        self._object_geoms = {
+            name: _subtree_geoms(m, int(m.jnt_bodyid[m.joint(f"{name}_free").id])) for name in self._adr
+        }
+        self._hand_geoms = {
+            h.side: _subtree_geoms(m, int(m.site_bodyid[m.site(h.base_site).id])) for h in backend.spec.hands
+        }
         self._region_body = {
             k: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, r.body) for k, r in spec.regions.items()
         }
@@ -155,9 +196,8 @@ class TaskRun:
         """Park every object, draw the episode's order of objects, bring on the first."""
         rng = np.random.default_rng(seed)
         self._rng = rng
-        per = [
-            self.n_objects // 2 + (1 if k < self.n_objects % 2 else 0) for k in range(len(self.spec.kinds))
-        ]
+        n_kinds = len(self.spec.kinds)
+        per = [self.n_objects // n_kinds + (1 if k < self.n_objects % n_kinds else 0) for k in range(n_kinds)]
         order = [
             (kind.objects[i], kind) for kind, n in zip(self.spec.kinds, per, strict=True) for i in range(n)
         ]
@@ -191,17 +231,24 @@ class TaskRun:
             name, kind = self._order[self.current]
             res = self.results[-1]
             p = self._pos(name)
-            if not res.stages["pick"] and p[2] > self.spec.spawn[2] + self.spec.lifted:
-                res.stages["pick"] = True
             v = float(np.linalg.norm(d.qvel[self._adr[name][1] : self._adr[name][1] + 3]))
-            if self.inside(name, kind.target) and v < self.spec.at_rest:
-                res.stages["place"] = True
-            elif res.stages["place"] and not self.inside(name, kind.target):
-                res.stages["place"] = False  # it bounced out again
+            for stage in self.spec.stages:
+                judge = self.spec.judges[stage]
+                if judge == "lifted":
+                    if not res.stages[stage] and p[2] > self.spec.spawn[2] + self.spec.lifted:
+                        res.stages[stage] = True
+                elif judge == "handed_over":
+                    if not res.stages[stage] and self.held_by(name) == {self.spec.hand_over[1]}:
+                        res.stages[stage] = True
+                elif self.inside(name, kind.target) and v < self.spec.at_rest:
+                    if judge == "placed" or not self.held_by(name) & {"left", "right"}:
+                        res.stages[stage] = True
+                elif res.stages[stage] and not self.inside(name, kind.target):
+                    res.stages[stage] = False  # it bounced out again
             elapsed = float(d.time) - self._spawn_time
             gone = p[2] < 0.5  # fell off the table
             wrong = any(self.inside(name, k.target) for k in self.spec.kinds if k.target != kind.target)
-            over = res.stages["place"] or gone or elapsed > self.spec.seconds_per_object
+            over = res.stages[self.spec.stages[-1]] or gone or elapsed > self.spec.seconds_per_object
             if advance and (over or (wrong and v < 0.05)):
                 self._next()
 
@@ -215,6 +262,21 @@ class TaskRun:
         r = self.spec.regions[region]
         c = self.backend.data.xpos[self._region_body[region]]
         return bool(np.all(np.abs(self._pos(name) - c - np.array([0, 0, r.half[2]])) <= np.array(r.half)))
+
+    def held_by(self, name: str) -> set[str]:
+        """What object ``name`` touches now: "left" and "right" for the hands, "other" for
+        anything else (the table, a rack, another object, an arm)."""
+        d = self.backend.data
+        own = self._object_geoms[name]
+        out: set[str] = set()
+        for c in d.contact[: d.ncon]:
+            g1, g2 = int(c.geom1), int(c.geom2)
+            if (g1 in own) == (g2 in own):
+                continue
+            other = g2 if g1 in own else g1
+            side = next((s for s, gs in self._hand_geoms.items() if other in gs), None)
+            out.add(side if side is not None else "other")
+        return out
 
     def current_object(self) -> tuple[str, str] | None:
         if self.done or self.current < 0:
@@ -238,7 +300,7 @@ class TaskRun:
         if self.current >= 0 and self.current < len(self._order):
             # the judged object leaves the table (a placed one may stay in its bin)
             name, kind = self._order[self.current]
-            if not self.inside(name, kind.target):
+            if not (self.spec.keep_placed and self.inside(name, kind.target)):
                 k = self.spec.kinds.index(kind)
                 j = kind.objects.index(name)
                 o, step = self.spec.park_origin, self.spec.park_step
@@ -248,7 +310,19 @@ class TaskRun:
             return
         name, kind = self._order[self.current]
         (x0, x1), (y0, y1), z = self.spec.spawn
-        x, y = float(self._rng.uniform(x0, x1)), float(self._rng.uniform(y0, y1))
+        if self.spec.slots:
+            x, y = self.spec.slots[int(self._rng.integers(len(self.spec.slots)))]
+        else:
+            x, y = float(self._rng.uniform(x0, x1)), float(self._rng.uniform(y0, y1))
         self._place(name, (x, y, z))
         self._spawn_time = float(self.backend.data.time)
         self.results.append(ObjectResult(name, kind.name, (x, y), {s: False for s in self.spec.stages}))
+
+
+def _subtree_geoms(model: mujoco.MjModel, body: int) -> frozenset[int]:
+    """Ids of the geoms on ``body`` and every body below it."""
+    bodies = {body}
+    for b in range(body + 1, model.nbody):  # MuJoCo numbers a body after its parent
+        if int(model.body_parentid[b]) in bodies:
+            bodies.add(b)
+    return frozenset(g for g in range(model.ngeom) if int(model.geom_bodyid[g]) in bodies)
