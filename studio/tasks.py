@@ -138,7 +138,7 @@ def load_task(name: str, scenes_dir: Path = SCENES_DIR) -> TaskSpec:
                 f"{path}: stage {stage!r} has no judge; add it to [success.judge] ({', '.join(JUDGES)})"
             )
         if spec.judges[stage] not in JUDGES:
-            raise TaskError(unknown(f"judge for stage {stage}", spec.judges[stage], JUDGES))
+            raise TaskError(f"{path}: stage {stage!r}: " + unknown("judge", spec.judges[stage], JUDGES))
     if len(spec.hand_over) != 2 or set(spec.hand_over) != {"left", "right"}:
         raise TaskError(f'{path}: hand_over {spec.hand_over}; give the two hands, e.g. ["right", "left"]')
     return spec

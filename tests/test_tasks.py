@@ -2,13 +2,25 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import mujoco
 import numpy as np
 import pytest
 
 from studio.robot import RobotSpec
-from studio.sim import MujocoBackend
+from studio.sim import SCENES_DIR, MujocoBackend
 from studio.tasks import TaskError, TaskRun, list_tasks, load_task
+
+TASKS = ["can_sorting", "unloading"]
+
+
+def _task_run(task: str, spec: RobotSpec, objects: int | None = None) -> TaskRun:
+    """A run of ``task`` on ``spec``'s robot; skips robots the task is not made for."""
+    t = load_task(task)
+    if spec.name not in t.objects_per_episode:
+        pytest.skip(f"{task} is not defined for {spec.name}")
+    return TaskRun(t, MujocoBackend(spec, t.scene), spec.name, objects)
 
 
 @pytest.fixture
@@ -23,32 +35,71 @@ def _settle(run: TaskRun, seconds: float = 0.6) -> None:
 
 
 def test_tasks_load_and_name_what_is_valid():
-    assert "can_sorting" in list_tasks()
+    assert set(TASKS) <= set(list_tasks())
     t = load_task("can_sorting")
     assert t.stages == ("pick", "place") and t.objects("h1_inspire") == 10 and t.objects("gr1_gripper") == 6
+    assert t.judges == {"pick": "lifted", "place": "placed"} and t.operator == "can_sorting"
+    u = load_task("unloading")
+    assert u.stages == ("extract", "pass", "place") and u.objects("h1_inspire") == 4 and len(u.slots) == 4
+    assert u.judges == {"extract": "lifted", "pass": "handed_over", "place": "released"}
+    assert u.operator == "unloading" and not u.keep_placed
     with pytest.raises(TaskError, match=r"tasks: .*can_sorting"):
         load_task("no_such_task")
     with pytest.raises(TaskError, match=r"robot for task"):
         t.objects("nao")
+    with pytest.raises(TaskError, match=r"robot for task"):
+        u.objects("gr1_gripper")  # the issue's unloading is an H1 task
 
 
-def test_reset_is_deterministic_for_a_seed(spec: RobotSpec, run: TaskRun):
-    other = TaskRun(run.spec, MujocoBackend(spec, run.spec.scene), spec.name)
+def test_a_stage_without_a_known_judge_is_refused(tmp_path: Path):
+    text = (SCENES_DIR / "unloading" / "task.toml").read_text()
+    for bad, match in [
+        ('pass = "handed_over"', "stage 'pass': unknown judge 'waved'; judges: handed_over, lifted"),
+        ('extract = "lifted"', "stage 'extract' has no judge"),
+    ]:
+        folder = tmp_path / "unloading"
+        folder.mkdir(exist_ok=True)
+        (folder / "task.toml").write_text(text.replace(bad, 'pass = "waved"' if "pass" in bad else ""))
+        with pytest.raises(TaskError, match=match):
+            load_task("unloading", tmp_path)
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_reset_is_deterministic_for_a_seed(spec: RobotSpec, task: str):
+    run, other = _task_run(task, spec), _task_run(task, spec)
     run.reset(7)
     other.reset(7)
     np.testing.assert_array_equal(run.backend.data.qpos, other.backend.data.qpos)
     assert [o for o, _ in run._order] == [o for o, _ in other._order]
-    other.reset(8)
-    assert run.results[0].spawned_at != other.results[0].spawned_at
     kinds = [k.name for _, k in run._order]
-    assert len(kinds) == run.n_objects and kinds.count("red") == kinds.count("green")
+    assert len(kinds) == run.n_objects
+    n_kinds = len(run.spec.kinds)
+    assert all(
+        kinds.count(k.name) in (run.n_objects // n_kinds, -(-run.n_objects // n_kinds))
+        for k in run.spec.kinds
+    )
+
+    def spawns(r: TaskRun) -> list[tuple[float, float]]:
+        while not r.done:
+            r.next_object()
+        return [o.spawned_at for o in r.results]
+
+    other.reset(8)
+    seq7, seq8 = spawns(run), spawns(other)
+    assert seq7 != seq8
+    run.reset(7)
+    assert spawns(run) == seq7
+    if run.spec.slots:  # every tube stands in one of the rack's slots
+        assert set(seq7) <= set(run.spec.slots)
 
 
-def test_detectors_say_no_for_a_can_on_the_table(run: TaskRun):
+@pytest.mark.parametrize("task", TASKS)
+def test_detectors_say_no_for_an_object_where_it_appeared(spec: RobotSpec, task: str):
+    run = _task_run(task, spec)
     run.reset(0)
     _settle(run)
     run.step()
-    assert run.results[0].stages == {"pick": False, "place": False} and run.current == 0
+    assert run.results[0].stages == {s: False for s in run.spec.stages} and run.current == 0
 
 
 def test_pick_is_detected_when_the_can_is_lifted(run: TaskRun):
@@ -91,12 +142,102 @@ def test_an_episode_ends_after_every_can(run: TaskRun):
     assert run.done and run.rates() == {"pick": 0.0, "place": 1.0}
 
 
-def test_the_scripted_operator_sorts_through_the_whole_stack(spec: RobotSpec):
-    """Operator poses (WebXR frames) -> retarget -> IK -> safety -> sim: two cans picked and sorted
-    (the H1 hand from the bin's side, the GR-1 gripper from behind)."""
+@pytest.mark.parametrize("task", TASKS)
+def test_the_scripted_operator_works_through_the_whole_stack(spec: RobotSpec, task: str):
+    """Operator poses (WebXR frames) -> retarget -> IK -> safety -> sim: two objects through every
+    stage (can sorting: the H1 hand from the bin's side, the GR-1 gripper from behind the can;
+    unloading: out of the rack, handed over, set down on the spot)."""
     from studio.evaluate import run_episode
 
-    o = run_episode("can_sorting", spec.name, seed=0, objects=2)
+    if spec.name not in load_task(task).objects_per_episode:
+        pytest.skip(f"{task} is not defined for {spec.name}")
+    o = run_episode(task, spec.name, seed=0, objects=2)
     assert len(o.objects) == 2
-    assert all(r.stages["pick"] for r in o.objects), o.objects
-    assert all(r.stages["place"] for r in o.objects), o.objects
+    for stage in load_task(task).stages:
+        assert all(r.stages[stage] for r in o.objects), (stage, o.objects)
+
+
+# -- tube unloading: each detector says yes for a state set by hand, and no for a near miss --
+
+
+@pytest.fixture
+def unloading() -> TaskRun:
+    from studio.robot import load_robot
+
+    return _task_run("unloading", load_robot("h1_inspire"))
+
+
+def _tube(run: TaskRun) -> str:
+    return run.current_object()[0]  # type: ignore[index]
+
+
+@pytest.mark.parametrize("rise, extracted", [(0.10, True), (0.05, False)])
+def test_extract_needs_the_tube_clear_of_the_rack(unloading: TaskRun, rise: float, extracted: bool):
+    unloading.reset(1)
+    name = _tube(unloading)
+    a = unloading._adr[name][0]
+    unloading.backend.data.qpos[a + 2] += rise  # held up by hand, for the test (5 cm is still in its slot)
+    mujoco.mj_forward(unloading.backend.model, unloading.backend.data)
+    unloading.step()
+    assert unloading.results[0].stages == {"extract": extracted, "pass": False, "place": False}
+
+
+def _against_palm(run: TaskRun, name: str, side: str, gap: float = -0.001) -> np.ndarray:
+    """Put the tube along a hand's palm, on its palm side, ``gap`` from its surface (m; negative:
+    pressed in). Returns the tube's centre."""
+    m, d = run.backend.model, run.backend.data
+    body = m.body(f"{side}_hand").id
+    palm = next(
+        g for g in range(m.ngeom) if m.geom_bodyid[g] == body and m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX
+    )
+    R = d.geom_xmat[palm].reshape(3, 3)
+    c = d.geom_xpos[palm] - R[:, 2] * (m.geom_size[palm][2] + m.geom(name).size[0] + gap)
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(
+        q, np.column_stack([R[:, 2], R[:, 0], R[:, 1]]).reshape(-1)
+    )  # tube axis along the palm's width
+    qa = run._adr[name][0]
+    d.qpos[qa : qa + 3], d.qpos[qa + 3 : qa + 7] = c, q
+    mujoco.mj_forward(m, d)
+    return c
+
+
+@pytest.mark.parametrize(
+    "touching, handed", [(("left",), True), (("right",), False), (("left", "other"), False)]
+)
+def test_pass_needs_the_left_hand_alone(unloading: TaskRun, touching: tuple[str, ...], handed: bool):
+    unloading.reset(2)
+    name = _tube(unloading)
+    c = _against_palm(unloading, name, touching[0])
+    if "other" in touching:  # a second tube, parked, now leaning on this one
+        spare = next(o for o in unloading.spec.kinds[0].objects if o != name)
+        unloading._place(spare, (float(c[0]), float(c[1]), float(c[2]) - 0.029))
+    assert unloading.held_by(name) == set(touching)
+    unloading.step()
+    assert unloading.results[0].stages["pass"] is handed
+
+
+@pytest.mark.parametrize(
+    "where, placed", [("spot", True), ("beside", False), ("moving", False), ("held", False)]
+)
+def test_place_needs_the_tube_at_rest_on_the_spot_and_let_go(unloading: TaskRun, where: str, placed: bool):
+    unloading.reset(3)
+    name = _tube(unloading)
+    m, d = unloading.backend.model, unloading.backend.data
+    if where == "held":  # against the left palm, with the spot moved under it (a hand at home
+        c = _against_palm(unloading, name, "left")  # cannot reach the table)
+        m.body_pos[m.body("spot").id] = (c[0], c[1], c[2] - 0.05)
+        mujoco.mj_forward(m, d)
+        assert unloading.held_by(name) == {"left"} and unloading.inside(name, "spot")
+    else:
+        c = d.xpos[unloading._region_body["spot"]].copy()
+        dx = 0.1 if where == "beside" else 0.0
+        unloading._place(name, (float(c[0]) + dx, float(c[1]), float(c[2]) + 0.0755))  # standing upright
+        _settle(unloading, 0.4)
+        if where == "moving":
+            d.qvel[unloading._adr[name][1]] = 0.2  # sliding at 20 cm/s
+    unloading.step(advance=False)
+    assert unloading.results[0].stages["place"] is placed
+    unloading.step()
+    if placed:  # the next tube comes, and the placed one leaves the spot for it
+        assert unloading.current == 1 and not unloading.inside(name, "spot")
