@@ -56,6 +56,10 @@ class _Segment:
     look: np.ndarray
 
 
+#: One phase of a plan: (seconds, {hand index: (position, orientation, curl)}, point looked at).
+_Phase = tuple[float, dict[int, tuple[np.ndarray, np.ndarray, float]], np.ndarray]
+
+
 @dataclass
 class _PlannedOperator:
     """What the scripted operators share: a timed plan of wrist, hand and gaze segments per
@@ -86,6 +90,21 @@ class _PlannedOperator:
 
     def _plan_object(self, t: float) -> None:
         raise NotImplementedError
+
+    def _append(self, t: float, phases: list[_Phase]) -> None:
+        """Add phases to the plan from time ``t`` (when the plan so far is over), each hand going
+        on from where it is."""
+        cur = [self._targets[k].copy() for k in range(2)]
+        curl = [float(self._curls[k]) for k in range(2)]
+        t0 = t
+        for dur, moves, look in phases:
+            for k, (p, Rg, c) in moves.items():
+                goal = pose(Rg, p)
+                self._plan.append(
+                    _Segment(t0, t0 + dur, k, cur[k], goal, curl[k], c, np.asarray(look, float))
+                )
+                cur[k], curl[k] = goal, c
+            t0 += dur
 
     def __call__(self, t: float) -> OperatorInput:
         if self.run.done:
@@ -177,12 +196,7 @@ class CanSortingOperator(_PlannedOperator):
             (1.2, home[:3, 3], home[:3, :3], 0.0, np.array([0.5, 0.0, 0.9])),
         ]
         self._plan = []
-        cur, curl = self._targets[side].copy(), self._curls[side]
-        t0 = t
-        for dur, p, Rg, c, look in steps:
-            goal = pose(Rg, p)
-            self._plan.append(_Segment(t0, t0 + dur, side, cur, goal, curl, c, np.asarray(look, float)))
-            cur, curl, t0 = goal, c, t0 + dur
+        self._append(t, [(dur, {side: (p, Rg, c)}, look) for dur, p, Rg, c, look in steps])
 
 
 @dataclass(frozen=True)
@@ -265,9 +279,7 @@ class UnloadingOperator(_PlannedOperator):
         up = np.array([0.0, 0.0, 1.0])
         home = self._home
         C = g.closure
-        # (seconds, {hand: (position, orientation, curl)}, look at)
-        Phases = list[tuple[float, dict[int, tuple[np.ndarray, np.ndarray, float]], np.ndarray]]
-        phases: Phases
+        phases: list[_Phase]
         if self._part == 0:  # take it out and carry it, turning palm up, to the hand-over point
             hold = tube + take
             point = np.asarray(g.point)
@@ -323,15 +335,7 @@ class UnloadingOperator(_PlannedOperator):
                 (0.5, {recv: (placed + side_r + 0.06 * up, R[recv], 0.0)}, spot),
                 (1.2, {recv: (home[recv][:3, 3], home[recv][:3, :3], 0.0)}, np.array([0.5, 0.0, 0.9])),
             ]
-        cur = self._targets.copy()
-        curl = self._curls.copy()
-        t0 = t
-        for dur, moves, look in phases:
-            for k, (p, Rg, c) in moves.items():
-                goal = pose(Rg, p)
-                self._plan.append(_Segment(t0, t0 + dur, k, cur[k].copy(), goal, float(curl[k]), c, look))
-                cur[k], curl[k] = goal, c
-            t0 += dur
+        self._append(t, phases)
         self._part += 1
 
 

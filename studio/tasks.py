@@ -19,7 +19,7 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -37,7 +37,6 @@ class TaskError(StudioError):
     """A task definition that does not fit its scene, or an unknown task."""
 
 
-Judge = Literal["lifted", "handed_over", "placed", "released"]
 JUDGES: tuple[str, ...] = ("lifted", "handed_over", "placed", "released")
 #: Stages judged without a ``[success.judge]`` entry.
 DEFAULT_JUDGES: dict[str, str] = {"pick": "lifted", "place": "placed"}
@@ -238,10 +237,10 @@ class TaskRun:
                     if not res.stages[stage] and p[2] > self.spec.spawn[2] + self.spec.lifted:
                         res.stages[stage] = True
                 elif judge == "handed_over":
-                    if not res.stages[stage] and self.held_by(name) == {self.spec.hand_over[1]}:
+                    if not res.stages[stage] and self.touched_by(name) == {self.spec.hand_over[1]}:
                         res.stages[stage] = True
                 elif self.inside(name, kind.target) and v < self.spec.at_rest:
-                    if judge == "placed" or not self.held_by(name) & {"left", "right"}:
+                    if judge == "placed" or not self.touched_by(name) & {"left", "right"}:
                         res.stages[stage] = True
                 elif res.stages[stage] and not self.inside(name, kind.target):
                     res.stages[stage] = False  # it bounced out again
@@ -263,9 +262,9 @@ class TaskRun:
         c = self.backend.data.xpos[self._region_body[region]]
         return bool(np.all(np.abs(self._pos(name) - c - np.array([0, 0, r.half[2]])) <= np.array(r.half)))
 
-    def held_by(self, name: str) -> set[str]:
-        """What object ``name`` touches now: "left" and "right" for the hands, "other" for
-        anything else (the table, a rack, another object, an arm)."""
+    def touched_by(self, name: str) -> set[str]:
+        """What object ``name`` touches now (from the simulator's contacts): "left" and "right"
+        for the hands, "other" for anything else (the table, a rack, another object, an arm)."""
         d = self.backend.data
         own = self._object_geoms[name]
         out: set[str] = set()

@@ -212,7 +212,7 @@ def test_pass_needs_the_left_hand_alone(unloading: TaskRun, touching: tuple[str,
     if "other" in touching:  # a second tube, parked, now leaning on this one
         spare = next(o for o in unloading.spec.kinds[0].objects if o != name)
         unloading._place(spare, (float(c[0]), float(c[1]), float(c[2]) - 0.029))
-    assert unloading.held_by(name) == set(touching)
+    assert unloading.touched_by(name) == set(touching)
     unloading.step()
     assert unloading.results[0].stages["pass"] is handed
 
@@ -228,7 +228,7 @@ def test_place_needs_the_tube_at_rest_on_the_spot_and_let_go(unloading: TaskRun,
         c = _against_palm(unloading, name, "left")  # cannot reach the table)
         m.body_pos[m.body("spot").id] = (c[0], c[1], c[2] - 0.05)
         mujoco.mj_forward(m, d)
-        assert unloading.held_by(name) == {"left"} and unloading.inside(name, "spot")
+        assert unloading.touched_by(name) == {"left"} and unloading.inside(name, "spot")
     else:
         c = d.xpos[unloading._region_body["spot"]].copy()
         dx = 0.1 if where == "beside" else 0.0
