@@ -81,6 +81,9 @@ class TaskSpec:
     hand_over: tuple[str, str] = ("right", "left")  # handed_over: from this hand to that one
     keep_placed: bool = True  # a placed object stays where it is when the next one comes
     operator: str = "can_sorting"  # which scripted operator plays the task (studio/scripted.py)
+    held_for: float = (
+        0.0  # handed_over: for this long (s), so that a falling object brushing a hand is no pass
+    )
 
     def objects(self, robot: str) -> int:
         if robot not in self.objects_per_episode:
@@ -125,6 +128,7 @@ def load_task(name: str, scenes_dir: Path = SCENES_DIR) -> TaskSpec:
             hand_over=tuple(d["success"].get("hand_over", ("right", "left"))),
             keep_placed=bool(d["episode"].get("keep_placed", True)),
             operator=str(d.get("operator", "can_sorting")),
+            held_for=float(d["success"].get("held_for", 0.0)),
         )
     except (KeyError, TypeError, ValueError, tomllib.TOMLDecodeError) as e:
         raise TaskError(f"{path}: {type(e).__name__}: {e}") from e
@@ -188,6 +192,7 @@ class TaskRun:
             raise TaskError(f"task {spec.name}: a region's body is not in the scene")
         self.results: list[ObjectResult] = []
         self.current: int = -1
+        self._held_since: float | None = None  # since when the receiving hand alone holds the object
         self._order: list[tuple[str, Kind]] = []
 
     # -- episode --
@@ -237,7 +242,14 @@ class TaskRun:
                     if not res.stages[stage] and p[2] > self.spec.spawn[2] + self.spec.lifted:
                         res.stages[stage] = True
                 elif judge == "handed_over":
-                    if not res.stages[stage] and self.touched_by(name) == {self.spec.hand_over[1]}:
+                    if self.touched_by(name) != {self.spec.hand_over[1]}:
+                        self._held_since = None
+                    elif self._held_since is None:
+                        self._held_since = float(d.time)
+                    if (
+                        self._held_since is not None
+                        and float(d.time) - self._held_since >= self.spec.held_for
+                    ):
                         res.stages[stage] = True
                 elif self.inside(name, kind.target) and v < self.spec.at_rest:
                     if judge == "placed" or not self.touched_by(name) & {"left", "right"}:
@@ -315,6 +327,7 @@ class TaskRun:
             x, y = float(self._rng.uniform(x0, x1)), float(self._rng.uniform(y0, y1))
         self._place(name, (x, y, z))
         self._spawn_time = float(self.backend.data.time)
+        self._held_since = None
         self.results.append(ObjectResult(name, kind.name, (x, y), {s: False for s in self.spec.stages}))
 
 

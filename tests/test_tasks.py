@@ -213,8 +213,27 @@ def test_pass_needs_the_left_hand_alone(unloading: TaskRun, touching: tuple[str,
         spare = next(o for o in unloading.spec.kinds[0].objects if o != name)
         unloading._place(spare, (float(c[0]), float(c[1]), float(c[2]) - 0.029))
     assert unloading.touched_by(name) == set(touching)
+    d, held_for = unloading.backend.data, unloading.spec.held_for
+    assert held_for > 0
+    unloading.step()
+    assert not unloading.results[0].stages["pass"], "not on the first touch: it may be falling past"
+    d.time += held_for  # held so for a while
     unloading.step()
     assert unloading.results[0].stages["pass"] is handed
+
+
+def test_pass_is_not_a_brush_in_passing(unloading: TaskRun):
+    unloading.reset(2)
+    name = _tube(unloading)
+    d = unloading.backend.data
+    for _ in range(3):  # touching the left hand, then not, then again: never for long enough at once
+        _against_palm(unloading, name, "left")
+        unloading.step()
+        d.time += 0.6 * unloading.spec.held_for
+        unloading._place(name, (0.6, 0.0, 1.4))  # in mid-air, touching nothing
+        assert not unloading.touched_by(name)
+        unloading.step()
+    assert not unloading.results[0].stages["pass"]
 
 
 @pytest.mark.parametrize(
