@@ -285,7 +285,7 @@ class UnloadingOperator(_PlannedOperator):
             point = np.asarray(g.point)
             # where the tube will lie: turned with the hand, from its free end inward
             turn = up_R @ R[give].T
-            at_point = point - turn @ (-take)
+            at_point = point + turn @ take
             free = turn @ np.array([0.0, 0.0, -1.0])  # the tube's lower end, seen from its centre
             held = point + free * (half - g.inset) + receive
             phases = [
@@ -322,12 +322,10 @@ class UnloadingOperator(_PlannedOperator):
             ]
         else:  # set it down upright on the spot, let go, and go home
             spot = d.xpos[self.run._region_body[target]].copy()
-            below = half * abs(axis[2]) + radius * math.sqrt(
-                max(0.0, 1.0 - axis[2] ** 2)
-            )  # centre to lowest point
+            # from the tube's centre down to its lowest point, however it leans in the hand
+            below = half * abs(axis[2]) + radius * math.sqrt(max(0.0, 1.0 - axis[2] ** 2))
             grip = self._targets[recv][:3, 3] - tube  # where the hand holds it
             placed = spot + up * (below + g.drop) + grip
-            placed[:2] = spot[:2] + grip[:2]
             phases = [
                 (1.0, {recv: (placed, R[recv], C)}, spot),
                 (0.6, {recv: (placed, R[recv], 0.0)}, spot),
