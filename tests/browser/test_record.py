@@ -65,18 +65,18 @@ def test_record_panel_buttons_and_replay(rec_server, browser):
     try:
         take_control(page)
         n0 = record_status(rec_server)["episodes"]
-        page.get_by_role("button", name="Start").click()
+        page.get_by_role("button", name="Start", exact=True).click()
         rec_server.wait(lambda: record_status(rec_server)["state"] == "recording", what="recording")
         time.sleep(1.5)
-        page.get_by_role("button", name="Stop").click()
+        page.get_by_role("button", name="Stop", exact=True).click()
         rec_server.wait(
             lambda: record_status(rec_server)["episodes"] == n0 + 1, timeout=60, what="the episode saved"
         )
         # replay it: load, play, and the recorded feed shows beside the live one
         page.get_by_text("Replay", exact=True).first.click()  # open the folder
-        page.get_by_role("button", name="Load").click()
+        page.get_by_role("button", name="Load", exact=True).click()
         page.get_by_text("frame 1 /").first.wait_for(timeout=30000)
-        page.get_by_role("button", name="Play").click()
+        page.get_by_role("button", name="Play", exact=True).click()
         rec_server.wait(
             lambda: page.evaluate(
                 """() => [...document.querySelectorAll('img')].some(
@@ -88,7 +88,7 @@ def test_record_panel_buttons_and_replay(rec_server, browser):
         time.sleep(1.0)
         ARTIFACTS.mkdir(exist_ok=True)
         page.screenshot(path=str(ARTIFACTS / "replay_panel.png"))
-        page.get_by_role("button", name="Close").click()
+        page.get_by_role("button", name="Close", exact=True).click()
         rec_server.wait(
             lambda: rec_server.get("api/stats")["loop_hz"] > 30, timeout=20, what="teleop resumed"
         )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import time
 
 import numpy as np
@@ -21,17 +22,25 @@ def controller(server):
     return None if c is None else c["key"]
 
 
-def take_control(page) -> None:
+def take_control(page, timeout: float = 45.0) -> None:
+    """Click "Take control" until this page says it controls the robot. The button may turn
+    disabled between a check and a click (control granted meanwhile), so no single click is
+    waited on for long."""
     button = page.get_by_role("button", name="Take control")
     button.wait_for(timeout=30000)
-    if button.is_enabled():
-        button.click()
-    try:
-        page.get_by_text("You control the robot").wait_for(timeout=10000)
-    except Exception:
-        ARTIFACTS.mkdir(exist_ok=True)
-        page.screenshot(path=str(ARTIFACTS / "take_control_failed.png"))
-        raise
+    mine = page.get_by_text("You control the robot")
+    t_end = time.time() + timeout
+    while time.time() < t_end:
+        if mine.count() and mine.first.is_visible():
+            return
+        if button.is_enabled():
+            with contextlib.suppress(Exception):
+                button.click(timeout=2000)
+        with contextlib.suppress(Exception):
+            mine.first.wait_for(timeout=2000)
+    ARTIFACTS.mkdir(exist_ok=True)
+    page.screenshot(path=str(ARTIFACTS / "take_control_failed.png"))
+    raise AssertionError("this page never got control of the robot")
 
 
 def drag(page, x0: float, y0: float, dx: float, dy: float, steps: int = 12) -> None:
