@@ -9,6 +9,7 @@ sorting, pick 92 %, place 88 %).
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import sys
 from dataclasses import dataclass
@@ -17,9 +18,9 @@ from typing import Any
 
 import numpy as np
 
-from studio.errors import StudioError
+from studio.errors import StudioError, unknown
 from studio.robot import load_robot
-from studio.scripted import CanSortingOperator, Grasp
+from studio.scripted import OPERATORS, Grasp, PlannedOperator
 from studio.sim import MujocoBackend
 from studio.tasks import ObjectResult, TaskRun, load_task
 from studio.teleop import TeleopLoop
@@ -32,14 +33,30 @@ class EpisodeOutcome:
     seconds: float
 
 
-def scripted_operator(run: TaskRun, loop: TeleopLoop, robot: str) -> CanSortingOperator:
+def scripted_operator(run: TaskRun, loop: TeleopLoop, robot: str) -> PlannedOperator:
+    """The scripted operator the task names (its ``operator``), holding as its grasp for
+    ``robot`` says (``[grasp.<robot>]``: offset, closure and any other :class:`Grasp` field)."""
     g = run.spec.grasps.get(robot)
     if g is None:
         raise StudioError(
             f"task {run.spec.name} has no scripted grasp for {robot}; grasps: {', '.join(run.spec.grasps) or '(none)'}"
         )
-    grasp = Grasp(tuple(g["offset"]), float(g.get("closure", 1.0)), style=str(g.get("style", "side")))
-    return CanSortingOperator(run, loop, grasp)
+    cls = OPERATORS.get(run.spec.operator)
+    if cls is None:
+        raise StudioError(
+            unknown(f"scripted operator for task {run.spec.name}", run.spec.operator, sorted(OPERATORS))
+        )
+    fields = {f.name for f in dataclasses.fields(Grasp)}
+    if set(g) - fields:
+        raise StudioError(
+            f"task {run.spec.name}: unknown grasp field(s) {', '.join(sorted(set(g) - fields))}; fields: {', '.join(sorted(fields))}"
+        )
+    try:
+        kw: dict[str, Any] = {k: tuple(v) if isinstance(v, list) else v for k, v in g.items()}
+        grasp = Grasp(**kw)
+    except (TypeError, ValueError) as e:
+        raise StudioError(f"task {run.spec.name}: grasp for {robot}: {e}") from e
+    return cls(run, loop, grasp)
 
 
 def run_episode(

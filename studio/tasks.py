@@ -8,7 +8,9 @@ successes, brings on the next object, and says when the episode is over.
 
 One object is in play at a time (the paper's can sorting: "cans appear one at a time"). The
 stages ``pick`` (lifted off the table) and ``place`` (at rest inside its kind's region) are
-judged per object; the episode's rate for a stage is successes over objects.
+judged per object; the episode's rate for a stage is successes over objects. A kind may instead
+give each of its objects its own region (``targets``, the can insertion's set order of slots);
+its last stage is then called ``insert`` and may also ask for the object to stand upright.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import mujoco
 import numpy as np
@@ -36,11 +38,16 @@ class TaskError(StudioError):
 
 @dataclass(frozen=True)
 class Kind:
-    """A kind of object (a colour of can) and the region it must end in."""
+    """A kind of object (a colour of can) and the region it must end in; or, with ``targets``,
+    the region of each of its objects (``targets[j]`` for ``objects[j]``)."""
 
     name: str
     objects: tuple[str, ...]
     target: str
+    targets: tuple[str, ...] = ()
+
+    def target_of(self, name: str) -> str:
+        return self.targets[self.objects.index(name)] if self.targets else self.target
 
 
 @dataclass(frozen=True)
@@ -67,6 +74,14 @@ class TaskSpec:
     lifted: float
     at_rest: float
     grasps: dict[str, dict[str, Any]]  # per robot, for scripted operators
+    order: Literal["shuffled", "listed"] = "shuffled"  # objects in random order, or as listed
+    upright: float | None = None  # last stage: the object's axis within this of vertical (deg)
+    operator: str = "sorting"  # the scripted operator for this task (studio/scripted.py)
+
+    @property
+    def final_stage(self) -> str:
+        """The stage judged at rest in the target region (``place`` or ``insert``)."""
+        return self.stages[-1]
 
     def objects(self, robot: str) -> int:
         if robot not in self.objects_per_episode:
@@ -96,19 +111,32 @@ def load_task(name: str, scenes_dir: Path = SCENES_DIR) -> TaskSpec:
             spawn=(tuple(spawn["x"]), tuple(spawn["y"]), float(spawn["z"])),
             park_origin=tuple(d["park"]["origin"]),
             park_step=tuple(d["park"]["step"]),
-            kinds=tuple(Kind(k["name"], tuple(k["objects"]), k["target"]) for k in d["kinds"]),
+            kinds=tuple(
+                Kind(k["name"], tuple(k["objects"]), str(k.get("target", "")), tuple(k.get("targets", ())))
+                for k in d["kinds"]
+            ),
             regions={k: Region(v["body"], tuple(v["half"])) for k, v in d["regions"].items()},
             lifted=float(d["success"]["lifted"]),
             at_rest=float(d["success"]["at_rest"]),
             grasps={str(k): dict(v) for k, v in d.get("grasp", {}).items()},
+            order=d.get("order", "shuffled"),
+            upright=float(d["success"]["upright"]) if "upright" in d["success"] else None,
+            operator=str(d.get("operator", "sorting")),
         )
     except (KeyError, TypeError, ValueError, tomllib.TOMLDecodeError) as e:
         raise TaskError(f"{path}: {type(e).__name__}: {e}") from e
     for k in spec.kinds:
-        if k.target not in spec.regions:
-            raise TaskError(unknown(f"region for kind {k.name}", k.target, sorted(spec.regions)))
-    if set(spec.stages) - {"pick", "place"}:
-        raise TaskError(f"{path}: stages {spec.stages}; known: pick, place")
+        if k.targets and len(k.targets) != len(k.objects):
+            raise TaskError(
+                f"{path}: kind {k.name} has {len(k.objects)} objects but {len(k.targets)} targets"
+            )
+        for t in k.targets or (k.target,):
+            if t not in spec.regions:
+                raise TaskError(unknown(f"region for kind {k.name}", t, sorted(spec.regions)))
+    if spec.stages[:1] != ("pick",) or spec.final_stage not in ("place", "insert") or len(spec.stages) != 2:
+        raise TaskError(f"{path}: stages {spec.stages}; known: pick, then place or insert")
+    if spec.order not in ("shuffled", "listed"):
+        raise TaskError(f"{path}: unknown order {spec.order!r}; orders: listed, shuffled")
     return spec
 
 
@@ -120,6 +148,7 @@ class ObjectResult:
     kind: str
     spawned_at: tuple[float, float]
     stages: dict[str, bool]
+    target: str = ""
 
 
 class TaskRun:
@@ -139,7 +168,7 @@ class TaskRun:
                     raise TaskError(f"task {spec.name}: the scene has no free joint {name}_free")
                 self._adr[name] = (int(m.jnt_qposadr[jid]), int(m.jnt_dofadr[jid]))
         for kind in spec.kinds:
-            if len(kind.objects) < (self.n_objects + 1) // 2:
+            if len(kind.objects) < -(-self.n_objects // len(spec.kinds)):
                 raise TaskError(f"task {spec.name}: {self.n_objects} objects need more {kind.name} ones")
         self._region_body = {
             k: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, r.body) for k, r in spec.regions.items()
@@ -155,13 +184,13 @@ class TaskRun:
         """Park every object, draw the episode's order of objects, bring on the first."""
         rng = np.random.default_rng(seed)
         self._rng = rng
-        per = [
-            self.n_objects // 2 + (1 if k < self.n_objects % 2 else 0) for k in range(len(self.spec.kinds))
-        ]
+        n_k = len(self.spec.kinds)
+        per = [self.n_objects // n_k + (1 if k < self.n_objects % n_k else 0) for k in range(n_k)]
         order = [
             (kind.objects[i], kind) for kind, n in zip(self.spec.kinds, per, strict=True) for i in range(n)
         ]
-        rng.shuffle(order)
+        if self.spec.order == "shuffled":
+            rng.shuffle(order)
         self._order = order
         self.results = []
         self.current = -1
@@ -187,21 +216,23 @@ class TaskRun:
         if self.done:
             return
         d = self.backend.data
+        final = self.spec.final_stage
         with self.backend.lock:
             name, kind = self._order[self.current]
+            target = kind.target_of(name)
             res = self.results[-1]
             p = self._pos(name)
             if not res.stages["pick"] and p[2] > self.spec.spawn[2] + self.spec.lifted:
                 res.stages["pick"] = True
             v = float(np.linalg.norm(d.qvel[self._adr[name][1] : self._adr[name][1] + 3]))
-            if self.inside(name, kind.target) and v < self.spec.at_rest:
-                res.stages["place"] = True
-            elif res.stages["place"] and not self.inside(name, kind.target):
-                res.stages["place"] = False  # it bounced out again
+            if self.inside(name, target) and v < self.spec.at_rest and self._upright(name):
+                res.stages[final] = True
+            elif res.stages[final] and not self.inside(name, target):
+                res.stages[final] = False  # it bounced out again
             elapsed = float(d.time) - self._spawn_time
             gone = p[2] < 0.5  # fell off the table
-            wrong = any(self.inside(name, k.target) for k in self.spec.kinds if k.target != kind.target)
-            over = res.stages["place"] or gone or elapsed > self.spec.seconds_per_object
+            wrong = any(self.inside(name, r) for r in self.spec.regions if r != target)
+            over = res.stages[final] or gone or elapsed > self.spec.seconds_per_object
             if advance and (over or (wrong and v < 0.05)):
                 self._next()
 
@@ -215,6 +246,36 @@ class TaskRun:
         r = self.spec.regions[region]
         c = self.backend.data.xpos[self._region_body[region]]
         return bool(np.all(np.abs(self._pos(name) - c - np.array([0, 0, r.half[2]])) <= np.array(r.half)))
+
+    def tilt(self, name: str) -> float:
+        """The angle between the object's z axis and the vertical (deg)."""
+        a = self._adr[name][0]
+        x, y = self.backend.data.qpos[a + 4 : a + 6]  # of the quaternion w, x, y, z
+        return float(np.degrees(np.arccos(np.clip(1.0 - 2.0 * (x * x + y * y), -1.0, 1.0))))
+
+    def _upright(self, name: str) -> bool:
+        return self.spec.upright is None or self.tilt(name) <= self.spec.upright
+
+    def target(self) -> str | None:
+        """The region the object in play must end in."""
+        if self.done or self.current < 0:
+            return None
+        name, kind = self._order[self.current]
+        return kind.target_of(name)
+
+    def position(self, name: str) -> np.ndarray:
+        """World position (3,) of an object's centre (m)."""
+        return self._pos(name)
+
+    def half_height(self, name: str) -> float:
+        """Half the height of an upright object (m): its first geom's extent along its z axis."""
+        m = self.backend.model
+        g = int(m.body_geomadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)])
+        return float(m.geom_aabb[g][5])
+
+    def region_pos(self, region: str) -> np.ndarray:
+        """World position (3,) of a region's body origin (m)."""
+        return self.backend.data.xpos[self._region_body[region]].copy()
 
     def current_object(self) -> tuple[str, str] | None:
         if self.done or self.current < 0:
@@ -238,7 +299,7 @@ class TaskRun:
         if self.current >= 0 and self.current < len(self._order):
             # the judged object leaves the table (a placed one may stay in its bin)
             name, kind = self._order[self.current]
-            if not self.inside(name, kind.target):
+            if not self.inside(name, kind.target_of(name)):
                 k = self.spec.kinds.index(kind)
                 j = kind.objects.index(name)
                 o, step = self.spec.park_origin, self.spec.park_step
@@ -251,4 +312,5 @@ class TaskRun:
         x, y = float(self._rng.uniform(x0, x1)), float(self._rng.uniform(y0, y1))
         self._place(name, (x, y, z))
         self._spawn_time = float(self.backend.data.time)
-        self.results.append(ObjectResult(name, kind.name, (x, y), {s: False for s in self.spec.stages}))
+        stages = {s: False for s in self.spec.stages}
+        self.results.append(ObjectResult(name, kind.name, (x, y), stages, kind.target_of(name)))
