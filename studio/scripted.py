@@ -235,7 +235,7 @@ class CanInsertionOperator(PlannedOperator):
         slot = self.run.region_pos(self.run.target())  # type: ignore[arg-type]
         can = self.run.position(name)
         if part == 0:
-            self._side = 0 if slot[1] > 1e-6 or (abs(slot[1]) <= 1e-6 and can[1] >= 0) else 1
+            self._side = self._hand_for(slot, can)
         side = self._side
         s = 1.0 if side == 0 else -1.0
         g = self.grasp
@@ -276,6 +276,23 @@ class CanInsertionOperator(PlannedOperator):
                 (1.2, home[:3, 3], home[:3, :3], 0.0, np.array([0.5, 0.0, 0.9])),
             ],
         )
+
+    def _hand_for(self, slot: np.ndarray, can: np.ndarray) -> int:
+        """The hand on the slot's side; for a slot in the middle, the side whose neighbour in
+        the row is still empty (the hand works beside the can), else the can's side."""
+        if abs(slot[1]) > 1e-6:
+            return 0 if slot[1] > 0 else 1
+        final = self.run.spec.final_stage
+        filled = [
+            self.run.region_pos(r.target)
+            for r in self.run.results[:-1]
+            if r.stages[final] and r.target in self.run.spec.regions
+        ]
+        row = [p for p in filled if abs(p[0] - slot[0]) < 0.02]
+        left, right = any(p[1] > slot[1] for p in row), any(p[1] < slot[1] for p in row)
+        if left != right:
+            return 1 if left else 0
+        return 0 if can[1] >= 0 else 1
 
 
 #: The scripted operator for a task's ``operator`` (``task.toml``).

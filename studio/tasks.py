@@ -247,11 +247,16 @@ class TaskRun:
         c = self.backend.data.xpos[self._region_body[region]]
         return bool(np.all(np.abs(self._pos(name) - c - np.array([0, 0, r.half[2]])) <= np.array(r.half)))
 
+    def axis(self, name: str) -> np.ndarray:
+        """The object's z axis (3,) in world coordinates (a can's axis)."""
+        R = np.zeros(9)
+        a = self._adr[name][0]
+        mujoco.mju_quat2Mat(R, self.backend.data.qpos[a + 3 : a + 7])
+        return R.reshape(3, 3)[:, 2].copy()
+
     def tilt(self, name: str) -> float:
         """The angle between the object's z axis and the vertical (deg)."""
-        a = self._adr[name][0]
-        x, y = self.backend.data.qpos[a + 4 : a + 6]  # of the quaternion w, x, y, z
-        return float(np.degrees(np.arccos(np.clip(1.0 - 2.0 * (x * x + y * y), -1.0, 1.0))))
+        return float(np.degrees(np.arccos(np.clip(self.axis(name)[2], -1.0, 1.0))))
 
     def _upright(self, name: str) -> bool:
         return self.spec.upright is None or self.tilt(name) <= self.spec.upright
