@@ -9,6 +9,7 @@ sorting, pick 92 %, place 88 %).
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import sys
 from collections.abc import Sequence
@@ -20,12 +21,10 @@ import numpy as np
 
 from studio.errors import StudioError, unknown
 from studio.robot import load_robot
-from studio.scripted import CanSortingOperator, Grasp, HandoverGrasp, UnloadingOperator
+from studio.scripted import OPERATORS, PlannedOperator
 from studio.sim import MujocoBackend
 from studio.tasks import ObjectResult, TaskRun, load_task
 from studio.teleop import TeleopLoop
-
-SCRIPTED_OPERATORS = ("can_sorting", "unloading")
 
 
 @dataclass(frozen=True)
@@ -35,27 +34,31 @@ class EpisodeOutcome:
     seconds: float
 
 
-def scripted_operator(run: TaskRun, loop: TeleopLoop, robot: str) -> CanSortingOperator | UnloadingOperator:
-    """The scripted operator the task names (``operator`` in its task.toml), with its grasp for
-    ``robot``."""
+def scripted_operator(run: TaskRun, loop: TeleopLoop, robot: str) -> PlannedOperator:
+    """The scripted operator the task names (its ``operator``: :data:`studio.scripted.OPERATORS`),
+    holding as its grasp for ``robot`` says (``[grasp.<robot>]``: any field of the operator's
+    grasp type, :class:`~studio.scripted.Grasp` or :class:`~studio.scripted.HandoverGrasp`)."""
     g = run.spec.grasps.get(robot)
     if g is None:
         raise StudioError(
             f"task {run.spec.name} has no scripted grasp for {robot}; grasps: {', '.join(run.spec.grasps) or '(none)'}"
         )
-    if run.spec.operator == "unloading":
-        hand = HandoverGrasp(
-            take=tuple(g["take"]),
-            receive=tuple(g["receive"]),
-            point=tuple(g["point"]),
-            inset=float(g.get("inset", HandoverGrasp.inset)),
-            closure=float(g.get("closure", 1.0)),
+    cls = OPERATORS.get(run.spec.operator)
+    if cls is None:
+        raise StudioError(
+            unknown(f"scripted operator for task {run.spec.name}", run.spec.operator, sorted(OPERATORS))
         )
-        return UnloadingOperator(run, loop, hand, giver=run.spec.hand_over[0])  # type: ignore[arg-type]
-    if run.spec.operator != "can_sorting":
-        raise StudioError(unknown("scripted operator", run.spec.operator, SCRIPTED_OPERATORS))
-    grasp = Grasp(tuple(g["offset"]), float(g.get("closure", 1.0)), style=str(g.get("style", "side")))
-    return CanSortingOperator(run, loop, grasp)
+    fields = {f.name for f in dataclasses.fields(cls.grasp_type)}
+    if set(g) - fields:
+        raise StudioError(
+            f"task {run.spec.name}: unknown grasp field(s) {', '.join(sorted(set(g) - fields))}; fields: {', '.join(sorted(fields))}"
+        )
+    try:
+        kw: dict[str, Any] = {k: tuple(v) if isinstance(v, list) else v for k, v in g.items()}
+        grasp = cls.grasp_type(**kw)
+    except (TypeError, ValueError) as e:
+        raise StudioError(f"task {run.spec.name}: grasp for {robot}: {e}") from e
+    return cls(run, loop, grasp)
 
 
 def run_episode(

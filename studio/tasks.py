@@ -9,9 +9,12 @@ successes, brings on the next object, and says when the episode is over.
 One object is in play at a time (the paper's can sorting: "cans appear one at a time"). Each
 stage is judged per object by one of a few detectors (``[success.judge]``): ``lifted`` (risen
 clear of where it appeared), ``handed_over`` (held by the receiving hand alone), ``placed`` (at
-rest inside its kind's region) and ``released`` (placed, and touched by no hand). Can sorting's
-``pick`` and ``place`` are ``lifted`` and ``placed``. The episode's rate for a stage is successes
-over objects. An object appears at a random point of a square, or in one of a few slots.
+rest inside its region) and ``released`` (placed, and touched by no hand). Can sorting's
+``pick`` and ``place`` are ``lifted`` and ``placed``, can insertion's ``pick`` and ``insert``
+too. The episode's rate for a stage is successes over objects. An object appears at a random
+point of a square, or in one of a few slots. A kind may give each of its objects its own region
+(``targets``, the can insertion's set order of slots, with ``order = "listed"``), and the
+stages judged at rest in a region may also ask for the object to stand upright (``upright``).
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import mujoco
 import numpy as np
@@ -40,16 +43,21 @@ class TaskError(StudioError):
 
 JUDGES: tuple[str, ...] = ("lifted", "handed_over", "placed", "released")
 #: Stages judged without a ``[success.judge]`` entry.
-DEFAULT_JUDGES: dict[str, str] = {"pick": "lifted", "place": "placed"}
+DEFAULT_JUDGES: dict[str, str] = {"pick": "lifted", "place": "placed", "insert": "placed"}
 
 
 @dataclass(frozen=True)
 class Kind:
-    """A kind of object (a colour of can) and the region it must end in."""
+    """A kind of object (a colour of can) and the region it must end in; or, with ``targets``,
+    the region of each of its objects (``targets[j]`` for ``objects[j]``)."""
 
     name: str
     objects: tuple[str, ...]
     target: str
+    targets: tuple[str, ...] = ()
+
+    def target_of(self, name: str) -> str:
+        return self.targets[self.objects.index(name)] if self.targets else self.target
 
 
 @dataclass(frozen=True)
@@ -85,6 +93,14 @@ class TaskSpec:
     held_for: float = (
         0.0  # handed_over: for this long (s), so that a falling object brushing a hand is no pass
     )
+    order: Literal["shuffled", "listed"] = "shuffled"  # objects in random order, or as listed
+    # placed, released: the object's axis also within this of vertical (deg)
+    upright: float | None = None
+
+    @property
+    def final_stage(self) -> str:
+        """The last stage: once it succeeds, the object is through (``place``, ``insert``)."""
+        return self.stages[-1]
 
     def objects(self, robot: str) -> int:
         if robot not in self.objects_per_episode:
@@ -119,7 +135,10 @@ def load_task(name: str, scenes_dir: Path = SCENES_DIR) -> TaskSpec:
             spawn=(tuple(spawn["x"]), tuple(spawn["y"]), float(spawn["z"])),
             park_origin=tuple(d["park"]["origin"]),
             park_step=tuple(d["park"]["step"]),
-            kinds=tuple(Kind(k["name"], tuple(k["objects"]), k["target"]) for k in d["kinds"]),
+            kinds=tuple(
+                Kind(k["name"], tuple(k["objects"]), str(k.get("target", "")), tuple(k.get("targets", ())))
+                for k in d["kinds"]
+            ),
             regions={k: Region(v["body"], tuple(v["half"])) for k, v in d["regions"].items()},
             lifted=float(d["success"]["lifted"]),
             at_rest=float(d["success"]["at_rest"]),
@@ -130,12 +149,19 @@ def load_task(name: str, scenes_dir: Path = SCENES_DIR) -> TaskSpec:
             keep_placed=bool(d["episode"].get("keep_placed", True)),
             operator=str(d.get("operator", "can_sorting")),
             held_for=float(d["success"].get("held_for", 0.0)),
+            order=d.get("order", "shuffled"),
+            upright=float(d["success"]["upright"]) if "upright" in d["success"] else None,
         )
     except (KeyError, TypeError, ValueError, tomllib.TOMLDecodeError) as e:
         raise TaskError(f"{path}: {type(e).__name__}: {e}") from e
     for k in spec.kinds:
-        if k.target not in spec.regions:
-            raise TaskError(unknown(f"region for kind {k.name}", k.target, sorted(spec.regions)))
+        if k.targets and len(k.targets) != len(k.objects):
+            raise TaskError(
+                f"{path}: kind {k.name} has {len(k.objects)} objects but {len(k.targets)} targets"
+            )
+        for t in k.targets or (k.target,):
+            if t not in spec.regions:
+                raise TaskError(unknown(f"region for kind {k.name}", t, sorted(spec.regions)))
     for stage in spec.stages:
         if stage not in spec.judges:
             raise TaskError(
@@ -145,6 +171,10 @@ def load_task(name: str, scenes_dir: Path = SCENES_DIR) -> TaskSpec:
             raise TaskError(f"{path}: stage {stage!r}: " + unknown("judge", spec.judges[stage], JUDGES))
     if len(spec.hand_over) != 2 or set(spec.hand_over) != {"left", "right"}:
         raise TaskError(f'{path}: hand_over {spec.hand_over}; give the two hands, e.g. ["right", "left"]')
+    if spec.order not in ("shuffled", "listed"):
+        raise TaskError(f"{path}: unknown order {spec.order!r}; orders: listed, shuffled")
+    if spec.upright is not None and not set(spec.judges.values()) & {"placed", "released"}:
+        raise TaskError(f"{path}: upright needs a stage judged placed or released")
     return spec
 
 
@@ -156,6 +186,7 @@ class ObjectResult:
     kind: str
     spawned_at: tuple[float, float]
     stages: dict[str, bool]
+    target: str = ""
 
 
 class TaskRun:
@@ -232,7 +263,8 @@ class TaskRun:
                 for kind, n in zip(self.spec.kinds, per, strict=True)
                 for i in range(n)
             ]
-            rng.shuffle(order)
+            if self.spec.order == "shuffled":
+                rng.shuffle(order)
         self._order = order
         self.results = []
         self.current = -1
@@ -258,8 +290,10 @@ class TaskRun:
         if self.done:
             return
         d = self.backend.data
+        final = self.spec.final_stage
         with self.backend.lock:
             name, kind = self._order[self.current]
+            target = kind.target_of(name)
             res = self.results[-1]
             p = self._pos(name)
             v = float(np.linalg.norm(d.qvel[self._adr[name][1] : self._adr[name][1] + 3]))
@@ -278,15 +312,15 @@ class TaskRun:
                         and float(d.time) - self._held_since >= self.spec.held_for
                     ):
                         res.stages[stage] = True
-                elif self.inside(name, kind.target) and v < self.spec.at_rest:
+                elif self.inside(name, target) and v < self.spec.at_rest and self._upright(name):
                     if judge == "placed" or not self.touched_by(name) & {"left", "right"}:
                         res.stages[stage] = True
-                elif res.stages[stage] and not self.inside(name, kind.target):
+                elif res.stages[stage] and not self.inside(name, target):
                     res.stages[stage] = False  # it bounced out again
             elapsed = float(d.time) - self._spawn_time
             gone = p[2] < 0.5  # fell off the table
-            wrong = any(self.inside(name, k.target) for k in self.spec.kinds if k.target != kind.target)
-            over = res.stages[self.spec.stages[-1]] or gone or elapsed > self.spec.seconds_per_object
+            wrong = any(self.inside(name, r) for r in self.spec.regions if r != target)
+            over = res.stages[final] or gone or elapsed > self.spec.seconds_per_object
             if advance and (over or (wrong and v < 0.05)):
                 self._next()
 
@@ -316,6 +350,41 @@ class TaskRun:
             out.add(side if side is not None else "other")
         return out
 
+    def axis(self, name: str) -> np.ndarray:
+        """The object's z axis (3,) in world coordinates (a can's, a tube's), from its
+        orientation quaternion (w, x, y, z)."""
+        a = self._adr[name][0]
+        w, x, y, z = (float(v) for v in self.backend.data.qpos[a + 3 : a + 7])
+        return np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+
+    def tilt(self, name: str) -> float:
+        """The angle between the object's z axis and the vertical (deg)."""
+        return float(np.degrees(np.arccos(np.clip(self.axis(name)[2], -1.0, 1.0))))
+
+    def _upright(self, name: str) -> bool:
+        return self.spec.upright is None or self.tilt(name) <= self.spec.upright
+
+    def target(self) -> str | None:
+        """The region the object in play must end in."""
+        if self.done or self.current < 0:
+            return None
+        name, kind = self._order[self.current]
+        return kind.target_of(name)
+
+    def position(self, name: str) -> np.ndarray:
+        """World position (3,) of an object's centre (m)."""
+        return self._pos(name)
+
+    def half_height(self, name: str) -> float:
+        """Half the height of an upright object (m): its first geom's extent along its z axis."""
+        m = self.backend.model
+        g = int(m.body_geomadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)])
+        return float(m.geom_aabb[g][5])
+
+    def region_pos(self, region: str) -> np.ndarray:
+        """World position (3,) of a region's body origin (m)."""
+        return self.backend.data.xpos[self._region_body[region]].copy()
+
     def current_object(self) -> tuple[str, str] | None:
         if self.done or self.current < 0:
             return None
@@ -338,7 +407,7 @@ class TaskRun:
         if self.current >= 0 and self.current < len(self._order):
             # the judged object leaves the table (a placed one may stay in its bin)
             name, kind = self._order[self.current]
-            if not (self.spec.keep_placed and self.inside(name, kind.target)):
+            if not (self.spec.keep_placed and self.inside(name, kind.target_of(name))):
                 k = self.spec.kinds.index(kind)
                 j = kind.objects.index(name)
                 o, step = self.spec.park_origin, self.spec.park_step
@@ -357,7 +426,8 @@ class TaskRun:
         self._place(name, (x, y, z))
         self._spawn_time = float(self.backend.data.time)
         self._held_since = None
-        self.results.append(ObjectResult(name, kind.name, (x, y), {s: False for s in self.spec.stages}))
+        stages = {s: False for s in self.spec.stages}
+        self.results.append(ObjectResult(name, kind.name, (x, y), stages, kind.target_of(name)))
 
 
 def _subtree_geoms(model: mujoco.MjModel, body: int) -> frozenset[int]:

@@ -8,11 +8,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from studio.robot import RobotSpec
+from studio.robot import RobotSpec, load_robot
 from studio.sim import SCENES_DIR, MujocoBackend
 from studio.tasks import TaskError, TaskRun, list_tasks, load_task
 
-TASKS = ["can_sorting", "unloading"]
+TASKS = ["can_sorting", "unloading", "can_insertion"]
 
 
 def _task_run(task: str, spec: RobotSpec, objects: int | None = None) -> TaskRun:
@@ -34,21 +34,48 @@ def _settle(run: TaskRun, seconds: float = 0.6) -> None:
         mujoco.mj_step(run.backend.model, run.backend.data)
 
 
+@pytest.fixture
+def insertion() -> TaskRun:
+    task = load_task("can_insertion")
+    return TaskRun(task, MujocoBackend(load_robot("h1_inspire"), task.scene), "h1_inspire")
+
+
 def test_tasks_load_and_name_what_is_valid():
     assert set(TASKS) <= set(list_tasks())
     t = load_task("can_sorting")
     assert t.stages == ("pick", "place") and t.objects("h1_inspire") == 10 and t.objects("gr1_gripper") == 6
     assert t.judges == {"pick": "lifted", "place": "placed"} and t.operator == "can_sorting"
+    assert t.order == "shuffled" and t.upright is None
     u = load_task("unloading")
     assert u.stages == ("extract", "pass", "place") and u.objects("h1_inspire") == 4 and len(u.slots) == 4
     assert u.judges == {"extract": "lifted", "pass": "handed_over", "place": "released"}
     assert u.operator == "unloading" and not u.keep_placed
+    ins = load_task("can_insertion")
+    assert ins.stages == ("pick", "insert") and ins.objects("h1_inspire") == 6 and ins.order == "listed"
+    assert ins.judges == {"pick": "lifted", "insert": "placed"} and ins.operator == "insertion"
+    assert ins.upright == 10.0 and ins.keep_placed
+    (kind,) = ins.kinds
+    assert [kind.target_of(o) for o in kind.objects] == [f"slot_{k}" for k in range(6)]
     with pytest.raises(TaskError, match=r"tasks: .*can_sorting"):
         load_task("no_such_task")
     with pytest.raises(TaskError, match=r"robot for task"):
         t.objects("nao")
     with pytest.raises(TaskError, match=r"robot for task"):
         u.objects("gr1_gripper")  # the issue's unloading is an H1 task
+    with pytest.raises(TaskError, match=r"gr1_gripper.*: h1_inspire"):
+        ins.objects("gr1_gripper")
+
+
+def test_a_kind_needs_a_known_region_for_each_object(tmp_path: Path):
+    text = (SCENES_DIR / "can_insertion" / "task.toml").read_text()
+    for bad, match in (
+        (text.replace('"slot_4", "slot_5"]', '"slot_4"]'), r"6 objects but 5 targets"),
+        (text.replace('"slot_4", "slot_5"]', '"slot_4", "slot_9"]'), r"unknown region .*'slot_9'.*slot_0"),
+    ):
+        (tmp_path / "t").mkdir(exist_ok=True)
+        (tmp_path / "t" / "task.toml").write_text(bad)
+        with pytest.raises(TaskError, match=match):
+            load_task("t", tmp_path)
 
 
 def test_a_stage_without_a_known_judge_is_refused(tmp_path: Path):
@@ -146,7 +173,8 @@ def test_an_episode_ends_after_every_can(run: TaskRun):
 def test_the_scripted_operator_works_through_the_whole_stack(spec: RobotSpec, task: str):
     """Operator poses (WebXR frames) -> retarget -> IK -> safety -> sim: two objects through every
     stage (can sorting: the H1 hand from the bin's side, the GR-1 gripper from behind the can;
-    unloading: out of the rack, handed over, set down on the spot)."""
+    unloading: out of the rack, handed over, set down on the spot; can insertion: held in a
+    thumb-index pinch, inserted upright into its slot)."""
     from studio.evaluate import run_episode
 
     if spec.name not in load_task(task).objects_per_episode:
@@ -155,6 +183,8 @@ def test_the_scripted_operator_works_through_the_whole_stack(spec: RobotSpec, ta
     assert len(o.objects) == 2
     for stage in load_task(task).stages:
         assert all(r.stages[stage] for r in o.objects), (stage, o.objects)
+    if task == "can_insertion":  # into the first two slots of the set order
+        assert [r.target for r in o.objects] == ["slot_0", "slot_1"]
 
 
 def test_a_layout_puts_the_objects_it_names_where_it_says(run: TaskRun):
@@ -175,8 +205,6 @@ def test_a_layout_puts_the_objects_it_names_where_it_says(run: TaskRun):
 
 @pytest.fixture
 def unloading() -> TaskRun:
-    from studio.robot import load_robot
-
     return _task_run("unloading", load_robot("h1_inspire"))
 
 
@@ -273,3 +301,106 @@ def test_place_needs_the_tube_at_rest_on_the_spot_and_let_go(unloading: TaskRun,
     unloading.step()
     if placed:  # the next tube comes, and the placed one leaves the spot for it
         assert unloading.current == 1 and not unloading.inside(name, "spot")
+
+
+# -- can insertion (H1): six cans into six slots in a set order --
+
+
+def test_insertion_reset_is_deterministic_for_a_seed(insertion: TaskRun):
+    task = insertion.spec
+    other = TaskRun(task, MujocoBackend(load_robot("h1_inspire"), task.scene), "h1_inspire")
+    insertion.reset(5)
+    other.reset(5)
+    np.testing.assert_array_equal(insertion.backend.data.qpos, other.backend.data.qpos)
+    assert [o for o, _ in insertion._order] == [f"can_{k}" for k in range(6)], "the set order"
+    assert insertion.target() == "slot_0"
+    other.reset(6)
+    assert insertion.results[0].spawned_at != other.results[0].spawned_at
+    (x0, x1), (y0, y1), _ = task.spawn
+    for seed in range(20):  # every can appears within the spawn rectangle, standing
+        other.reset(seed)
+        x, y = other.results[0].spawned_at
+        assert x0 <= x <= x1 and y0 <= y <= y1 and other.tilt("can_0") == 0.0
+
+
+def _in_slot(run: TaskRun, slot: str, tilt_deg: float = 0.0) -> None:
+    """Stand the can in play on the floor of ``slot`` (by hand, for the test), tilted about x."""
+    name, _ = run.current_object()  # type: ignore[misc]
+    c = run.region_pos(slot)
+    run._place(name, (float(c[0]), float(c[1]), float(c[2]) + run.half_height(name) + 0.001))
+    if tilt_deg:
+        a = run._adr[name][0]
+        h = np.radians(tilt_deg) / 2
+        run.backend.data.qpos[a + 3 : a + 7] = (np.cos(h), np.sin(h), 0.0, 0.0)
+        mujoco.mj_forward(run.backend.model, run.backend.data)
+
+
+def test_insert_is_detected_for_a_can_standing_in_its_slot(insertion: TaskRun):
+    insertion.reset(0)
+    _in_slot(insertion, "slot_0")
+    _settle(insertion)
+    assert insertion.tilt("can_0") < 1.0
+    insertion.step()
+    assert insertion.results[0].stages == {"pick": False, "insert": True}
+    assert insertion.current == 1 and insertion.target() == "slot_1", "the next can comes, for the next slot"
+    np.testing.assert_allclose(
+        insertion.position("can_0")[:2], insertion.region_pos("slot_0")[:2], atol=0.011
+    )
+
+
+@pytest.mark.parametrize("where", ["table", "wrong_slot", "on_the_walls", "tilted"])
+def test_insert_is_not_detected_elsewhere(insertion: TaskRun, where: str):
+    insertion.reset(1)
+    name, _ = insertion.current_object()  # type: ignore[misc]
+    if where == "wrong_slot":
+        _in_slot(insertion, "slot_1")
+    elif where == "on_the_walls":  # lying across the holder, over its own slot
+        c = insertion.region_pos("slot_0")
+        insertion._place(name, (float(c[0]), float(c[1]), float(c[2]) + 0.07))
+        a = insertion._adr[name][0]
+        insertion.backend.data.qpos[a + 3 : a + 7] = (np.cos(np.pi / 4), np.sin(np.pi / 4), 0.0, 0.0)
+        mujoco.mj_forward(insertion.backend.model, insertion.backend.data)
+    elif where == "tilted":  # in its slot but leaning 30 degrees (held still, by hand)
+        _in_slot(insertion, "slot_0", tilt_deg=30.0)
+    if where != "tilted":
+        _settle(insertion)
+    insertion.step()
+    assert insertion.results[0].stages["insert"] is False, insertion.position(name)
+    if where == "tilted":  # the same can upright there does count: only the tilt was wrong
+        _in_slot(insertion, "slot_0")
+        insertion.step()
+        assert insertion.results[0].stages["insert"] is True
+
+
+def test_insertion_pick_is_detected_when_the_can_is_lifted(insertion: TaskRun):
+    insertion.reset(2)
+    _settle(insertion, 0.2)
+    insertion.step()
+    assert insertion.results[0].stages == {"pick": False, "insert": False}
+    a = insertion._adr["can_0"][0]
+    insertion.backend.data.qpos[a + 2] += 0.1  # held 10 cm up (by hand, for the test)
+    mujoco.mj_forward(insertion.backend.model, insertion.backend.data)
+    insertion.step()
+    assert insertion.results[0].stages == {"pick": True, "insert": False}
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_each_task_names_its_scripted_operator_and_holds_as_its_grasp_says(spec: RobotSpec, task: str):
+    from studio.evaluate import scripted_operator
+    from studio.scripted import OPERATORS
+    from studio.teleop import TeleopLoop
+
+    run = _task_run(task, spec)
+    op = scripted_operator(run, TeleopLoop(spec, run.backend), spec.name)
+    assert type(op) is OPERATORS[run.spec.operator]
+    assert type(op.grasp) is type(op).grasp_type
+
+
+def test_upright_needs_a_stage_judged_at_rest(tmp_path: Path):
+    text = (SCENES_DIR / "can_insertion" / "task.toml").read_text()
+    (tmp_path / "t").mkdir()
+    (tmp_path / "t" / "task.toml").write_text(
+        text.replace('stages = ["pick", "insert"]', 'stages = ["pick"]')
+    )
+    with pytest.raises(TaskError, match=r"upright needs a stage judged placed or released"):
+        load_task("t", tmp_path)
