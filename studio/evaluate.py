@@ -151,8 +151,13 @@ def evaluate(
     stages = load_task(task).stages
     runner = None
     if operator != "scripted":
+        import torch
+
         from studio.policy.runner import PolicyRunner
 
+        # one intra-op thread: a batch-1 step of a small policy gains nothing from more, and
+        # evaluations run side by side would spin on each other's cores
+        torch.set_num_threads(1)
         runner = PolicyRunner(operator, device)
     outcomes = []
     for i in range(episodes):
