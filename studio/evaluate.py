@@ -61,6 +61,26 @@ def scripted_operator(run: TaskRun, loop: TeleopLoop, robot: str) -> PlannedOper
     return cls(run, loop, grasp)
 
 
+def _episode(
+    task: str,
+    robot: str,
+    seed: int,
+    max_seconds: float | None,
+    objects: int | None,
+    layout: Sequence[tuple[str, float, float]] | None = None,
+) -> tuple[MujocoBackend, TeleopLoop, TaskRun, float]:
+    """A task reset for ``seed`` on a fresh robot and loop, and the episode's time limit (s)."""
+    spec_t = load_task(task)
+    spec = load_robot(robot)
+    backend = MujocoBackend(spec, spec_t.scene)
+    loop = TeleopLoop(spec, backend)
+    run = TaskRun(spec_t, backend, robot, len(layout) if layout is not None else objects)
+    run.reset(seed, layout)
+    loop.reset()
+    limit = max_seconds if max_seconds is not None else run.n_objects * spec_t.seconds_per_object
+    return backend, loop, run, limit
+
+
 def run_episode(
     task: str,
     robot: str,
@@ -72,15 +92,8 @@ def run_episode(
     """One scripted episode, headless, ticking the control loop in simulated time (``objects``:
     a shorter episode than the task's; ``layout``: these objects at these spots, see
     :meth:`TaskRun.reset`)."""
-    spec_t = load_task(task)
-    spec = load_robot(robot)
-    backend = MujocoBackend(spec, spec_t.scene)
-    loop = TeleopLoop(spec, backend)
-    run = TaskRun(spec_t, backend, robot, len(layout) if layout is not None else objects)
-    run.reset(seed, layout)
-    loop.reset()
+    _, loop, run, limit = _episode(task, robot, seed, max_seconds, objects, layout)
     op = scripted_operator(run, loop, robot)
-    limit = max_seconds if max_seconds is not None else run.n_objects * spec_t.seconds_per_object
     t = 0.0
     while not run.done and t < limit:
         loop.tick(op(t), now=t)
@@ -106,19 +119,12 @@ def run_policy_episode(
     placed, lost or timed out."""
     from studio.camera import StereoRenderer
 
-    spec_t = load_task(task)
-    spec = load_robot(robot)
-    runner.check_robot(spec)
-    backend = MujocoBackend(spec, spec_t.scene)
-    loop = TeleopLoop(spec, backend)
-    run = TaskRun(spec_t, backend, robot, objects)
-    run.reset(seed)
-    loop.reset()
+    runner.check_robot(load_robot(robot))
+    backend, loop, run, limit = _episode(task, robot, seed, max_seconds, objects)
     runner.reset()
     every = max(1, round(loop.config.rate / runner.fps))
     h, w = runner.recorded_hw
     renderer = StereoRenderer(backend.model, w, h)
-    limit = max_seconds if max_seconds is not None else run.n_objects * spec_t.seconds_per_object
     t, k = 0.0, 0
     try:
         while not run.done and t < limit:

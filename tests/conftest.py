@@ -3,6 +3,8 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import textwrap
+import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +13,16 @@ import pytest
 from studio.robot import RobotSpec, list_robots, load_robot
 
 ROBOTS = list_robots()
+
+
+def wait_until(pred: Callable[[], object], timeout: float = 10.0) -> bool:
+    """Poll ``pred`` every 20 ms until it is true (True) or ``timeout`` seconds pass (False)."""
+    t_end = time.time() + timeout
+    while time.time() < t_end:
+        if pred():
+            return True
+        time.sleep(0.02)
+    return False
 
 
 @pytest.fixture(scope="session", params=ROBOTS)

@@ -8,15 +8,7 @@ from studio.operator import ScriptedOperator
 from studio.robot import load_robot
 from studio.sim import MujocoBackend
 from studio.teleop import TeleopLoop
-
-
-def _wait(pred, timeout: float = 10.0) -> bool:
-    t_end = time.time() + timeout
-    while time.time() < t_end:
-        if pred():
-            return True
-        time.sleep(0.02)
-    return False
+from tests.conftest import wait_until
 
 
 def test_the_loop_rests_when_idle_and_holds_before_it_rests():
@@ -28,17 +20,17 @@ def test_the_loop_rests_when_idle_and_holds_before_it_rests():
     loop.start()
     try:
         loop.inputs.put(op(0.0))
-        assert _wait(lambda: loop.ticks > 200)  # settled on a still input
+        assert wait_until(lambda: loop.ticks > 200)  # settled on a still input
         assert not loop.resting  # an operator drives it
         idle["v"] = True
         loop.inputs.clear()  # the operator leaves
-        assert _wait(lambda: loop.resting, timeout=15)
+        assert wait_until(lambda: loop.resting, timeout=15)
         assert "no_input" in loop.last_held  # it held before it rested
         ticks = loop.ticks
         time.sleep(0.5)
         assert loop.ticks == ticks  # resting: no ticks, no physics
         loop.inputs.put(op(0.0))  # someone is back
-        assert _wait(lambda: loop.ticks > ticks + 10)
+        assert wait_until(lambda: loop.ticks > ticks + 10)
         assert not loop.resting
     finally:
         loop.stop()

@@ -21,15 +21,7 @@ from studio.policy.config import PolicyConfig  # noqa: E402
 from studio.robot import load_robot  # noqa: E402
 from studio.rollout import Rollout  # noqa: E402
 from studio.session import Session, SessionConfig  # noqa: E402
-
-
-def _wait(pred, timeout: float = 30.0) -> bool:  # type: ignore[no-untyped-def]
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if pred():
-            return True
-        time.sleep(0.02)
-    return False
+from tests.conftest import wait_until  # noqa: E402
 
 
 def test_rollout_takeover_and_reset(tmp_path: Path) -> None:
@@ -53,8 +45,8 @@ def test_rollout_takeover_and_reset(tmp_path: Path) -> None:
         start_q = s.backend.read().q.copy()
         r.start()
         neck = spec.indices("neck")[0]
-        assert _wait(lambda: r.steps >= 10 and s.loop.action_driven)
-        assert _wait(lambda: s.backend.read().q[neck] > start_q[neck] + 0.2)  # the head turns as told
+        assert wait_until(lambda: r.steps >= 10 and s.loop.action_driven, 30.0)
+        assert wait_until(lambda: s.backend.read().q[neck] > start_q[neck] + 0.2, 30.0)  # the head turns
         # an operator engages: the policy lets go and the segment is recorded as a correction
         op = ScriptedOperator.for_loop(s.loop)
         stop = threading.Event()
@@ -67,14 +59,14 @@ def test_rollout_takeover_and_reset(tmp_path: Path) -> None:
 
         feeder = threading.Thread(target=feed, daemon=True)
         feeder.start()
-        assert _wait(lambda: r.state == "takeover")
+        assert wait_until(lambda: r.state == "takeover", 30.0)
         assert s.recorder.status.state == "recording"
         assert not s.loop.action_driven
         time.sleep(1.0)
         stop.set()
         feeder.join()
         # the input goes stale: the policy drives again, the correction is saved
-        assert _wait(lambda: r.state == "running" and s.loop.action_driven)
+        assert wait_until(lambda: r.state == "running" and s.loop.action_driven, 30.0)
         s.recorder.wait_saved()
         ds = LeRobotDataset(tmp_path / "ds")
         assert ds.num_episodes == 1 and r.corrections == 1
