@@ -33,7 +33,7 @@ from studio.robot import SIDES
 from studio.tasks import TaskRun
 from studio.teleop import TeleopLoop
 
-_SPOTS = ((0.0, 0.0), (0.03, 0.025), (0.03, -0.025), (-0.02, 0.025), (-0.02, -0.025))
+_SPOTS = ((0.0, 0.0), (0.04, 0.04), (0.04, -0.04), (-0.03, 0.04), (-0.03, -0.04))
 
 
 @dataclass(frozen=True)
@@ -253,7 +253,7 @@ class CanSortingOperator(PlannedOperator):
         n_in = sum(1 for r in self.run.results[:-1] if r.kind == kind)
         spot = _SPOTS[n_in % len(_SPOTS)]
         # a short drop (cans stay in); the hand holds a can a little behind the planned point
-        over_bin = bin_c + np.array([0.02 + spot[0], spot[1], 0.16]) - off
+        over_bin = bin_c + np.array([0.02 + spot[0], spot[1], 0.22]) - off  # 4 cm over the walls
         home = self._home[side]
         steps: list[_Step] = [
             (1.4, beside + np.array([0.0, 0.0, g.above]), R, 0.0, can),
@@ -264,7 +264,9 @@ class CanSortingOperator(PlannedOperator):
             (1.6, over_bin, R, g.closure, bin_c),
             (0.7, over_bin, R, 0.0, bin_c),
             (0.6, over_bin + np.array([0.0, 0.0, 0.12]), R, 0.0, bin_c),  # up and out before going back
-            (1.2, home[:3, 3], home[:3, :3], 0.0, np.array([0.5, 0.0, 0.9])),
+            # back at that height, clear of cans left high in the bin, then down to the rest pose
+            (0.8, np.r_[home[:2, 3], over_bin[2] + 0.12], home[:3, :3], 0.0, np.array([0.5, 0.0, 0.9])),
+            (0.6, home[:3, 3], home[:3, :3], 0.0, np.array([0.5, 0.0, 0.9])),
         ]
         return _one_hand(side, steps)
 
