@@ -24,6 +24,7 @@ import cv2
 import mujoco
 import numpy as np
 
+from studio import timing
 from studio.sim import EYES, eye_camera_name
 
 
@@ -235,8 +236,7 @@ class CameraStream:
 
     def rate_estimate(self) -> float:
         """Frames per second over the recent frames."""
-        t = list(self._times)
-        return (len(t) - 1) / (t[-1] - t[0]) if len(t) >= 2 and t[-1] > t[0] else 0.0
+        return timing.rate(self._times)
 
     def start(self) -> CameraStream:
         nq = self.model.nq

@@ -20,6 +20,7 @@ from collections import deque
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from studio import timing
 from studio.errors import StudioError
 
 if TYPE_CHECKING:
@@ -104,8 +105,7 @@ class Rollout:
         self.steps = 0
 
     def status(self) -> dict[str, Any]:
-        t = list(self._step_times)
-        hz = (len(t) - 1) / (t[-1] - t[0]) if len(t) >= 2 and t[-1] > t[0] else 0.0
+        hz = timing.rate(self._step_times)
         return {
             "state": self.state,
             "checkpoint": self.checkpoint,

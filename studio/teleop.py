@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from studio import timing
 from studio.frames import rot, wrist_target, xr_to_robot
 from studio.hands import keypoints_in_wrist, synthetic_hand
 from studio.ik import BimanualIK, IKConfig
@@ -442,7 +443,4 @@ class TeleopLoop:
 
     def rate(self) -> float:
         """Achieved loop rate over the recent ticks (Hz)."""
-        t = list(self.tick_times)
-        if len(t) < 2:
-            return 0.0
-        return (len(t) - 1) / (t[-1] - t[0])
+        return timing.rate(self.tick_times)

@@ -33,6 +33,7 @@ import aiohttp
 import numpy as np
 from aiohttp import WSMsgType, web
 
+from studio import timing
 from studio.camera import StereoFrame
 from studio.errors import InputError, StudioError
 from studio.server import tls
@@ -86,8 +87,7 @@ class FeedClient:
     frame_capture: dict[int, float] = field(default_factory=dict)
 
     def stats(self) -> dict[str, Any]:
-        t = list(self.ack_times)
-        fps = (len(t) - 1) / (t[-1] - t[0]) if len(t) >= 2 and t[-1] > t[0] else 0.0
+        fps = timing.rate(self.ack_times)
         lat = np.asarray(self.latency_ms) if self.latency_ms else None
         rtt = np.asarray(self.rtt_ms) if self.rtt_ms else None
         return {
