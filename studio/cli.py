@@ -192,6 +192,7 @@ def train(
     resume: bool = False,
     threads: int = 0,
     minutes: float | None = None,
+    stride: int = 1,
 ) -> None:
     """Train an ACT policy on a recorded dataset; checkpoints, losses.csv and loss.png go to OUT.
 
@@ -216,6 +217,8 @@ def train(
         resume: continue OUT/last.pt.
         threads: torch CPU threads (0: default).
         minutes: stop (and save) after this much training time, even before --steps.
+        stride: recorded frames between the policy's steps: 3 on a 60 fps dataset trains a 20 Hz
+            policy whose chunk spans three times the motion.
     """
     from studio.policy.config import PolicyConfig
     from studio.policy.train import TrainConfig
@@ -234,7 +237,18 @@ def train(
     policy = PolicyConfig.tiny(**changes) if config == "tiny" else PolicyConfig.paper(**changes)
     summary = run_train(
         policy,
-        TrainConfig(dataset, out, steps, save_every, seed, device, resume, threads=threads, minutes=minutes),
+        TrainConfig(
+            dataset,
+            out,
+            steps,
+            save_every,
+            seed,
+            device,
+            resume,
+            threads=threads,
+            minutes=minutes,
+            stride=stride,
+        ),
     )
     print(
         f"trained {summary['steps']} steps on {summary['frames']} frames in {summary['seconds']:.0f} s; "

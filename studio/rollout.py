@@ -1,8 +1,9 @@
 """A trained policy driving the live studio's robot, with operator takeover.
 
-One click starts it: at every new camera frame the policy steps on the robot's joint positions
-and that stereo pair, and the loop holds the temporally aggregated action (through the safety
-filter) until the next. The policy moves the neck too, so the head turns as the policy says.
+One click starts it: at each new camera frame, no faster than the rate it was trained at (its
+dataset's fps, or a fraction of it), the policy steps on the robot's joint positions and that
+stereo pair, and the loop holds the temporally aggregated action (through the safety filter)
+until the next. The policy moves the neck too, so the head turns as the policy says.
 
 Takeover (beyond the paper, which names relabelling as missing): the moment an operator's live
 input drives the robot (a headset engages), the policy lets go and the operator's segment is
@@ -123,6 +124,8 @@ class Rollout:
         s = self.session
         loop, cam = s.loop, s.camera
         seq = -1
+        last_step = -1e9
+        period = 0.95 / self.runner.fps  # a frame a little early still counts
         try:
             while not self._stop.is_set():
                 cam.demand()  # the policy needs frames whether or not anyone watches
@@ -146,9 +149,12 @@ class Rollout:
                     self._end_correction()
                     self.runner.reset()
                     self.state = "running"
+                if time.perf_counter() - last_step < period:
+                    continue  # a chunk's actions are one trained step apart, not one frame
                 sample = loop.samples.get()
                 if sample is None:
                     continue
+                last_step = time.perf_counter()
                 action = self.runner.step(sample.q, frame.images)
                 loop.set_action(action)
                 self.steps += 1

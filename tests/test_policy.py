@@ -264,6 +264,31 @@ def test_a_tiny_policy_overfits_one_recorded_episode(episode_dataset: Path, tmp_
     assert summary["steps"] == 250
 
 
+def test_a_stride_trains_a_slower_policy_on_every_stride_th_action(
+    episode_dataset: Path, tmp_path: Path
+) -> None:
+    """With stride 3 a chunk holds the actions 3 recorded frames apart (padded past the end), and
+    the checkpoint says the policy steps at a third of the dataset's rate (its rollouts and
+    evaluations pace by it)."""
+    config = PolicyConfig.tiny(chunk=4, batch=4)
+    one, three = ChunkDataset(episode_dataset, config), ChunkDataset(episode_dataset, config, stride=3)
+    a = one.episodes[0].action
+    _, _, chunk, pad = three.item(5)
+    assert np.array_equal(chunk, a[[5, 8, 11, 14]]) and not pad.any()
+    n = len(a)
+    _, _, chunk, pad = three.item(n - 4)  # frames n-4 and n-1, then padding
+    assert np.array_equal(chunk[:2], a[[n - 4, n - 1]]) and pad.tolist() == [False, False, True, True]
+    assert np.array_equal(chunk[2:], a[[n - 1, n - 1]])
+    assert three.fps == one.fps / 3
+    with pytest.raises(PolicyError, match="stride"):
+        ChunkDataset(episode_dataset, config, stride=0)
+    out = tmp_path / "run"
+    train(config, TrainConfig(episode_dataset, out, steps=2, save_every=2, stride=3), on_progress=None)
+    meta = load_policy(out)[1]["meta"]
+    assert meta["stride"] == 3 and meta["fps"] == one.fps / 3
+    assert PolicyRunner(out).fps == one.fps / 3
+
+
 def test_training_resumes_where_it_stopped_and_refuses_to_overwrite(
     episode_dataset: Path, tmp_path: Path
 ) -> None:

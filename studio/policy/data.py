@@ -2,8 +2,10 @@
 
 Every episode's joint positions, actions and camera images are loaded once (images resized to
 the policy's size, kept as uint8), and batches are drawn at random frames: the state and images
-at frame t and the action chunk t .. t+k-1, padded with the episode's last action (and marked as
-padding) past its end.
+at frame t and the action chunk t, t+s, .. t+(k-1)s, padded with the episode's last action (and
+marked as padding) past its end. The stride s (1 by default) trains a policy that steps at a
+fraction of the recorded rate (``fps`` / s): a chunk then spans s times as much motion, and
+each action differs more from the state it is sent from.
 """
 
 from __future__ import annotations
@@ -48,10 +50,15 @@ class ChunkDataset:
 
     Args:
         root: the dataset's directory. config: the policy (image size, cameras, chunk).
-        episodes: which episodes (all by default).
+        episodes: which episodes (all by default). stride: recorded frames between the
+            policy's steps (its rate is the dataset's fps / stride).
     """
 
-    def __init__(self, root: str | Path, config: PolicyConfig, episodes: list[int] | None = None) -> None:
+    def __init__(
+        self, root: str | Path, config: PolicyConfig, episodes: list[int] | None = None, stride: int = 1
+    ) -> None:
+        if stride < 1:
+            raise PolicyError(f"stride {stride}: give 1 (every recorded frame) or more")
         try:
             self.dataset = LeRobotDataset(root)
         except DatasetError as e:
@@ -70,7 +77,8 @@ class ChunkDataset:
         self.config = config
         self.action_names = list(feats["action"].get("names") or [])
         self.image_hw = tuple(int(v) for v in feats[keys[0]]["shape"][:2])
-        self.fps = ds.fps
+        self.stride = stride
+        self.fps = ds.fps / stride  # the policy's step rate
         ids = list(range(ds.num_episodes)) if episodes is None else episodes
         self.episodes: list[Episode] = []
         for i in ids:
@@ -109,7 +117,7 @@ class ChunkDataset:
         t = index - int(self._starts[e])
         ep = self.episodes[e]
         k = self.config.chunk
-        chunk = ep.action[t : t + k]
+        chunk = ep.action[t : t + k * self.stride : self.stride]
         pad = np.zeros(k, dtype=bool)
         if len(chunk) < k:
             pad[len(chunk) :] = True

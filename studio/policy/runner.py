@@ -36,7 +36,7 @@ class PolicyRunner:
         self.config = self.model.config
         meta = self.payload["meta"]
         self.action_names: list[str] = list(meta.get("action_names") or [])
-        self.fps = int(meta.get("fps") or 30)
+        self.fps = float(meta.get("fps") or 30)  # the policy's step rate
         self.recorded_hw = tuple(int(v) for v in meta.get("recorded_hw") or self.config.image_hw)
         self.robot: str | None = meta.get("robot")
         self.aggregator = TemporalAggregator(self.config.chunk, self.config.temporal_m if m is None else m)

@@ -39,7 +39,8 @@ class TrainConfig:
     device: ``cpu``, ``cuda`` or ``auto``. resume: continue from ``out/last.pt``. episodes: a
     subset of the dataset's episodes (all by default). threads: torch CPU threads (0: torch's
     default). minutes: stop (and checkpoint) once this much training time has passed, even
-    before ``steps``."""
+    before ``steps``. stride: recorded frames between the policy's steps (it then runs at the
+    dataset's fps / stride)."""
 
     dataset: Path
     out: Path
@@ -51,10 +52,13 @@ class TrainConfig:
     episodes: tuple[int, ...] | None = None
     threads: int = 0
     minutes: float | None = None
+    stride: int = 1
 
     def __post_init__(self) -> None:
         if self.steps < 1 or self.save_every < 1:
             raise PolicyError("steps and save_every must be at least 1")
+        if self.stride < 1:
+            raise PolicyError("stride must be at least 1")
 
 
 @dataclass(frozen=True)
@@ -166,7 +170,11 @@ def train(
         policy = PolicyConfig.from_dict(payload["config"])
     elif ckpt_path.exists():
         raise PolicyError(f"{ckpt_path} exists: pass --resume to continue it, or another --out")
-    data = ChunkDataset(cfg.dataset, policy, list(cfg.episodes) if cfg.episodes is not None else None)
+    stride = cfg.stride
+    if payload is not None:  # a resumed run keeps the rate it was started at
+        stride = int(payload["meta"].get("stride", 1))
+    episodes = list(cfg.episodes) if cfg.episodes is not None else None
+    data = ChunkDataset(cfg.dataset, policy, episodes, stride=stride)
     torch.manual_seed(cfg.seed)
     model = ACT(policy, data.n_joints, load_weights=payload is None).to(device)
     if payload is None:
@@ -194,6 +202,7 @@ def train(
         "scene": studio_info.get("scene"),
         "action_names": data.action_names,
         "fps": data.fps,
+        "stride": data.stride,
         "control_rate": studio_info.get("control_rate"),
         "recorded_hw": list(data.image_hw),
         "dataset": str(cfg.dataset),
