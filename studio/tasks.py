@@ -28,6 +28,7 @@ from typing import Any, Literal
 import mujoco
 import numpy as np
 
+from studio.cloth import Cloth, ClothError, ClothSpec
 from studio.errors import StudioError, unknown
 from studio.sim import SCENES_DIR, MujocoBackend
 
@@ -41,7 +42,11 @@ class TaskError(StudioError):
     """A task definition that does not fit its scene, or an unknown task."""
 
 
+#: Judges of an object with a free joint (a can, a tube).
 JUDGES: tuple[str, ...] = ("lifted", "handed_over", "placed", "released")
+#: Judges that read a cloth's vertices (a task with ``[cloth]``); their settings are the stage's
+#: own table, ``[success.<stage>]`` (:class:`ClothCheck`).
+CLOTH_JUDGES: tuple[str, ...] = ("raised", "folded", "at_edge")
 #: Stages judged without a ``[success.judge]`` entry.
 DEFAULT_JUDGES: dict[str, str] = {"pick": "lifted", "place": "placed", "insert": "placed"}
 
@@ -66,6 +71,28 @@ class Region:
 
     body: str
     half: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class ClothCheck:
+    """What a cloth stage asks (``[success.<stage>]``), m and fractions.
+
+    raised: the ``points`` rose ``height`` above where they lay. folded: each pair of points lies
+    together (within ``within``), the cloth covers a ``footprint`` range of its flat area and lies
+    on the table (every vertex within ``flat`` of the height it lay at). at_edge: as folded in
+    footprint and flatness, with the centroid ``band`` (min, max) inside the line through
+    ``edge`` whose normal ``outward`` points off the table.
+    """
+
+    points: tuple[str, ...] = ()
+    height: float = 0.05
+    pairs: tuple[tuple[str, str], ...] = ()
+    within: float = 0.04
+    footprint: tuple[float, float] = (0.0, 1.5)
+    flat: float | None = None
+    edge: tuple[float, float] | None = None
+    outward: tuple[float, float] = (-1.0, 0.0)
+    band: tuple[float, float] = (0.0, 0.1)
 
 
 @dataclass(frozen=True)
@@ -96,6 +123,10 @@ class TaskSpec:
     order: Literal["shuffled", "listed"] = "shuffled"  # objects in random order, or as listed
     # placed, released: the object's axis also within this of vertical (deg)
     upright: float | None = None
+    # a cloth task: its one object is this cloth, judged by the stages' checks
+    cloth: ClothSpec | None = None
+    checks: dict[str, ClothCheck] = field(default_factory=dict)  # stage -> what it asks
+    sequential: bool = False  # a stage counts only once the stage before it has
 
     @property
     def final_stage(self) -> str:
@@ -119,6 +150,12 @@ def load_task(name: str, scenes_dir: Path = SCENES_DIR) -> TaskSpec:
         raise TaskError(unknown("task", name, list_tasks(scenes_dir)))
     try:
         d: dict[str, Any] = tomllib.loads(path.read_text())
+        cloth = _cloth_spec(d["cloth"]) if "cloth" in d else None
+        if cloth is not None:  # the cloth's own shift range is where it "appears"
+            d.setdefault("spawn", {"x": list(cloth.x), "y": list(cloth.y), "z": 0.0})
+            d.setdefault("park", {"origin": [0.0, 0.0, 0.0], "step": [0.0, 0.0]})
+            d.setdefault("kinds", [])
+            d.setdefault("regions", {})
         spawn = d["spawn"]
         slots = tuple((float(x), float(y)) for x, y in spawn.get("slots", ()))
         if slots:  # the square is the slots' bounding box (for a reader of the spec)
@@ -140,8 +177,8 @@ def load_task(name: str, scenes_dir: Path = SCENES_DIR) -> TaskSpec:
                 for k in d["kinds"]
             ),
             regions={k: Region(v["body"], tuple(v["half"])) for k, v in d["regions"].items()},
-            lifted=float(d["success"]["lifted"]),
-            at_rest=float(d["success"]["at_rest"]),
+            lifted=float(d["success"].get("lifted", 0.0) if cloth else d["success"]["lifted"]),
+            at_rest=float(d["success"].get("at_rest", 0.0) if cloth else d["success"]["at_rest"]),
             grasps={str(k): dict(v) for k, v in d.get("grasp", {}).items()},
             slots=slots,
             judges={s: str(judges[s]) for s in d["stages"] if s in judges},
@@ -151,8 +188,11 @@ def load_task(name: str, scenes_dir: Path = SCENES_DIR) -> TaskSpec:
             held_for=float(d["success"].get("held_for", 0.0)),
             order=d.get("order", "shuffled"),
             upright=float(d["success"]["upright"]) if "upright" in d["success"] else None,
+            cloth=cloth,
+            checks={s: _check(d["success"].get(s, {})) for s in d["stages"] if cloth is not None},
+            sequential=bool(d.get("sequential", False)),
         )
-    except (KeyError, TypeError, ValueError, tomllib.TOMLDecodeError) as e:
+    except (KeyError, TypeError, ValueError, ClothError, tomllib.TOMLDecodeError) as e:
         raise TaskError(f"{path}: {type(e).__name__}: {e}") from e
     for k in spec.kinds:
         if k.targets and len(k.targets) != len(k.objects):
@@ -162,20 +202,54 @@ def load_task(name: str, scenes_dir: Path = SCENES_DIR) -> TaskSpec:
         for t in k.targets or (k.target,):
             if t not in spec.regions:
                 raise TaskError(unknown(f"region for kind {k.name}", t, sorted(spec.regions)))
+    valid = CLOTH_JUDGES if spec.cloth is not None else JUDGES
     for stage in spec.stages:
         if stage not in spec.judges:
             raise TaskError(
-                f"{path}: stage {stage!r} has no judge; add it to [success.judge] ({', '.join(JUDGES)})"
+                f"{path}: stage {stage!r} has no judge; add it to [success.judge] ({', '.join(valid)})"
             )
-        if spec.judges[stage] not in JUDGES:
-            raise TaskError(f"{path}: stage {stage!r}: " + unknown("judge", spec.judges[stage], JUDGES))
+        if spec.judges[stage] not in valid:
+            raise TaskError(f"{path}: stage {stage!r}: " + unknown("judge", spec.judges[stage], valid))
     if len(spec.hand_over) != 2 or set(spec.hand_over) != {"left", "right"}:
         raise TaskError(f'{path}: hand_over {spec.hand_over}; give the two hands, e.g. ["right", "left"]')
     if spec.order not in ("shuffled", "listed"):
         raise TaskError(f"{path}: unknown order {spec.order!r}; orders: listed, shuffled")
     if spec.upright is not None and not set(spec.judges.values()) & {"placed", "released"}:
         raise TaskError(f"{path}: upright needs a stage judged placed or released")
+    if spec.cloth is not None:
+        for stage, check in spec.checks.items():
+            for name in (*check.points, *(n for pair in check.pairs for n in pair)):
+                if name not in spec.cloth.points:
+                    raise TaskError(
+                        f"{path}: stage {stage!r}: " + unknown("cloth point", name, sorted(spec.cloth.points))
+                    )
     return spec
+
+
+def _cloth_spec(c: dict[str, Any]) -> ClothSpec:
+    return ClothSpec(
+        flex=str(c["flex"]),
+        count=(int(c["count"][0]), int(c["count"][1])),
+        x=(float(c.get("x", (0, 0))[0]), float(c.get("x", (0, 0))[1])),
+        y=(float(c.get("y", (0, 0))[0]), float(c.get("y", (0, 0))[1])),
+        yaw=(float(c.get("yaw", (0, 0))[0]), float(c.get("yaw", (0, 0))[1])),
+        points={str(k): (int(v[0]), int(v[1])) for k, v in c.get("points", {}).items()},
+    )
+
+
+def _check(c: dict[str, Any]) -> ClothCheck:
+    unknown_keys = set(c) - {f for f in ClothCheck.__dataclass_fields__}
+    if unknown_keys:
+        raise KeyError(f"unknown cloth check field(s) {', '.join(sorted(unknown_keys))}")
+    kw: dict[str, Any] = {}
+    for k, v in c.items():
+        if k == "pairs":
+            kw[k] = tuple((str(a), str(b)) for a, b in v)
+        elif isinstance(v, list):
+            kw[k] = tuple(str(x) if isinstance(x, str) else float(x) for x in v)
+        else:
+            kw[k] = float(v)
+    return ClothCheck(**kw)
 
 
 @dataclass
@@ -198,6 +272,13 @@ class TaskRun:
         self.spec, self.backend = spec, backend
         self.n_objects = spec.objects(robot) if objects is None else objects
         m = backend.model
+        self.cloth: Cloth | None = None
+        if spec.cloth is not None:
+            try:
+                self.cloth = Cloth(m, spec.cloth)
+            except ClothError as e:
+                raise TaskError(f"task {spec.name}: {e}") from e
+            self.n_objects = 1  # one cloth, one episode
         self._adr: dict[str, tuple[int, int]] = {}
         for kind in spec.kinds:
             for name in kind.objects:
@@ -220,7 +301,7 @@ class TaskRun:
         self._region_body = {
             k: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, r.body) for k, r in spec.regions.items()
         }
-        if min(self._region_body.values()) < 0:
+        if min(self._region_body.values(), default=0) < 0:
             raise TaskError(f"task {spec.name}: a region's body is not in the scene")
         self.results: list[ObjectResult] = []
         self.current: int = -1
@@ -239,6 +320,9 @@ class TaskRun:
         """
         rng = np.random.default_rng(seed)
         self._rng = rng
+        if self.cloth is not None:
+            self._reset_cloth(rng, layout)
+            return
         self._layout = list(layout) if layout is not None else None
         if self._layout is not None:
             kinds = {k.name: k for k in self.spec.kinds}
@@ -277,12 +361,15 @@ class TaskRun:
 
     @property
     def done(self) -> bool:
-        return self.current >= len(self._order)
+        return self.current >= (1 if self.cloth is not None else len(self._order))
 
     def next_object(self) -> None:
         """Bring on the next object now (a scripted operator says when it is through)."""
         with self.backend.lock:
-            self._next()
+            if self.cloth is not None:
+                self.current += 1  # the one towel is through: the episode is over
+            else:
+                self._next()
 
     def step(self, advance: bool = True) -> None:
         """Judge the object in play; with ``advance``, bring on the next once it is placed, is
@@ -291,6 +378,14 @@ class TaskRun:
             return
         d = self.backend.data
         final = self.spec.final_stage
+        if self.cloth is not None:
+            with self.backend.lock:
+                self._judge_cloth()
+                res = self.results[-1]
+                elapsed = float(d.time) - self._spawn_time
+                if advance and (res.stages[final] or elapsed > self.spec.seconds_per_object):
+                    self.current += 1
+            return
         with self.backend.lock:
             name, kind = self._order[self.current]
             target = kind.target_of(name)
@@ -388,10 +483,86 @@ class TaskRun:
     def current_object(self) -> tuple[str, str] | None:
         if self.done or self.current < 0:
             return None
+        if self.cloth is not None:
+            return self.cloth.spec.flex, "cloth"
         name, kind = self._order[self.current]
         return name, kind.name
 
+    # -- a cloth --
+    def _reset_cloth(
+        self, rng: np.random.Generator, layout: Sequence[tuple[str, float, float]] | None
+    ) -> None:
+        """Lay the cloth flat, shifted and turned by a seeded draw (``layout``: one entry, (name,
+        dx, dy): this shift and no turn)."""
+        assert self.cloth is not None
+        c = self.cloth.spec
+        if layout is not None:
+            if len(layout) != 1:
+                raise TaskError(f"task {self.spec.name}: a layout of one cloth, (name, dx, dy)")
+            dx, dy, yaw = float(layout[0][1]), float(layout[0][2]), 0.0
+        else:
+            dx, dy = float(rng.uniform(*c.x)), float(rng.uniform(*c.y))
+            yaw = float(rng.uniform(*c.yaw))
+        with self.backend.lock:
+            self.cloth.place(self.backend.data, self.cloth.laid(dx, dy, yaw))
+            mujoco.mj_forward(self.backend.model, self.backend.data)
+            self._laid = self.cloth.vertices(self.backend.data)
+            self._spawn_time = float(self.backend.data.time)
+        self._order = []
+        self.current = 0
+        centre = self._laid.mean(axis=0)
+        self.yaw = yaw
+        self.results = [
+            ObjectResult(
+                c.flex, "cloth", (float(centre[0]), float(centre[1])), dict.fromkeys(self.spec.stages, False)
+            )
+        ]
+
+    def _judge_cloth(self) -> None:
+        """Judge every stage not yet through (in order, with ``sequential``); a stage, once
+        through, stays so (a towel folded and then moved is still folded once)."""
+        res = self.results[-1]
+        for k, stage in enumerate(self.spec.stages):
+            if res.stages[stage]:
+                continue
+            if self.spec.sequential and k > 0 and not res.stages[self.spec.stages[k - 1]]:
+                break
+            res.stages[stage] = self.cloth_check(stage)
+
+    def cloth_check(self, stage: str) -> bool:
+        """Whether the cloth now meets what ``stage`` asks (its judge and ``[success.<stage>]``)."""
+        assert self.cloth is not None
+        d, ch, judge = self.backend.data, self.spec.checks[stage], self.spec.judges[stage]
+        v = self.cloth.vertices(d)
+        if judge == "raised":
+            return all(
+                v[self.cloth.spec.index(p), 2] - self._laid[self.cloth.spec.index(p), 2] >= ch.height
+                for p in ch.points
+            )
+        lo, hi = ch.footprint
+        if not lo <= self.cloth.footprint(d) <= hi:
+            return False
+        if ch.flat is not None and np.max(v[:, 2] - self._laid[:, 2]) > ch.flat:
+            return False
+        for a, b in ch.pairs:
+            if np.linalg.norm(v[self.cloth.spec.index(a)] - v[self.cloth.spec.index(b)]) > ch.within:
+                return False
+        if judge == "at_edge":
+            if ch.edge is None:
+                raise TaskError(f"task {self.spec.name}: stage {stage} (at_edge) needs an edge")
+            n = np.asarray(ch.outward) / np.linalg.norm(ch.outward)
+            inside = float((np.asarray(ch.edge) - v[:, :2].mean(axis=0)) @ n)
+            return ch.band[0] <= inside <= ch.band[1]
+        return True
+
+    def cloth_point(self, name: str) -> np.ndarray:
+        """A named cloth vertex's position (3,), world, m."""
+        assert self.cloth is not None
+        return self.cloth.point(self.backend.data, name)
+
     def _pos(self, name: str) -> np.ndarray:
+        if self.cloth is not None and name == self.cloth.spec.flex:
+            return self.cloth.vertices(self.backend.data).mean(axis=0)
         a = self._adr[name][0]
         return np.array(self.backend.data.qpos[a : a + 3])
 

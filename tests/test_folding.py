@@ -1,0 +1,213 @@
+"""Towel folding: a 2-D flex towel, seeded placement, and the four cloth judges (lift, fold,
+move, fold_again), each saying yes for a layout set by hand and no for a near miss."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from studio.cloth import hull_area
+from studio.robot import load_robot
+from studio.sim import SCENES_DIR, MujocoBackend
+from studio.tasks import TaskError, TaskRun, load_task
+
+
+@pytest.fixture(scope="module")
+def backend() -> MujocoBackend:
+    return MujocoBackend(load_robot("h1_inspire"), load_task("folding").scene)
+
+
+@pytest.fixture
+def run(backend: MujocoBackend) -> TaskRun:
+    backend.reset()
+    r = TaskRun(load_task("folding"), backend, "h1_inspire")
+    r.reset(0)
+    return r
+
+
+def _fold(run: TaskRun, p: np.ndarray, row: int, lift: float) -> np.ndarray:
+    """Fold a layout (n, 3) of the towel toward the robot along the line through vertex row
+    ``row`` (of i, as the towel lay), across the towel: what lies beyond the line is mirrored
+    onto the near side and raised by ``lift`` (m)."""
+    assert run.cloth is not None
+    count = run.cloth.spec.count
+    u = np.array([np.cos(np.radians(run.yaw)), np.sin(np.radians(run.yaw)), 0.0])  # the towel's x
+    line = p.reshape(count[0], count[1], 3)[row].mean(axis=0)
+    out = p.copy()
+    s = (p - line) @ u
+    beyond = s > 1e-9
+    out[beyond] -= 2 * s[beyond, None] * u
+    out[beyond, 2] += lift
+    return out
+
+
+def _set(run: TaskRun, p: np.ndarray) -> None:
+    assert run.cloth is not None
+    run.cloth.place(run.backend.data, p)
+    mujoco.mj_forward(run.backend.model, run.backend.data)
+
+
+def _folded(run: TaskRun) -> np.ndarray:
+    assert run.cloth is not None
+    return _fold(run, run._laid, 4, 2 * run.cloth.radius)
+
+
+def _moved(run: TaskRun, p: np.ndarray, dx: float) -> np.ndarray:
+    q = p.copy()
+    q[:, 0] += dx
+    return q
+
+
+def test_the_task_loads_with_four_cloth_stages():
+    t = load_task("folding")
+    assert t.stages == ("lift", "fold", "move", "fold_again") and t.sequential
+    assert t.judges == {"lift": "raised", "fold": "folded", "move": "at_edge", "fold_again": "folded"}
+    assert t.cloth is not None and t.cloth.count == (9, 10) and t.operator == "folding"
+    assert t.checks["fold_again"].footprint[1] < t.checks["fold"].footprint[0]
+
+
+def test_a_cloth_task_names_its_points(tmp_path: Path):
+    text = (SCENES_DIR / "folding" / "task.toml").read_text()
+    (tmp_path / "t").mkdir()
+    (tmp_path / "t" / "task.toml").write_text(
+        text.replace('"far_left", "near_left"]', '"far_left", "nowhere"]')
+    )
+    with pytest.raises(TaskError, match=r"unknown cloth point 'nowhere'; cloth points: far_left"):
+        load_task("t", tmp_path)
+    (tmp_path / "t" / "task.toml").write_text(text.replace("far_left = [8, 9]", "far_left = [9, 9]"))
+    with pytest.raises(TaskError, match=r"outside the \(9, 10\) grid"):
+        load_task("t", tmp_path)
+
+
+def test_reset_is_deterministic_for_a_seed(run: TaskRun):
+    other = TaskRun(run.spec, MujocoBackend(load_robot("h1_inspire"), run.spec.scene), "h1_inspire")
+    run.reset(7)
+    other.reset(7)
+    np.testing.assert_array_equal(run.backend.data.qpos, other.backend.data.qpos)
+    np.testing.assert_array_equal(
+        run.cloth.vertices(run.backend.data), other.cloth.vertices(other.backend.data)
+    )  # type: ignore[union-attr]
+    assert run.results[0].spawned_at == other.results[0].spawned_at and run.current_object() == (
+        "towel",
+        "cloth",
+    )
+    other.reset(8)
+    assert run.results[0].spawned_at != other.results[0].spawned_at
+    c = run.spec.cloth
+    assert c is not None
+    for seed in range(10):  # laid flat, within the draw, its shape kept
+        run.reset(seed)
+        v = run.cloth.vertices(run.backend.data)  # type: ignore[union-attr]
+        shift = v.mean(axis=0) - run.cloth.centre  # type: ignore[union-attr]
+        assert c.x[0] - 1e-9 <= shift[0] <= c.x[1] + 1e-9 and c.y[0] - 1e-9 <= shift[1] <= c.y[1] + 1e-9
+        assert c.yaw[0] <= run.yaw <= c.yaw[1]
+        assert np.ptp(v[:, 2]) < 1e-9 and abs(run.cloth.footprint(run.backend.data) - 1.0) < 1e-6  # type: ignore[union-attr]
+
+
+def test_the_towel_lies_still_on_the_table(run: TaskRun):
+    before = run.cloth.vertices(run.backend.data)  # type: ignore[union-attr]
+    for _ in range(250):
+        mujoco.mj_step(run.backend.model, run.backend.data)
+    after = run.cloth.vertices(run.backend.data)  # type: ignore[union-attr]
+    assert np.max(np.abs(after - before)) < 0.004
+    run.step()
+    assert run.results[0].stages == dict.fromkeys(run.spec.stages, False)
+
+
+def test_hull_area_of_a_square():
+    xy = np.array([[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 0.5], [0.2, 0.9]])
+    assert hull_area(xy) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("rise, lifted", [(0.08, True), (0.03, False)])
+def test_lift_needs_both_far_corners_up(run: TaskRun, rise: float, lifted: bool):
+    p = run._laid.copy()
+    c = run.spec.cloth
+    assert c is not None
+    p[c.index("far_left"), 2] += rise
+    _set(run, p)
+    run.step(advance=False)
+    assert not run.results[0].stages["lift"], "one corner is not enough"
+    p[c.index("far_right"), 2] += rise
+    _set(run, p)
+    run.step(advance=False)
+    assert run.results[0].stages["lift"] is lifted
+
+
+def test_each_stage_says_yes_for_its_layout_in_turn(run: TaskRun):
+    """Lifted, folded in half, moved to the edge, folded again: each judged through in order."""
+    assert run.cloth is not None
+    c, edge = run.cloth.spec, run.spec.checks["move"].edge
+    assert edge is not None
+    p = run._laid.copy()
+    p[[c.index("far_left"), c.index("far_right")], 2] += 0.1
+    _set(run, p)
+    run.step(advance=False)
+    folded = _folded(run)
+    _set(run, folded)
+    run.step(advance=False)
+    assert run.results[0].stages == {"lift": True, "fold": True, "move": False, "fold_again": False}
+    assert 0.45 < run.cloth.footprint(run.backend.data) < 0.55
+    near = float(folded[:, 0].min())
+    moved = _moved(run, folded, edge[0] + 0.005 - near)  # its near edge 5 mm inside the table's
+    _set(run, moved)
+    run.step(advance=False)
+    assert run.results[0].stages["move"] and not run.results[0].stages["fold_again"]
+    again = _fold(run, moved, 2, 2 * run.cloth.radius)
+    _set(run, again)
+    run.step(advance=False)
+    assert run.results[0].stages == dict.fromkeys(run.spec.stages, True)
+    assert 0.2 < run.cloth.footprint(run.backend.data) < 0.3
+    run.step()
+    assert run.done, "the final stage ends the episode"
+
+
+@pytest.mark.parametrize("miss", ["one_corner_short", "still_held", "crumpled"])
+def test_fold_says_no_for_a_near_miss(run: TaskRun, miss: str):
+    assert run.cloth is not None
+    c = run.cloth.spec
+    run.results[0].stages["lift"] = True
+    p = _folded(run)
+    if miss == "one_corner_short":  # the left corner dropped 6 cm short of its near corner
+        p[c.index("far_left"), 0] += 0.06
+    elif miss == "still_held":  # folded over, but the corners still up in the hands
+        p[[c.index("far_left"), c.index("far_right")], 2] += 0.08
+    else:  # corners on corners, but the towel bunched up to a fifth of its area
+        centre = p.mean(axis=0)
+        p[:, :2] = centre[:2] + 0.35 * (p[:, :2] - centre[:2])
+        p[c.index("far_left")] = p[c.index("near_left")]
+        p[c.index("far_right")] = p[c.index("near_right")]
+    _set(run, p)
+    run.step(advance=False)
+    assert not run.results[0].stages["fold"]
+
+
+def test_move_says_no_away_from_the_edge_or_unfolded(run: TaskRun):
+    assert run.cloth is not None
+    run.results[0].stages.update(lift=True, fold=True)
+    _set(run, _folded(run))  # folded where it lay: 6 cm or more from the edge band
+    run.step(advance=False)
+    assert not run.results[0].stages["move"]
+    edge = run.spec.checks["move"].edge
+    assert edge is not None
+    flat = _moved(run, run._laid, edge[0] + 0.01 - float(run._laid[:, 0].min()))
+    _set(run, flat)  # at the edge, but unfolded
+    run.step(advance=False)
+    assert not run.results[0].stages["move"]
+
+
+def test_stages_count_only_in_order(run: TaskRun):
+    _set(run, _folded(run))  # folded, but never seen lifted: the judge waits for lift
+    run.step(advance=False)
+    assert run.results[0].stages["fold"] is False
+
+
+def test_fold_again_says_no_for_a_single_fold(run: TaskRun):
+    assert run.cloth is not None
+    run.results[0].stages.update(lift=True, fold=True, move=True)
+    _set(run, _folded(run))
+    run.step(advance=False)
+    assert not run.results[0].stages["fold_again"]
