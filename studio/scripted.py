@@ -98,6 +98,37 @@ class HandoverGrasp:
         return closure, 0.0
 
 
+@dataclass(frozen=True)
+class ClothGrasp:
+    """How a scripted operator pinches a cloth lying flat (a towel): it presses thumb and index
+    into the cloth near a corner and closes them, so that the cloth between them bunches up into
+    the pinch (a person's way; nothing can slide under a towel lying on a table).
+
+    offset: where thumb and index meet, in the end-effector's frame, for the left hand (the right
+    mirrors y), m. inset: the pinch point from the corner, along the towel's edges: back from the
+    corner's end edge, in from its side edge (m). press: the pinch point below the vertex's
+    centre (m). pitch: the fingers' tilt down (deg), palm down, fingers along the towel's x.
+    closure: 0..1. lift: how high a corner is carried (m), above: how high the hand arrives.
+    """
+
+    offset: tuple[float, float, float]
+    inset: tuple[float, float] = (0.035, 0.025)
+    press: float = 0.010
+    pitch: float = 30.0
+    closure: float = 1.0
+    lift: float = 0.12
+    above: float = 0.10
+    drop: float = 0.02  # a corner's height above the table where the hand lets go (m)
+    drag: float = 0.045  # how far the move pulls the folded towel toward the robot (m)
+    # how far past the target corner (toward the robot) a carried corner is aimed: it hangs back
+    # from the pinch and the towel slides after it as it goes down (m)
+    overshoot: float = 0.04
+
+    def curl_pinch(self, closure: float) -> tuple[float, float]:
+        """The synthetic hand's curl and pinch (0..1) for a hand closed this much: thumb and index."""
+        return 0.0, closure
+
+
 @dataclass
 class _Segment:
     t0: float
@@ -136,11 +167,11 @@ class PlannedOperator:
     #: parts of the plan for one object
     parts: ClassVar[int] = 1
     #: the type of ``grasp``, built from the task's ``[grasp.<robot>]`` (studio/evaluate.py)
-    grasp_type: ClassVar[type[Grasp] | type[HandoverGrasp]] = Grasp
+    grasp_type: ClassVar[type[Grasp] | type[HandoverGrasp] | type[ClothGrasp]] = Grasp
 
     run: TaskRun
     loop: TeleopLoop
-    grasp: Grasp | HandoverGrasp
+    grasp: Grasp | HandoverGrasp | ClothGrasp
     # keyword-only, so that a subclass's own fields come right after run, loop and grasp
     head_height: float = field(default=1.6, kw_only=True)
     seq: int = field(default=0, kw_only=True)
@@ -282,7 +313,7 @@ class UnloadingOperator(PlannedOperator):
     """
 
     parts: ClassVar[int] = 4
-    grasp_type: ClassVar[type[Grasp] | type[HandoverGrasp]] = HandoverGrasp
+    grasp_type: ClassVar[type[Grasp] | type[HandoverGrasp] | type[ClothGrasp]] = HandoverGrasp
 
     grasp: HandoverGrasp
 
@@ -449,9 +480,128 @@ class CanInsertionOperator(PlannedOperator):
         return 0 if can[1] >= 0 else 1
 
 
+@dataclass
+class FoldingOperator(PlannedOperator):
+    """Folds the towel of a cloth :class:`TaskRun` with both hands, each on its side (the left
+    hand the towel's left corners, the right hand the mirror of it), then makes the ending gesture.
+
+    Four parts, each planned from where the towel then lies (a person looks before each): pinch
+    the two far corners and lift them (``lift``); carry them toward the robot over the near
+    corners, lower and let go (``fold``); pinch the near corners of the folded towel and pull it
+    toward the robot to the table's edge (``move``); pinch the two ends of the fold and carry them
+    over the near corners again (``fold_again``).
+    """
+
+    parts: ClassVar[int] = 4
+    grasp_type: ClassVar[type[Grasp] | type[HandoverGrasp] | type[ClothGrasp]] = ClothGrasp
+
+    grasp: ClothGrasp
+
+    def _frame(self) -> tuple[np.ndarray, np.ndarray]:
+        """The towel's x (near to far) and y (right to left) directions (3,) as it lies now."""
+        p = self.run.cloth_point
+        u = p("far_left") + p("far_right") - p("near_left") - p("near_right")
+        if self._part >= 2:  # folded: the fold's ends are its far side now
+            u = p("mid_left") + p("mid_right") - p("near_left") - p("near_right")
+        u[2] = 0.0
+        u /= np.linalg.norm(u)
+        return u, np.array([-u[1], u[0], 0.0])
+
+    def _pose(
+        self, k: int, corner: np.ndarray, into: float, u: np.ndarray, v: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Hand ``k``'s end-effector position and orientation that put its pinch point ``inset``
+        from ``corner`` (``into``: +1 when the towel lies toward +u of it, -1 toward -u)."""
+        g = self.grasp
+        s = 1.0 if k == 0 else -1.0  # the towel lies toward -v of a left corner, +v of a right one
+        R = np.column_stack([u, v, np.cross(u, v)]) @ rot("y", math.radians(g.pitch))
+        pinch = corner + into * g.inset[0] * u - s * g.inset[1] * v - np.array([0.0, 0.0, g.press])
+        off = np.array([g.offset[0], s * g.offset[1], g.offset[2]])
+        return pinch - R @ off, R
+
+    def _pinch(self, corners: list[np.ndarray], into: float, look: np.ndarray) -> list[_Phase]:
+        """Both hands down onto the towel at ``corners`` (left, right), pressing, and closed."""
+        u, v = self._frame()
+        C = self.grasp.closure
+        up = np.array([0.0, 0.0, self.grasp.above])
+        at = [self._pose(k, corners[k], into, u, v) for k in range(2)]
+        return [
+            (1.6, {k: (at[k][0] + up, at[k][1], 0.0) for k in range(2)}, look),
+            (0.9, {k: (at[k][0], at[k][1], 0.0) for k in range(2)}, look),
+            (0.9, {k: (at[k][0], at[k][1], C) for k in range(2)}, look),
+        ]
+
+    def _carry(self, targets: list[np.ndarray], into: float, look: np.ndarray) -> list[_Phase]:
+        """From holding up, carry the pinched corners over ``targets`` (left, right), lower them,
+        let go and rise. ``into``: the towel's side of the target corners (as for a pinch: the
+        carried corner turns over, so its inset turns with it)."""
+        g = self.grasp
+        u, v = self._frame()
+        C = g.closure
+        at = [self._pose(k, targets[k] - g.overshoot * u, into, u, v) for k in range(2)]
+        z = [np.array([0.0, 0.0, g.press + g.drop]), np.array([0.0, 0.0, g.lift])]
+        return [
+            (1.8, {k: (at[k][0] + z[1], at[k][1], C) for k in range(2)}, look),
+            (1.0, {k: (at[k][0] + z[0], at[k][1], C) for k in range(2)}, look),
+            (0.6, {k: (at[k][0] + z[0], at[k][1], 0.0) for k in range(2)}, look),
+            (
+                0.6,
+                {k: (at[k][0] + z[0] + np.array([0.0, 0.0, g.above]), at[k][1], 0.0) for k in range(2)},
+                look,
+            ),
+        ]
+
+    def _plan_part(self, t: float, part: int) -> list[_Phase]:
+        p = self.run.cloth_point
+        look = self.run.position(self.run.cloth.spec.flex)  # type: ignore[union-attr]
+        g = self.grasp
+        if part == 0:  # pinch the far corners, lift them
+            far = [p("far_left"), p("far_right")]
+            phases = self._pinch(far, -1.0, look)
+            lifted = [
+                (h[0] + np.array([0.0, 0.0, g.lift]), h[1], g.closure)
+                for h in (phases[-1][1][0], phases[-1][1][1])
+            ]
+            return [*phases, (1.2, {k: lifted[k] for k in range(2)}, look)]
+        if part == 1:  # over the near corners, down, let go
+            return self._carry([p("near_left"), p("near_right")], 1.0, look)
+        if part == 2:  # pinch the near corners of the folded towel, pull it to the edge, let go
+            near = [p("near_left"), p("near_right")]
+            phases = self._pinch(near, 1.0, look)
+            u, _ = self._frame()
+            held = [(phases[-1][1][k][0], phases[-1][1][k][1]) for k in range(2)]
+            pulled = [held[k][0] - g.drag * u + np.array([0.0, 0.0, 0.015]) for k in range(2)]
+            return [
+                *phases,
+                (1.2, {k: (pulled[k], held[k][1], g.closure) for k in range(2)}, look),
+                (0.5, {k: (pulled[k], held[k][1], 0.0) for k in range(2)}, look),
+                (
+                    0.6,
+                    {k: (pulled[k] + np.array([0.0, 0.0, g.above]), held[k][1], 0.0) for k in range(2)},
+                    look,
+                ),
+            ]
+        # fold again: pinch the fold's ends, lift, carry them over the near corners
+        ends = [p("mid_left"), p("mid_right")]
+        phases = self._pinch(ends, -1.0, look)
+        lifted = [
+            (h[0] + np.array([0.0, 0.0, g.lift]), h[1], g.closure)
+            for h in (phases[-1][1][0], phases[-1][1][1])
+        ]
+        carry = self._carry([p("near_left"), p("near_right")], 1.0, look)
+        home = self._home
+        return [
+            *phases,
+            (1.0, {k: lifted[k] for k in range(2)}, look),
+            *carry,
+            (1.2, {k: (home[k][:3, 3], home[k][:3, :3], 0.0) for k in range(2)}, np.array([0.5, 0.0, 0.9])),
+        ]
+
+
 #: The scripted operator for a task's ``operator`` (``task.toml``).
 OPERATORS: dict[str, type[PlannedOperator]] = {
     "can_sorting": CanSortingOperator,
     "unloading": UnloadingOperator,
     "insertion": CanInsertionOperator,
+    "folding": FoldingOperator,
 }

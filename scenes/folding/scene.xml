@@ -25,7 +25,7 @@
       <geom type="box" pos="-0.28 -0.55 0.42" size="0.025 0.025 0.42" material="wood" contype="0" conaffinity="0"/>
     </body>
     <flexcomp name="towel" type="grid" dim="2" count="9 10 1" spacing="0.03 0.03 0.03" pos="0.46 0 0.886"
-              radius="0.006" mass="0.06" rgba="0.2 0.55 0.8 1">
+              radius="0.006" mass="0.15" rgba="0.2 0.55 0.8 1">
       <contact condim="3" solref="0.003 1" selfcollide="none" friction="0.3 0.005 0.0001" contype="1" conaffinity="3"/>
       <edge equality="true" damping="0.002"/>
     </flexcomp>
