@@ -13,7 +13,11 @@ The unloading operator uses both hands: the right takes the tube out of its slot
 hands it over in front of the chest, and the left sets it down on the spot. The can-insertion
 operator takes each can in a thumb-index pinch, lifts it, looks at where the can sits in its
 hand (as a person does before a fit with 1 cm to spare), carries it over its slot, lowers it
-in, lets go and goes back. Where the hands hold an object is data (``[grasp.<robot>]`` in the
+in, lets go and goes back. The folding operator works a towel (a flex) with both hands, each on
+its side: thumb and index pressed into the towel by each far corner and closed bunch it into the
+pinch (nothing slides under a towel lying flat), the corners go up, over the near corners and
+down; the folded towel is pulled to the table's edge by its near corners, and the fold's ends are
+carried over the near corners again. Where the hands hold an object is data (``[grasp.<robot>]`` in the
 task's ``task.toml``), and so is which operator a task takes (its ``operator``:
 :data:`OPERATORS`).
 """

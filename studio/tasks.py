@@ -15,6 +15,15 @@ too. The episode's rate for a stage is successes over objects. An object appears
 point of a square, or in one of a few slots. A kind may give each of its objects its own region
 (``targets``, the can insertion's set order of slots, with ``order = "listed"``), and the
 stages judged at rest in a region may also ask for the object to stand upright (``upright``).
+
+A task with a ``[cloth]`` (towel folding) has one object, a 2-D flex (:mod:`studio.cloth`): one
+episode, one towel, laid flat with a seeded shift and turn. Its stages are judged from the flex
+vertices by cloth judges, each with its own ``[success.<stage>]`` (:class:`ClothCheck`): ``raised``
+(named vertices rose clear of where they lay), ``folded`` (named pairs of vertices lie together,
+the towel covers a range of its flat area, let go on the table) and ``at_edge`` (folded so, its
+centroid within a band inside a table edge). Folding's stages are lift, fold, move and
+fold_again (the paper's second "fold"; stage names are keys, so they cannot repeat), judged in
+order (``sequential``): a stage counts only once the one before it has.
 """
 
 from __future__ import annotations

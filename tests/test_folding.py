@@ -211,3 +211,22 @@ def test_fold_again_says_no_for_a_single_fold(run: TaskRun):
     _set(run, _folded(run))
     run.step(advance=False)
     assert not run.results[0].stages["fold_again"]
+
+
+def test_the_scripted_operator_pinches_and_lifts_the_towel_through_the_whole_stack():
+    """Operator poses (WebXR frames) -> retarget -> IK -> safety -> sim: both hands press thumb
+    and index into the towel by its far corners, close and lift them (the first part of the plan;
+    a short episode keeps the test quick). Nothing holds the cloth but the fingers' contacts."""
+    from studio.evaluate import run_episode, scripted_operator
+    from studio.scripted import ClothGrasp, FoldingOperator
+    from studio.teleop import TeleopLoop
+
+    t = load_task("folding")
+    b = MujocoBackend(load_robot("h1_inspire"), t.scene)
+    r = TaskRun(t, b, "h1_inspire")
+    op = scripted_operator(r, TeleopLoop(b.spec, b), "h1_inspire")
+    assert type(op) is FoldingOperator and type(op.grasp) is ClothGrasp
+    kinds = {int(k) for k in b.model.eq_type}  # the hand couplings and the towel's own edges only
+    assert kinds == {int(mujoco.mjtEq.mjEQ_JOINT), int(mujoco.mjtEq.mjEQ_FLEX)}, "nothing welds the cloth"
+    o = run_episode("folding", "h1_inspire", seed=0, max_seconds=4.8)
+    assert o.objects[0].stages["lift"], o.objects[0].stages
