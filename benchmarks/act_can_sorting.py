@@ -3,7 +3,7 @@ ACT trained on the CPU within a time budget -> ``studio eval`` with the trained 
 seeded episodes, beside the paper's table (H1 can sorting: pick 92 %, place 88 %).
 
     python benchmarks/act_can_sorting.py --dataset /tmp/cs20 [--episodes 20] [--minutes 60]
-        [--steps 20000] [--eval-episodes 20] [--out /tmp/act_cs]
+        [--steps 20000] [--stride 3] [--chunk 30] [--eval-episodes 20] [--out /tmp/act_cs]
 
 A dataset that does not exist yet is collected first (``studio collect``, the scripted operator
 through the whole stack); one that exists is used as it is.
@@ -41,6 +41,8 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=20000)
     ap.add_argument("--minutes", type=float, default=60.0)
     ap.add_argument("--batch", type=int, default=16)
+    ap.add_argument("--stride", type=int, default=1, help="recorded frames between policy steps")
+    ap.add_argument("--chunk", type=int, default=None)
     ap.add_argument("--eval-episodes", type=int, default=20)
     ap.add_argument("--seed", type=int, default=1000, help="evaluation seeds (unseen in collection)")
     args = ap.parse_args()
@@ -76,6 +78,9 @@ def main() -> None:
             str(args.minutes),
             "--batch",
             str(args.batch),
+            "--stride",
+            str(args.stride),
+            *(["--chunk", str(args.chunk)] if args.chunk else []),
             "--device",
             "cpu",
         )
