@@ -288,7 +288,8 @@ class CanSortingOperator(PlannedOperator):
         n_in = sum(1 for r in self.run.results[:-1] if r.kind == kind)
         spot = _SPOTS[n_in % len(_SPOTS)]
         # a short drop (cans stay in); the hand holds a can a little behind the planned point
-        over_bin = bin_c + np.array([0.02 + spot[0], spot[1], 0.22]) - off  # 4 cm over the walls
+        # 4 cm over the walls, 4 cm from the bin's centre toward the middle (within easy reach)
+        over_bin = bin_c + np.array([0.02 + spot[0], spot[1] - s * 0.04, 0.22]) - off
         home = self._home[side]
         steps: list[_Step] = [
             (1.4, beside + np.array([0.0, 0.0, g.above]), R, 0.0, can),

@@ -27,7 +27,7 @@
       <geom type="box" pos="-0.28 -0.55 0.42" size="0.025 0.025 0.42" material="wood" contype="0" conaffinity="0"/>
       <!-- two open bins, 26 cm square and 12 cm deep (a can lying on a can stays in): left (+y)
            for red cans, right (-y) for green ones (task.toml) -->
-      <body name="bin_left" pos="0.02 0.38 0.88">
+      <body name="bin_left" pos="0.02 0.42 0.88">
         <geom type="box" pos="0 0 0.004" size="0.13 0.13 0.004" material="bin_blue" contype="1" conaffinity="3"/>
         <geom type="box" pos="0.127 0 0.06" size="0.004 0.13 0.06" material="bin_blue" contype="1" conaffinity="3"/>
         <geom type="box" pos="-0.127 0 0.06" size="0.004 0.13 0.06" material="bin_blue" contype="1" conaffinity="3"/>
@@ -35,7 +35,7 @@
         <geom type="box" pos="0 -0.127 0.06" size="0.13 0.004 0.06" material="bin_blue" contype="1" conaffinity="3"/>
         <site name="bin_left_center" pos="0 0 0.01" size="0.01" rgba="0 0 0 0"/>
       </body>
-      <body name="bin_right" pos="0.02 -0.38 0.88">
+      <body name="bin_right" pos="0.02 -0.42 0.88">
         <geom type="box" pos="0 0 0.004" size="0.13 0.13 0.004" material="bin_grey" contype="1" conaffinity="3"/>
         <geom type="box" pos="0.127 0 0.06" size="0.004 0.13 0.06" material="bin_grey" contype="1" conaffinity="3"/>
         <geom type="box" pos="-0.127 0 0.06" size="0.004 0.13 0.06" material="bin_grey" contype="1" conaffinity="3"/>
