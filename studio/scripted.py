@@ -112,7 +112,7 @@ class ClothGrasp:
     mirrors y), m. inset: the pinch point from the corner, along the towel's edges: back from the
     corner's end edge, in from its side edge (m). press: the pinch point below the vertex's
     centre (m). pitch: the fingers' tilt down (deg), palm down, fingers along the towel's x.
-    closure: 0..1. lift: how high a corner is carried (m), above: how high the hand arrives.
+    closure: 0..1. above: how high the hand arrives (m).
     """
 
     offset: tuple[float, float, float]
@@ -120,13 +120,21 @@ class ClothGrasp:
     press: float = 0.010
     pitch: float = 30.0
     closure: float = 1.0
-    lift: float = 0.12
+    # the pinch's inset back from the corners it holds in the second fold: the towel folded once
+    # is half as deep, so the pinch goes round a line half as far away (m)
+    inset_again: float = 0.035
+    # the pinch's height over the fold's line as it turns the cloth over, as a fraction of its
+    # distance from the line (1: a half circle about it), the first fold and the second
+    arc: tuple[float, float] = (1.0, 1.0)
     above: float = 0.10
-    drop: float = 0.02  # a corner's height above the table where the hand lets go (m)
-    drag: float = 0.045  # how far the move pulls the folded towel toward the robot (m)
-    # how far past the target corner (toward the robot) a carried corner is aimed: it hangs back
-    # from the pinch and the towel slides after it as it goes down (m)
-    overshoot: float = 0.04
+    hover: float = 0.02  # the pinch's height above its target where the hand aims (m)
+    drop: float = 0.0  # and where it lets go, lowered from there (m)
+    # where the move leaves the folded towel's near corners: this far inside the table's edge (m)
+    inside: float = 0.0
+    # how far past its target (toward the robot) each fold first carries its held points, the
+    # first fold and the second: they hang back from the pinch and the towel slides after them as
+    # they go down (m)
+    overshoot: tuple[float, float] = (0.04, 0.0)
 
     def curl_pinch(self, closure: float) -> tuple[float, float]:
         """The synthetic hand's curl and pinch (0..1) for a hand closed this much: thumb and index."""
@@ -491,24 +499,43 @@ class FoldingOperator(PlannedOperator):
     """Folds the towel of a cloth :class:`TaskRun` with both hands, each on its side (the left
     hand the towel's left corners, the right hand the mirror of it), then makes the ending gesture.
 
-    Four parts, each planned from where the towel then lies (a person looks before each): pinch
-    the two far corners and lift them (``lift``); carry them toward the robot over the near
-    corners, lower and let go (``fold``); pinch the near corners of the folded towel and pull it
-    toward the robot to the table's edge (``move``); pinch the two ends of the fold and carry them
-    over the near corners again (``fold_again``).
+    The plan is in parts, each planned from where the towel then lies (a person looks before
+    each): pinch two points of the towel and lift them (``lift``); carry them over the points they
+    are to land on and lower them near the table (``carry``); look where each held point hangs and
+    move each hand by what is left between it and its target, the two hands apart (``aim``, as a
+    person corrects a fold before letting go); let go and rise (``release``). The first fold takes
+    the far corners to the near corners; ``move`` pinches the near corners of the folded towel
+    and pulls it toward the robot to the table's edge; the second fold takes the fold's ends to
+    the near corners again.
     """
 
-    parts: ClassVar[int] = 4
+    #: the plan's parts, in order; the fold's points: (held, target) per fold, (left, right) each
+    steps: ClassVar[tuple[str, ...]] = (
+        "lift", "carry", "aim", "aim", "release", "move", "lift", "carry", "aim", "aim", "release",
+    )  # fmt: skip
+    folds: ClassVar[tuple[tuple[tuple[str, str], tuple[str, str]], ...]] = (
+        (("far_left", "far_right"), ("near_left", "near_right")),
+        (("near_left", "near_right"), ("mid_left", "mid_right")),
+    )
+    parts: ClassVar[int] = len(steps)
     grasp_type: ClassVar[type[Grasp] | type[HandoverGrasp] | type[ClothGrasp]] = ClothGrasp
 
     grasp: ClothGrasp
+    _uv: tuple[np.ndarray, np.ndarray] = field(default=(np.eye(3)[0], np.eye(3)[1]), kw_only=True)
+    _toward: float = field(default=1.0, kw_only=True)  # +1: the fold carries toward the robot (-u)
+
+    def _fold(self) -> tuple[tuple[str, str], tuple[str, str]]:
+        """The current fold's held points and their targets (the second once the towel has moved)."""
+        return self.folds[int(self._part >= self.steps.index("move"))]
 
     def _frame(self) -> tuple[np.ndarray, np.ndarray]:
-        """The towel's x (near to far) and y (right to left) directions (3,) as it lies now."""
+        """The towel's x (from its near corners to its far side: the far corners, once folded the
+        fold's ends) and y (right to left) directions (3,) as it lies now (looked at before a fold
+        and the move, and kept through it: held points in the air say little about how it lies)."""
         p = self.run.cloth_point
-        u = p("far_left") + p("far_right") - p("near_left") - p("near_right")
-        if self._part >= 2:  # folded: the fold's ends are its far side now
-            u = p("mid_left") + p("mid_right") - p("near_left") - p("near_right")
+        folded = self._part >= self.steps.index("move")
+        far = ("mid_left", "mid_right") if folded else ("far_left", "far_right")
+        u = p(far[0]) + p(far[1]) - p("near_left") - p("near_right")
         u[2] = 0.0
         u /= np.linalg.norm(u)
         return u, np.array([-u[1], u[0], 0.0])
@@ -521,13 +548,15 @@ class FoldingOperator(PlannedOperator):
         g = self.grasp
         s = 1.0 if k == 0 else -1.0  # the towel lies toward -v of a left corner, +v of a right one
         R = np.column_stack([u, v, np.cross(u, v)]) @ rot("y", math.radians(g.pitch))
-        pinch = corner + into * g.inset[0] * u - s * g.inset[1] * v - np.array([0.0, 0.0, g.press])
+        # the towel folded once is half as deep: the second fold holds nearer the edge
+        back = g.inset_again if self._part > self.steps.index("move") else g.inset[0]
+        pinch = corner + into * back * u - s * g.inset[1] * v - np.array([0.0, 0.0, g.press])
         off = np.array([g.offset[0], s * g.offset[1], g.offset[2]])
         return pinch - R @ off, R
 
     def _pinch(self, corners: list[np.ndarray], into: float, look: np.ndarray) -> list[_Phase]:
         """Both hands down onto the towel at ``corners`` (left, right), pressing, and closed."""
-        u, v = self._frame()
+        u, v = self._uv
         C = self.grasp.closure
         up = np.array([0.0, 0.0, self.grasp.above])
         at = [self._pose(k, corners[k], into, u, v) for k in range(2)]
@@ -537,70 +566,74 @@ class FoldingOperator(PlannedOperator):
             (0.9, {k: (at[k][0], at[k][1], C) for k in range(2)}, look),
         ]
 
-    def _carry(self, targets: list[np.ndarray], into: float, look: np.ndarray) -> list[_Phase]:
-        """From holding up, carry the pinched corners over ``targets`` (left, right), lower them,
-        let go and rise. ``into``: the towel's side of the target corners (as for a pinch: the
-        carried corner turns over, so its inset turns with it)."""
-        g = self.grasp
-        u, v = self._frame()
-        C = g.closure
-        at = [self._pose(k, targets[k] - g.overshoot * u, into, u, v) for k in range(2)]
-        z = [np.array([0.0, 0.0, g.press + g.drop]), np.array([0.0, 0.0, g.lift])]
-        return [
-            (1.8, {k: (at[k][0] + z[1], at[k][1], C) for k in range(2)}, look),
-            (1.0, {k: (at[k][0] + z[0], at[k][1], C) for k in range(2)}, look),
-            (0.6, {k: (at[k][0] + z[0], at[k][1], 0.0) for k in range(2)}, look),
-            (
-                0.6,
-                {k: (at[k][0] + z[0] + np.array([0.0, 0.0, g.above]), at[k][1], 0.0) for k in range(2)},
-                look,
-            ),
-        ]
+    def _held(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Where each hand's plan so far ends (position, orientation)."""
+        return [(self._targets[k][:3, 3].copy(), self._targets[k][:3, :3].copy()) for k in range(2)]
 
     def _plan_part(self, t: float, part: int) -> list[_Phase]:
         p = self.run.cloth_point
         look = self.run.position(self.run.cloth.spec.flex)  # type: ignore[union-attr]
         g = self.grasp
-        if part == 0:  # pinch the far corners, lift them
-            far = [p("far_left"), p("far_right")]
-            phases = self._pinch(far, -1.0, look)
-            lifted = [
-                (h[0] + np.array([0.0, 0.0, g.lift]), h[1], g.closure)
-                for h in (phases[-1][1][0], phases[-1][1][1])
+        C = g.closure
+        (held, to), step = self._fold(), self.steps[part]
+        if step in ("lift", "move"):
+            self._uv = self._frame()
+        u, v = self._uv
+        if step == "lift":  # which way the fold goes: toward the robot (-u) or away from it
+            self._toward = 1.0 if float((p(held[0]) + p(held[1]) - p(to[0]) - p(to[1])) @ u) > 0 else -1.0
+        w = self._toward
+        # where each hand lets go: its held point over its target, past it by the overshoot
+        past = g.overshoot[int(part > self.steps.index("move"))]
+        at = [self._pose(k, p(to[k]) - w * past * u, w, u, v) for k in range(2)]
+        hover = np.array([0.0, 0.0, g.press + g.hover])
+        if step == "lift":  # pinch the held points, lift them over the fold's line
+            phases = self._pinch([p(held[0]), p(held[1])], -w, look)
+            # a fold turns the held cloth over about the line halfway to where it lands: the pinch
+            # goes round it (up to above the line, as high as the line is far), never farther
+            # from it than the cloth between them, which would drag the line along
+            top = {}
+            for k in range(2):
+                a, R = phases[-1][1][k][0], phases[-1][1][k][1]
+                half = 0.5 * float(np.linalg.norm((at[k][0] - a)[:2]))
+                rise = g.arc[int(part > self.steps.index("move"))] * half
+                top[k] = (0.5 * (a + at[k][0] + hover) + np.array([0.0, 0.0, rise]), R, C)
+            return [*phases, (1.6, top, look)]
+        if step == "carry":  # down to the target
+            return [(1.6, {k: (at[k][0] + hover, at[k][1], C) for k in range(2)}, look)]
+        hands = self._held()
+        if step == "aim":  # each hand moves by what is left between its held point and its target
+            e = [p(to[k]) - p(held[k]) for k in range(2)]
+            moves = {k: (hands[k][0] + np.array([e[k][0], e[k][1], 0.0]), hands[k][1], C) for k in range(2)}
+            return [(0.6, moves, look), (0.3, moves, look)]
+        up = np.array([0.0, 0.0, g.above])
+        if step == "release":  # down to the table, let go and rise; after the second fold, go home
+            down = [hands[k][0] - np.array([0.0, 0.0, g.hover - g.drop]) for k in range(2)]
+            phases = [
+                (0.5, {k: (down[k], hands[k][1], C) for k in range(2)}, look),
+                (0.6, {k: (down[k], hands[k][1], 0.0) for k in range(2)}, look),
+                (0.6, {k: (down[k] + up, hands[k][1], 0.0) for k in range(2)}, look),
             ]
-            return [*phases, (1.2, {k: lifted[k] for k in range(2)}, look)]
-        if part == 1:  # over the near corners, down, let go
-            return self._carry([p("near_left"), p("near_right")], 1.0, look)
-        if part == 2:  # pinch the near corners of the folded towel, pull it to the edge, let go
-            near = [p("near_left"), p("near_right")]
-            phases = self._pinch(near, 1.0, look)
-            u, _ = self._frame()
-            held = [(phases[-1][1][k][0], phases[-1][1][k][1]) for k in range(2)]
-            pulled = [held[k][0] - g.drag * u + np.array([0.0, 0.0, 0.015]) for k in range(2)]
-            return [
-                *phases,
-                (1.2, {k: (pulled[k], held[k][1], g.closure) for k in range(2)}, look),
-                (0.5, {k: (pulled[k], held[k][1], 0.0) for k in range(2)}, look),
-                (
-                    0.6,
-                    {k: (pulled[k] + np.array([0.0, 0.0, g.above]), held[k][1], 0.0) for k in range(2)},
-                    look,
-                ),
-            ]
-        # fold again: pinch the fold's ends, lift, carry them over the near corners
-        ends = [p("mid_left"), p("mid_right")]
-        phases = self._pinch(ends, -1.0, look)
-        lifted = [
-            (h[0] + np.array([0.0, 0.0, g.lift]), h[1], g.closure)
-            for h in (phases[-1][1][0], phases[-1][1][1])
-        ]
-        carry = self._carry([p("near_left"), p("near_right")], 1.0, look)
-        home = self._home
+            if part < len(self.steps) - 1:
+                return phases
+            home = {k: (self._home[k][:3, 3], self._home[k][:3, :3], 0.0) for k in range(2)}
+            # home, and a moment's wait there while the towel settles (as a person looks at it)
+            return [*phases, (1.2, home, np.array([0.5, 0.0, 0.9])), (1.0, home, look)]
+        # move: thumb and index closed in the air, their tips pressed onto the folded towel by its
+        # near corners, slide each corner to the table's edge and rise (a pinch closed on the towel
+        # would bunch it up)
+        check = next(c for c in self.run.spec.checks.values() if c.edge is not None)
+        assert check.edge is not None
+        n = np.array([*check.outward, 0.0]) / np.linalg.norm(check.outward)
+        near = [p("near_left"), p("near_right")]
+        at = [self._pose(k, near[k], 1.0, u, v) for k in range(2)]
+        # each corner's way still to go, to `inside` within the edge
+        drag = [float((np.array([*check.edge, 0.0]) - near[k]) @ n) - g.inside for k in range(2)]
+        slid = [at[k][0] + drag[k] * n for k in range(2)]
         return [
-            *phases,
-            (1.0, {k: lifted[k] for k in range(2)}, look),
-            *carry,
-            (1.2, {k: (home[k][:3, 3], home[k][:3, :3], 0.0) for k in range(2)}, np.array([0.5, 0.0, 0.9])),
+            (1.6, {k: (at[k][0] + up, at[k][1], C) for k in range(2)}, look),
+            (0.9, {k: (at[k][0], at[k][1], C) for k in range(2)}, look),
+            (1.2, {k: (slid[k], at[k][1], C) for k in range(2)}, look),
+            (0.6, {k: (slid[k] + up, at[k][1], C) for k in range(2)}, look),
         ]
 
 

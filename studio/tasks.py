@@ -88,7 +88,8 @@ class ClothCheck:
 
     raised: the ``points`` rose ``height`` above where they lay. folded: each pair of points lies
     together (within ``within``), the cloth covers a ``footprint`` range of its flat area and lies
-    on the table (every vertex within ``flat`` of the height it lay at). at_edge: as folded in
+    on the table let go (every vertex within ``flat`` of the height it lay at, above or below,
+    and no hand touching it). at_edge: as folded in
     footprint and flatness, with the centroid ``band`` (min, max) inside the line through
     ``edge`` whose normal ``outward`` points off the table.
     """
@@ -551,11 +552,13 @@ class TaskRun:
         lo, hi = ch.footprint
         if not lo <= self.cloth.footprint(d) <= hi:
             return False
-        if ch.flat is not None and np.max(v[:, 2] - self._laid[:, 2]) > ch.flat:
+        if ch.flat is not None and np.max(np.abs(v[:, 2] - self._laid[:, 2])) > ch.flat:
             return False
         for a, b in ch.pairs:
             if np.linalg.norm(v[self.cloth.spec.index(a)] - v[self.cloth.spec.index(b)]) > ch.within:
                 return False
+        if self._cloth_in_hand():  # let go: a towel still in a hand is not folded yet
+            return False
         if judge == "at_edge":
             if ch.edge is None:
                 raise TaskError(f"task {self.spec.name}: stage {stage} (at_edge) needs an edge")
@@ -563,6 +566,15 @@ class TaskRun:
             inside = float((np.asarray(ch.edge) - v[:, :2].mean(axis=0)) @ n)
             return ch.band[0] <= inside <= ch.band[1]
         return True
+
+    def _cloth_in_hand(self) -> bool:
+        """A hand touches the cloth now (a contact between the flex and a hand's geom)."""
+        d = self.backend.data
+        n = d.ncon
+        flex, geom = d.contact.flex[:n], d.contact.geom[:n]
+        hands = np.array(sorted(set().union(*self._hand_geoms.values())))
+        on_cloth = (flex[:, 0] >= 0) | (flex[:, 1] >= 0)
+        return bool(np.any(on_cloth & np.isin(geom, hands).any(axis=1)))
 
     def cloth_point(self, name: str) -> np.ndarray:
         """A named cloth vertex's position (3,), world, m."""

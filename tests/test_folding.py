@@ -165,14 +165,38 @@ def test_each_stage_says_yes_for_its_layout_in_turn(run: TaskRun):
     assert run.done, "the final stage ends the episode"
 
 
-@pytest.mark.parametrize("miss", ["one_corner_short", "still_held", "crumpled"])
-def test_fold_says_no_for_a_near_miss(run: TaskRun, miss: str):
+def test_the_towel_mesh_is_mirror_symmetric_with_every_corner_on_a_diagonal(backend: MujocoBackend):
+    """A grid whose diagonals all run one way leaves two corners as the tips of lone triangles
+    (dog-ears that fold over on their own) and two on diagonals: the scene's mesh mirrors left to
+    right (but for its middle column of quads, with 10 vertices across), and each corner is in two
+    triangles."""
+    m, c = backend.model, load_task("folding").cloth
+    assert c is not None
+    fid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_FLEX, c.flex)
+    adr, n = int(m.flex_elemdataadr[fid]), int(m.flex_elemnum[fid])
+    elems = m.flex_elem[adr : adr + 3 * n].reshape(n, 3)
+    ny = c.count[1]
+    middle = {ny // 2 - 1, ny // 2}
+    sides = [e for e in elems if not middle <= {int(v) % ny for v in e}]
+    mirror = {frozenset((v // ny) * ny + (ny - 1 - v % ny) for v in e) for e in sides}
+    assert mirror == {frozenset(int(v) for v in e) for e in sides} and len(sides) == n - 2 * (c.count[0] - 1)
+    for name in ("near_left", "near_right", "far_left", "far_right"):
+        assert int(np.sum(elems == c.index(name))) == 2, name
+
+
+@pytest.mark.parametrize("miss", ["one_corner_short", "still_held", "crumpled", "in_hand", "off_the_edge"])
+def test_fold_says_no_for_a_near_miss(run: TaskRun, miss: str, monkeypatch: pytest.MonkeyPatch):
     assert run.cloth is not None
     c = run.cloth.spec
     run.results[0].stages["lift"] = True
     p = _folded(run)
     if miss == "one_corner_short":  # the left corner dropped 6 cm short of its near corner
         p[c.index("far_left"), 0] += 0.06
+    elif miss == "in_hand":  # folded, but a hand still touches it
+        monkeypatch.setattr(run, "_cloth_in_hand", lambda: True)
+    elif miss == "off_the_edge":  # folded, but its near edge (both layers) hangs 6 cm down
+        edge = [c.index(name) - k for name in ("near_left", "far_left") for k in range(c.count[1])]
+        p[edge, 2] -= 0.06
     elif miss == "still_held":  # folded over, but the corners still up in the hands
         p[[c.index("far_left"), c.index("far_right")], 2] += 0.08
     else:  # corners on corners, but the towel bunched up to a fifth of its area
