@@ -16,8 +16,8 @@ hand (as a person does before a fit with 1 cm to spare), carries it over its slo
 in, lets go and goes back. The folding operator works a towel (a flex) with both hands, each on
 its side: thumb and index pressed into the towel by each far corner and closed bunch it into the
 pinch (nothing slides under a towel lying flat), the corners go up, over the near corners and
-down; the folded towel is pulled to the table's edge by its near corners, and the fold's ends are
-carried over the near corners again. Where the hands hold an object is data (``[grasp.<robot>]`` in the
+down; the folded towel is slid to the table's edge by its near corners, and the near corners are
+carried over the fold's ends (folded in half again). Where the hands hold an object is data (``[grasp.<robot>]`` in the
 task's ``task.toml``), and so is which operator a task takes (its ``operator``:
 :data:`OPERATORS`).
 """
@@ -131,7 +131,7 @@ class ClothGrasp:
     drop: float = 0.0  # and where it lets go, lowered from there (m)
     # where the move leaves the folded towel's near corners: this far inside the table's edge (m)
     inside: float = 0.0
-    # how far past its target (toward the robot) each fold first carries its held points, the
+    # how far past its target (the way the fold goes) each fold carries its held points, the
     # first fold and the second: they hang back from the pinch and the towel slides after them as
     # they go down (m)
     overshoot: tuple[float, float] = (0.04, 0.0)
@@ -500,18 +500,21 @@ class FoldingOperator(PlannedOperator):
     hand the towel's left corners, the right hand the mirror of it), then makes the ending gesture.
 
     The plan is in parts, each planned from where the towel then lies (a person looks before
-    each): pinch two points of the towel and lift them (``lift``); carry them over the points they
-    are to land on and lower them near the table (``carry``); look where each held point hangs and
-    move each hand by what is left between it and its target, the two hands apart (``aim``, as a
-    person corrects a fold before letting go); let go and rise (``release``). The first fold takes
-    the far corners to the near corners; ``move`` pinches the near corners of the folded towel
-    and pulls it toward the robot to the table's edge; the second fold takes the fold's ends to
-    the near corners again.
+    each): pinch two points of the towel and lift them round the fold's line (``lift``: a half
+    circle about the line, so that the carried cloth never drags the line along); bring them down
+    over the points they are to land on (``carry``); look where each held point hangs and move
+    each hand by what is left between it and its target, the two hands apart (``aim``, as a
+    person corrects a fold before letting go); lower, let go and rise (``release``). The first
+    fold takes the far corners to the near corners, aimed twice; ``move`` presses closed
+    fingertips onto the folded towel by its near corners and slides each corner to the table's
+    edge; the second fold takes the near corners of the folded towel (both layers) over to the
+    fold's ends, away from the robot (toward it, the towel would go over the table's edge), not
+    aimed: the towel folded once is too small to stay put under a hand moving over it.
     """
 
     #: the plan's parts, in order; the fold's points: (held, target) per fold, (left, right) each
     steps: ClassVar[tuple[str, ...]] = (
-        "lift", "carry", "aim", "aim", "release", "move", "lift", "carry", "aim", "aim", "release",
+        "lift", "carry", "aim", "aim", "release", "move", "lift", "carry", "release",
     )  # fmt: skip
     folds: ClassVar[tuple[tuple[tuple[str, str], tuple[str, str]], ...]] = (
         (("far_left", "far_right"), ("near_left", "near_right")),
