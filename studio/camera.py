@@ -76,6 +76,8 @@ class StereoRenderer:
         """Both eyes ``(2, H, W, 3)`` uint8 for a simulator configuration ``qpos``."""
         self.data.qpos[:] = qpos
         mujoco.mj_kinematics(self.model, self.data)
+        if self.model.nflex:
+            mujoco.mj_flex(self.model, self.data)  # a cloth's vertices (else drawn nowhere)
         mujoco.mj_camlight(self.model, self.data)
         for k, cam in enumerate(self._cams):
             self._renderer.update_scene(self.data, camera=cam, scene_option=self._option)

@@ -1,4 +1,5 @@
-"""Visual geometry of a compiled MuJoCo model: one triangle mesh per body, in the body's frame.
+"""Visual geometry of a compiled MuJoCo model: one triangle mesh per body, in the body's frame,
+and the triangles of each cloth (a 2-D flex), whose vertices move on their own.
 
 The browser UI and the headset page draw the robot and the scene from these meshes, so what they
 show is exactly what MuJoCo simulates and renders.
@@ -22,6 +23,41 @@ class BodyMesh:
     body: str
     body_id: int
     mesh: trimesh.Trimesh
+
+
+@dataclass(frozen=True)
+class FlexMesh:
+    """A 2-D flex (a cloth): its vertices are ``data.flexvert_xpos[vert_adr : vert_adr + n]``
+    (world frame), its triangles index them."""
+
+    name: str
+    vert_adr: int
+    faces: np.ndarray  # (m, 3) int32
+    rgba: np.ndarray  # (4,) uint8
+
+    @property
+    def n_vertices(self) -> int:
+        return int(self.faces.max()) + 1
+
+
+def flex_meshes(model: mujoco.MjModel) -> list[FlexMesh]:
+    """The triangles of every 2-D flex of the model."""
+    out = []
+    for f in range(model.nflex):
+        if int(model.flex_dim[f]) != 2:
+            continue
+        adr, n = int(model.flex_elemdataadr[f]), int(model.flex_elemnum[f])
+        faces = np.asarray(model.flex_elem[adr : adr + 3 * n], dtype=np.int32).reshape(n, 3)
+        rgba = (np.clip(model.flex_rgba[f], 0, 1) * 255).astype(np.uint8)
+        out.append(
+            FlexMesh(
+                mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_FLEX, f) or f"flex{f}",
+                int(model.flex_vertadr[f]),
+                faces,
+                rgba,
+            )
+        )
+    return out
 
 
 def _primitive(model: mujoco.MjModel, g: int) -> trimesh.Trimesh | None:

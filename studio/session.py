@@ -19,7 +19,7 @@ from studio.camera import CameraStream, encode_jpeg
 from studio.dataset import IMAGE_KEYS, DatasetError, studio_features
 from studio.errors import StudioError
 from studio.frames import quat_wxyz_from_matrix
-from studio.geometry import BodyMesh, body_meshes
+from studio.geometry import BodyMesh, FlexMesh, body_meshes, flex_meshes
 from studio.recorder import Recorder
 from studio.replay import Replayer
 from studio.robot import SIDES, RobotSpec, load_robot
@@ -90,6 +90,7 @@ class Session:
         self.frame_every = max(1, round(config.rate / config.render_rate))
         self._frame_tick = -1
         self.meshes: list[BodyMesh] = body_meshes(self.backend.model)
+        self.cloths: list[FlexMesh] = flex_meshes(self.backend.model)
         self.started_at = time.time()
         self.record_fps = config.rate / self.frame_every
         if abs(self.record_fps - round(self.record_fps)) > 1e-9:
@@ -242,6 +243,12 @@ class Session:
         ids = [m.body_id for m in self.meshes]
         with self.backend.lock:
             return self.backend.data.xpos[ids].copy(), self.backend.data.xquat[ids].copy()
+
+    def cloth_vertices(self) -> list[np.ndarray]:
+        """World positions (n, 3) of each cloth's vertices (``cloths``)."""
+        with self.backend.lock:
+            xs = self.backend.data.flexvert_xpos
+            return [xs[c.vert_adr : c.vert_adr + c.n_vertices].copy() for c in self.cloths]
 
     def site_pose(self, name: str) -> np.ndarray:
         with self.backend.lock:

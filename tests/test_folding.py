@@ -254,3 +254,26 @@ def test_the_scripted_operator_pinches_and_lifts_the_towel_through_the_whole_sta
     assert kinds == {int(mujoco.mjtEq.mjEQ_JOINT), int(mujoco.mjtEq.mjEQ_FLEX)}, "nothing welds the cloth"
     o = run_episode("folding", "h1_inspire", seed=0, max_seconds=4.8)
     assert o.objects[0].stages["lift"], o.objects[0].stages
+
+
+def test_the_towel_is_seen_by_the_head_camera_and_meshed_for_the_ui(run: TaskRun) -> None:
+    """The head camera draws the towel (its vertices are computed for the render, not left at
+    the origin), and the UI gets its triangles and live vertex positions."""
+    from studio.camera import StereoRenderer
+    from studio.geometry import flex_meshes
+
+    run.reset(0)
+    model, data = run.backend.model, run.backend.data
+    (towel,) = flex_meshes(model)
+    assert towel.faces.shape == (144, 3) and towel.n_vertices == 90 and towel.faces.min() == 0
+    v = data.flexvert_xpos[towel.vert_adr : towel.vert_adr + towel.n_vertices]
+    assert np.allclose(v[:, 2], v[0, 2]) and 0.2 < np.ptp(v[:, 0]) < 0.3  # lying flat, 27 cm long
+    r = StereoRenderer(model, 160, 120)
+    try:
+        images = r.render(data.qpos).astype(int)
+    finally:
+        r.close()
+    red, green, blue = images[..., 0], images[..., 1], images[..., 2]
+    towel_blue = (blue > 150) & (red < 110) & (blue > green + 20)
+    for k in range(2):  # both eyes
+        assert towel_blue[k].mean() > 0.03, f"eye {k}: {towel_blue[k].mean():.3f} of the image is towel"

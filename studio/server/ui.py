@@ -395,6 +395,18 @@ class StudioUI:
             ]
             self._handles += self._bodies
             self._sent_pos, self._sent_quat = pos.copy(), quat.copy()
+            self._cloths = [
+                self.server.scene.add_mesh_simple(
+                    f"/world/cloth/{c.name}",
+                    v,
+                    c.faces,
+                    color=c.rgba[:3],
+                    side="double",
+                )
+                for c, v in zip(session.cloths, session.cloth_vertices(), strict=True)
+            ]
+            self._handles += self._cloths
+            self._sent_cloth = session.cloth_vertices()
             targets = session.loop.targets
             self._gizmos = {}
             for k, side in enumerate(SIDES):
@@ -474,9 +486,14 @@ class StudioUI:
                 (np.abs(pos - self._sent_pos).max(1) > 1e-4) | (np.abs(quat - self._sent_quat).max(1) > 1e-4)
             )
             self._sent_pos[moved], self._sent_quat[moved] = pos[moved], quat[moved]
+            cloths = s.cloth_vertices()
             with self.server.atomic():
                 for i in moved:
                     self._bodies[i].position, self._bodies[i].wxyz = pos[i], quat[i]
+                for k, v in enumerate(cloths):  # a cloth's vertices move one by one
+                    if np.abs(v - self._sent_cloth[k]).max() > 1e-4:
+                        self._cloths[k].vertices = v.astype(np.float32)
+                        self._sent_cloth[k] = v
                 # viser frustums look along +z with +y down: turn the site frame (x fwd, z up)
                 R = cam_T[:3, :3] @ np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
                 self._frustum.position, self._frustum.wxyz = cam_T[:3, 3], quat_wxyz_from_matrix(R)
