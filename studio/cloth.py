@@ -1,5 +1,6 @@
-"""A cloth in a task: a MuJoCo 2-D flex grid (``flexcomp type="grid" dim="2"``), its seeded
-placement and the measures its success detectors read from the vertex state.
+"""A cloth in a task: a MuJoCo 2-D flex whose vertices form a grid (a ``flexcomp`` of
+``dim="2"``, ``type="grid"``, or ``type="direct"`` listing a grid's points in the same order),
+its seeded placement and the measures its success detectors read from the vertex state.
 
 The grid's vertices are addressed as (i, j): i along the cloth's x (0 at the edge nearest the
 robot), j along its y (0 at the robot's right). A flexcomp with ``dof="full"`` gives every vertex

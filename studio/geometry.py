@@ -32,12 +32,9 @@ class FlexMesh:
 
     name: str
     vert_adr: int
+    n_vertices: int
     faces: np.ndarray  # (m, 3) int32
     rgba: np.ndarray  # (4,) uint8
-
-    @property
-    def n_vertices(self) -> int:
-        return int(self.faces.max()) + 1
 
 
 def flex_meshes(model: mujoco.MjModel) -> list[FlexMesh]:
@@ -53,6 +50,7 @@ def flex_meshes(model: mujoco.MjModel) -> list[FlexMesh]:
             FlexMesh(
                 mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_FLEX, f) or f"flex{f}",
                 int(model.flex_vertadr[f]),
+                int(model.flex_vertnum[f]),
                 faces,
                 rgba,
             )

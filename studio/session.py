@@ -246,6 +246,8 @@ class Session:
 
     def cloth_vertices(self) -> list[np.ndarray]:
         """World positions (n, 3) of each cloth's vertices (``cloths``)."""
+        if not self.cloths:  # most scenes: no lock taken on the UI's update
+            return []
         with self.backend.lock:
             xs = self.backend.data.flexvert_xpos
             return [xs[c.vert_adr : c.vert_adr + c.n_vertices].copy() for c in self.cloths]

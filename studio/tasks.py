@@ -228,6 +228,8 @@ def load_task(name: str, scenes_dir: Path = SCENES_DIR) -> TaskSpec:
         raise TaskError(f"{path}: upright needs a stage judged placed or released")
     if spec.cloth is not None:
         for stage, check in spec.checks.items():
+            if spec.judges[stage] == "at_edge" and check.edge is None:
+                raise TaskError(f"{path}: stage {stage!r} (at_edge) needs an edge in [success.{stage}]")
             for name in (*check.points, *(n for pair in check.pairs for n in pair)):
                 if name not in spec.cloth.points:
                     raise TaskError(
@@ -308,6 +310,7 @@ class TaskRun:
         self._hand_geoms = {
             h.side: _subtree_geoms(m, int(m.site_bodyid[m.site(h.base_site).id])) for h in backend.spec.hands
         }
+        self._any_hand_geom = np.array(sorted(set().union(*self._hand_geoms.values())))
         self._region_body = {
             k: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, r.body) for k, r in spec.regions.items()
         }
@@ -560,8 +563,7 @@ class TaskRun:
         if self._cloth_in_hand():  # let go: a towel still in a hand is not folded yet
             return False
         if judge == "at_edge":
-            if ch.edge is None:
-                raise TaskError(f"task {self.spec.name}: stage {stage} (at_edge) needs an edge")
+            assert ch.edge is not None  # load_task refuses an at_edge stage without one
             n = np.asarray(ch.outward) / np.linalg.norm(ch.outward)
             inside = float((np.asarray(ch.edge) - v[:, :2].mean(axis=0)) @ n)
             return ch.band[0] <= inside <= ch.band[1]
@@ -572,9 +574,8 @@ class TaskRun:
         d = self.backend.data
         n = d.ncon
         flex, geom = d.contact.flex[:n], d.contact.geom[:n]
-        hands = np.array(sorted(set().union(*self._hand_geoms.values())))
         on_cloth = (flex[:, 0] >= 0) | (flex[:, 1] >= 0)
-        return bool(np.any(on_cloth & np.isin(geom, hands).any(axis=1)))
+        return bool(np.any(on_cloth & np.isin(geom, self._any_hand_geom).any(axis=1)))
 
     def cloth_point(self, name: str) -> np.ndarray:
         """A named cloth vertex's position (3,), world, m."""

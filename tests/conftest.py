@@ -25,6 +25,18 @@ def wait_until(pred: Callable[[], object], timeout: float = 10.0) -> bool:
     return False
 
 
+def edited_task(tmp: Path, task: str, old: str, new: str, name: str = "t") -> Path:
+    """``scenes/<task>/task.toml`` with ``old`` (which must be there) replaced by ``new``, written
+    as ``tmp/<name>/task.toml``; returns ``tmp``, the scenes folder to load it from."""
+    from studio.sim import SCENES_DIR
+
+    text = (SCENES_DIR / task / "task.toml").read_text()
+    assert old in text, f"{old!r} is not in {task}'s task.toml"
+    (tmp / name).mkdir(exist_ok=True)
+    (tmp / name / "task.toml").write_text(text.replace(old, new))
+    return tmp
+
+
 @pytest.fixture(scope="session", params=ROBOTS)
 def spec(request: pytest.FixtureRequest) -> RobotSpec:
     return load_robot(request.param)

@@ -11,8 +11,9 @@ import pytest
 
 from studio.cloth import hull_area
 from studio.robot import load_robot
-from studio.sim import SCENES_DIR, MujocoBackend
+from studio.sim import MujocoBackend
 from studio.tasks import TaskError, TaskRun, load_task
+from tests.conftest import edited_task
 
 
 @pytest.fixture(scope="module")
@@ -70,15 +71,14 @@ def test_the_task_loads_with_four_cloth_stages():
 
 
 def test_a_cloth_task_names_its_points(tmp_path: Path):
-    text = (SCENES_DIR / "folding" / "task.toml").read_text()
-    (tmp_path / "t").mkdir()
-    (tmp_path / "t" / "task.toml").write_text(
-        text.replace('"far_left", "near_left"]', '"far_left", "nowhere"]')
-    )
+    edited_task(tmp_path, "folding", '"far_left", "near_left"]', '"far_left", "nowhere"]')
     with pytest.raises(TaskError, match=r"unknown cloth point 'nowhere'; cloth points: far_left"):
         load_task("t", tmp_path)
-    (tmp_path / "t" / "task.toml").write_text(text.replace("far_left = [8, 9]", "far_left = [9, 9]"))
+    edited_task(tmp_path, "folding", "far_left = [8, 9]", "far_left = [9, 9]")
     with pytest.raises(TaskError, match=r"outside the \(9, 10\) grid"):
+        load_task("t", tmp_path)
+    edited_task(tmp_path, "folding", "edge = [0.30, 0.0]\n", "")
+    with pytest.raises(TaskError, match=r"stage 'move' \(at_edge\) needs an edge"):
         load_task("t", tmp_path)
 
 

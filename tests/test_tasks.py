@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 
 from studio.robot import RobotSpec, load_robot
-from studio.sim import SCENES_DIR, MujocoBackend
+from studio.sim import MujocoBackend
 from studio.tasks import TaskError, TaskRun, list_tasks, load_task
+from tests.conftest import edited_task
 
 TASKS = ["can_sorting", "unloading", "can_insertion"]
 
@@ -67,26 +68,25 @@ def test_tasks_load_and_name_what_is_valid():
 
 
 def test_a_kind_needs_a_known_region_for_each_object(tmp_path: Path):
-    text = (SCENES_DIR / "can_insertion" / "task.toml").read_text()
-    for bad, match in (
-        (text.replace('"slot_4", "slot_5"]', '"slot_4"]'), r"6 objects but 5 targets"),
-        (text.replace('"slot_4", "slot_5"]', '"slot_4", "slot_9"]'), r"unknown region .*'slot_9'.*slot_0"),
+    for new, match in (
+        ('"slot_4"]', r"6 objects but 5 targets"),
+        ('"slot_4", "slot_9"]', r"unknown region .*'slot_9'.*slot_0"),
     ):
-        (tmp_path / "t").mkdir(exist_ok=True)
-        (tmp_path / "t" / "task.toml").write_text(bad)
+        edited_task(tmp_path, "can_insertion", '"slot_4", "slot_5"]', new)
         with pytest.raises(TaskError, match=match):
             load_task("t", tmp_path)
 
 
 def test_a_stage_without_a_known_judge_is_refused(tmp_path: Path):
-    text = (SCENES_DIR / "unloading" / "task.toml").read_text()
-    for bad, match in [
-        ('pass = "handed_over"', "stage 'pass': unknown judge 'waved'; judges: handed_over, lifted"),
-        ('extract = "lifted"', "stage 'extract' has no judge"),
+    for old, new, match in [
+        (
+            'pass = "handed_over"',
+            'pass = "waved"',
+            "stage 'pass': unknown judge 'waved'; judges: handed_over, lifted",
+        ),
+        ('extract = "lifted"', "", "stage 'extract' has no judge"),
     ]:
-        folder = tmp_path / "unloading"
-        folder.mkdir(exist_ok=True)
-        (folder / "task.toml").write_text(text.replace(bad, 'pass = "waved"' if "pass" in bad else ""))
+        edited_task(tmp_path, "unloading", old, new, name="unloading")
         with pytest.raises(TaskError, match=match):
             load_task("unloading", tmp_path)
 
@@ -397,10 +397,6 @@ def test_each_task_names_its_scripted_operator_and_holds_as_its_grasp_says(spec:
 
 
 def test_upright_needs_a_stage_judged_at_rest(tmp_path: Path):
-    text = (SCENES_DIR / "can_insertion" / "task.toml").read_text()
-    (tmp_path / "t").mkdir()
-    (tmp_path / "t" / "task.toml").write_text(
-        text.replace('stages = ["pick", "insert"]', 'stages = ["pick"]')
-    )
+    edited_task(tmp_path, "can_insertion", 'stages = ["pick", "insert"]', 'stages = ["pick"]')
     with pytest.raises(TaskError, match=r"upright needs a stage judged placed or released"):
         load_task("t", tmp_path)
