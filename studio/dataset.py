@@ -20,6 +20,7 @@ being saved, and recording appends after the last complete one.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 from collections.abc import Callable, Sequence
@@ -248,11 +249,35 @@ def aggregate_stats(per_episode: list[dict[str, dict[str, np.ndarray]]]) -> dict
 # -- video -------------------------------------------------------------------------------------
 
 
+def _realtime_threads() -> list[int]:
+    """Ids of this process's threads that run under a real-time policy (Linux; else none)."""
+    out = []
+    with contextlib.suppress(OSError):
+        for tid in os.listdir("/proc/self/task"):
+            with contextlib.suppress(OSError):
+                if os.sched_getscheduler(int(tid)) in (os.SCHED_FIFO, os.SCHED_RR):
+                    out.append(int(tid))
+    return out
+
+
+def _leave_realtime(policy: int) -> None:
+    """Put every real-time thread of this process back under ``policy`` (a thread keeps its nice
+    value). SVT-AV1, when it may (run as root, or with CAP_SYS_NICE), makes its worker threads and
+    the thread that first encodes SCHED_FIFO at priority 99: above the control loop, which then
+    waits on a video encode. Lowering a policy needs no privilege."""
+    for tid in _realtime_threads():
+        with contextlib.suppress(OSError):
+            os.sched_setscheduler(tid, policy, os.sched_param(0))
+
+
 class VideoWriter:
-    """One AV1 mp4 stream (libsvtav1, yuv420p, LeRobot's settings), written frame by frame."""
+    """One AV1 mp4 stream (libsvtav1, yuv420p, LeRobot's settings), written frame by frame, at
+    the priority of the thread that opened it (the encoder's own bid for real-time priority is
+    undone)."""
 
     def __init__(self, path: Path, fps: int, hw: tuple[int, int]) -> None:
         os.environ.setdefault("SVT_LOG", "1")  # the encoder's banner and warnings: errors only
+        self._policy = os.sched_getscheduler(0) if hasattr(os, "sched_getscheduler") else None
         self._c = av.open(str(path), mode="w", format="mp4")
         self._s = self._c.add_stream("libsvtav1", rate=Fraction(fps), options=dict(VIDEO_OPTIONS))
         self._s.height, self._s.width = hw
@@ -263,6 +288,8 @@ class VideoWriter:
         vf = av.VideoFrame.from_ndarray(np.ascontiguousarray(rgb), format="rgb24")
         vf.pts = self.frames  # time base 1/fps: frame i at i/fps exactly, as LeRobot seeks
         self._c.mux(self._s.encode(vf))
+        if self.frames == 0 and self._policy is not None:  # the encoder starts its threads here
+            _leave_realtime(self._policy)
         self.frames += 1
 
     def close(self) -> None:

@@ -373,3 +373,27 @@ def test_ending_gesture_ends_and_trims_the_episode(tmp_path: Path):
     assert ds.num_episodes == 1
     # the frames of the hold (from t = 1 s) are not part of the task: 30 frames at 30 fps remain
     assert ds.num_frames == 30
+
+
+def test_video_encoding_never_runs_above_the_control_loop(tmp_path: Path):
+    """SVT-AV1, run with the right to (as root, as in CI and on many robots), makes its threads
+    and the thread that first encodes SCHED_FIFO at priority 99, above the control loop; the
+    writer puts them back (checked in a fresh process, every thread, while and after encoding)."""
+    code = textwrap.dedent(
+        f"""
+        import os
+        from pathlib import Path
+        import numpy as np
+        from studio.dataset import VideoWriter, _realtime_threads
+        before = os.sched_getscheduler(0)
+        w = VideoWriter(Path({str(tmp_path)!r}) / "v.mp4", 30, (96, 128))
+        for i in range(8):
+            w.write(np.full((96, 128, 3), 10 * i, np.uint8))
+            assert not _realtime_threads(), (i, _realtime_threads())
+        w.close()
+        assert not _realtime_threads() and os.sched_getscheduler(0) == before
+        print("ok", w.frames)
+        """
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and "ok 8" in out.stdout, out.stdout + out.stderr
