@@ -119,18 +119,18 @@ class EpisodeBuffer:
 
 
 def _worker_init() -> None:
-    """The save process: lowest priority (it yields to the renderer, which shares its CPU, and
-    catches up between episodes), off the control loop's CPU, ended with the studio however
-    the studio ends."""
+    """The save process: SCHED_IDLE (it runs only on CPU time nothing else wants, on any core,
+    and a waking control loop or renderer preempts it at once; it catches up between
+    episodes), or nice 19 where there is no SCHED_IDLE; ended with the studio however the studio
+    ends."""
     from studio.camera import die_with_parent
 
     die_with_parent()
-    with contextlib.suppress(OSError):
-        os.nice(19)
-    with contextlib.suppress(AttributeError, OSError):
-        cpus = sorted(os.sched_getaffinity(0))
-        if len(cpus) >= 2:
-            os.sched_setaffinity(0, set(cpus[1:]))
+    try:
+        os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
+    except (AttributeError, OSError):
+        with contextlib.suppress(OSError):
+            os.nice(19)
 
 
 def save_episode(
