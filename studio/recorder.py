@@ -119,18 +119,15 @@ class EpisodeBuffer:
 
 
 def _worker_init() -> None:
-    """The save process: SCHED_IDLE (it runs only on CPU time nothing else wants, on any core,
-    and a waking control loop or renderer preempts it at once; it catches up between
-    episodes), or nice 19 where there is no SCHED_IDLE; ended with the studio however the studio
-    ends."""
+    """The save process: nice 19 on any core (it runs mostly on time the control loop and the
+    feed's renderer leave, and a waking loop preempts it; unlike SCHED_IDLE it still gets a
+    share when the machine is never idle, so an episode is saved in the end), ended with the
+    studio however the studio ends."""
     from studio.camera import die_with_parent
 
     die_with_parent()
-    try:
-        os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
-    except (AttributeError, OSError):
-        with contextlib.suppress(OSError):
-            os.nice(19)
+    with contextlib.suppress(OSError):
+        os.nice(19)
 
 
 def save_episode(

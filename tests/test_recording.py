@@ -399,9 +399,8 @@ def test_video_encoding_never_runs_above_the_control_loop(tmp_path: Path):
     assert out.returncode == 0 and "ok 8" in out.stdout, out.stdout + out.stderr
 
 
-def test_the_save_process_takes_only_idle_cpu_time():
-    """The process that renders and encodes saved episodes runs SCHED_IDLE (Linux): whatever
-    wakes on its core (the control loop, the renderer) preempts it at once."""
-    code = "import os; from studio.recorder import _worker_init; _worker_init(); print(os.sched_getscheduler(0) == os.SCHED_IDLE)"
+def test_the_save_process_runs_at_the_lowest_priority():
+    """The process that renders and encodes saved episodes runs at nice 19, never real-time."""
+    code = "import os; from studio.recorder import _worker_init; _worker_init(); print(os.nice(0), os.sched_getscheduler(0) == os.SCHED_OTHER)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
-    assert out.returncode == 0 and out.stdout.strip() == "True", out.stdout + out.stderr
+    assert out.returncode == 0 and out.stdout.split() == ["19", "True"], out.stdout + out.stderr
