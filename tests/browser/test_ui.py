@@ -61,18 +61,26 @@ def test_page_shows_the_robot_and_a_live_feed(server, browser):
     ctx, page = open_page(browser, server.url)
     try:
         server.wait(lambda: feed_brightness(page) > 30, timeout=60, what="a non-black feed")
-        time.sleep(2.0)
         ARTIFACTS.mkdir(exist_ok=True)
         path = ARTIFACTS / "ui.png"
-        page.screenshot(path=str(path))
         import cv2
 
-        img = cv2.imread(str(path))
-        h, w = img.shape[:2]
-        # the 3-D view (centre of the page, right of the feed, left of the panel) draws the
-        # robot: dark robot colours and the table's wood, not a flat background
-        view = img[int(h * 0.2) : int(h * 0.65), int(w * 0.3) : int(w * 0.7)]
-        dark = np.mean(view.max(axis=2) < 110)
+        def robot_view() -> tuple[np.ndarray, float]:
+            """The 3-D view (centre of the page, right of the feed, left of the panel) of a fresh
+            screenshot, and its share of dark robot pixels."""
+            page.screenshot(path=str(path))
+            img = cv2.imread(str(path))
+            h, w = img.shape[:2]
+            view = img[int(h * 0.2) : int(h * 0.65), int(w * 0.3) : int(w * 0.7)]
+            return view, float(np.mean(view.max(axis=2) < 110))
+
+        # the robot's meshes arrive after the page (software WebGL on a busy machine: seconds)
+        t_end = time.time() + 45.0
+        view, dark = robot_view()
+        while dark <= 0.01 and time.time() < t_end:
+            time.sleep(1.0)
+            view, dark = robot_view()
+        # it draws the robot: dark robot colours and the table's wood, not a flat background
         assert dark > 0.01, f"no robot-dark pixels in the 3-D view ({dark:.4f})"
         assert view.std() > 20
         # the feed: both halves bright and different (two eyes)
@@ -177,7 +185,7 @@ def test_second_client_watches_until_it_takes_control(server, browser):
         me1 = p1.evaluate("Number(document.getElementById('studio-client').dataset.client)")
         assert server.get("api/clients")["control"]["key"] == f"ui:{me1}"
         assert len(clients["clients"]) >= 2
-        p2.get_by_text("Watching").first.wait_for(timeout=10000)
+        p2.get_by_text("Watching").first.wait_for(timeout=30000)
         box = feed_box(p2)
         before = neck(server)
         drag(p2, box["x"] + box["width"] * 0.3, box["y"] + box["height"] * 0.5, box["width"] * 0.4, 0)
@@ -190,7 +198,7 @@ def test_second_client_watches_until_it_takes_control(server, browser):
         server.wait(
             lambda: server.get("api/clients")["control"]["key"] == f"ui:{me2}", what="control to move"
         )
-        p1.get_by_text("Watching").first.wait_for(timeout=10000)
+        p1.get_by_text("Watching").first.wait_for(timeout=30000)
         drag(p2, box["x"] + box["width"] * 0.3, box["y"] + box["height"] * 0.5, box["width"] * 0.4, 0)
         server.wait(
             lambda: neck(server)["neck_yaw_joint"] < before["neck_yaw_joint"] - 0.05, what="yaw right"
