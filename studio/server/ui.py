@@ -395,6 +395,7 @@ class StudioUI:
             ]
             self._handles += self._bodies
             self._sent_pos, self._sent_quat = pos.copy(), quat.copy()
+            self._sent_cloth = session.cloth_vertices()
             self._cloths = [
                 self.server.scene.add_mesh_simple(
                     f"/world/cloth/{c.name}",
@@ -403,10 +404,9 @@ class StudioUI:
                     color=c.rgba[:3],
                     side="double",
                 )
-                for c, v in zip(session.cloths, session.cloth_vertices(), strict=True)
+                for c, v in zip(session.cloths, self._sent_cloth, strict=True)
             ]
             self._handles += self._cloths
-            self._sent_cloth = session.cloth_vertices()
             targets = session.loop.targets
             self._gizmos = {}
             for k, side in enumerate(SIDES):
