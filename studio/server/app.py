@@ -50,6 +50,10 @@ TOKEN_COOKIE = "studio_token"
 FEED_HEADER = struct.Struct("<4sIHHdi")
 FEED_MAGIC = b"SF01"
 _INJECT = b'<link rel="stylesheet" href="/ui/overlay.css"><script src="/ui/overlay.js" defer></script></head>'
+# A browser that stops reading (a sleeping laptop, a dead Wi-Fi link) fills its socket's buffers;
+# a ping it cannot answer in time drops it, and shutdown gives each socket this long to close.
+HEARTBEAT_S = 10.0
+CLOSE_TIMEOUT_S = 1.0
 _HOP = {
     "connection",
     "keep-alive",
@@ -132,6 +136,7 @@ class StudioServer:
         self._session_lock = threading.RLock()
         self.clients: dict[int, FeedClient] = {}
         self.xr_clients: dict[int, XRClientStats] = {}
+        self._proxied: set[web.WebSocketResponse] = set()  # viser's sockets, through the proxy
         self.xr_rejected: Counter[str] = Counter()
         self._next_client = 0
         self.token: str | None = None
@@ -321,8 +326,8 @@ class StudioServer:
 
     async def _on_shutdown(self, app: web.Application) -> None:
         self._hub.cancel()
-        for c in list(self.clients.values()):
-            await c.ws.close()
+        sockets = [c.ws for c in self.clients.values()] + list(self._proxied)
+        await asyncio.gather(*(_close(ws) for ws in sockets))
         await self._http.close()
 
     @web.middleware
@@ -492,9 +497,12 @@ class StudioServer:
         protocols = [
             p.strip() for p in request.headers.get("Sec-WebSocket-Protocol", "").split(",") if p.strip()
         ]
-        ws = web.WebSocketResponse(protocols=protocols, max_msg_size=64 * 1024 * 1024, compress=False)
+        ws = web.WebSocketResponse(
+            protocols=protocols, max_msg_size=64 * 1024 * 1024, compress=False, heartbeat=HEARTBEAT_S
+        )
         await ws.prepare(request)
         url = f"ws://127.0.0.1:{self.viser_port}{request.rel_url}"
+        self._proxied.add(ws)
         try:
             async with self._http.ws_connect(
                 url, protocols=protocols, max_msg_size=64 * 1024 * 1024, compress=0
@@ -506,7 +514,9 @@ class StudioServer:
                     task.cancel()
         except aiohttp.ClientError as e:
             log.warning("viser websocket proxy: %s", e)
-        await ws.close()
+        finally:
+            self._proxied.discard(ws)
+        await _close(ws)
         return ws
 
     # -- the feed and the look pad --------------------------------------------------------
@@ -528,7 +538,7 @@ class StudioServer:
                     c.event.set()
 
     async def _ui_ws(self, request: web.Request) -> web.StreamResponse:
-        ws = web.WebSocketResponse(heartbeat=10.0, max_msg_size=1 << 20)
+        ws = web.WebSocketResponse(heartbeat=HEARTBEAT_S, max_msg_size=1 << 20)
         await ws.prepare(request)
         cid = self._next_client
         self._next_client += 1
@@ -550,7 +560,7 @@ class StudioServer:
 
     async def _xr_ws(self, request: web.Request) -> web.StreamResponse:
         """A headset: poses in (validated, counted), frames out (one in flight), control."""
-        ws = web.WebSocketResponse(heartbeat=10.0, max_msg_size=MAX_MESSAGE_BYTES)
+        ws = web.WebSocketResponse(heartbeat=HEARTBEAT_S, max_msg_size=MAX_MESSAGE_BYTES)
         await ws.prepare(request)
         xid = self._next_client
         self._next_client += 1
@@ -768,6 +778,9 @@ class StudioServer:
                 print=None,
                 access_log=None,
                 handle_signals=True,
+                # Ctrl-C or SIGTERM: every socket was asked to close in _on_shutdown; a handler
+                # still waiting on a client that stopped reading is cancelled after this
+                shutdown_timeout=2 * CLOSE_TIMEOUT_S,
             )
         finally:
             self.stop()
@@ -796,6 +809,13 @@ class StudioServer:
                     f"adb reverse tcp:{port} tcp:{port}, then http://localhost:{port}/xr/)"
                 )
         return "\n".join(lines)
+
+
+async def _close(ws: web.WebSocketResponse) -> None:
+    """Close a websocket, or give up on it after CLOSE_TIMEOUT_S: a client that stopped reading
+    never takes the close frame, and must not hold the server (its shutdown) with it."""
+    with contextlib.suppress(TimeoutError, ConnectionError):
+        await asyncio.wait_for(ws.close(), CLOSE_TIMEOUT_S)
 
 
 async def _pipe(src: Any, dst: Any) -> None:

@@ -97,6 +97,7 @@ def start_server(
         stderr=subprocess.STDOUT,
         text=True,
         env={**os.environ, "MUJOCO_GL": "egl", **(env or {})},
+        start_new_session=True,  # its own process group, so stop_server can kill what it started
     )
     output: list[str] = []
     host = "localhost"

@@ -7,7 +7,8 @@ import time
 
 import pytest
 
-from tests.browser.conftest import open_page
+from studio.server.app import FeedClient
+from tests.browser.conftest import open_page, start_server, stop_server
 
 pytestmark = pytest.mark.browser
 
@@ -33,6 +34,7 @@ def _stalled_websocket(port: int, path: str, protocol: str | None = None) -> soc
 def test_reloading_disconnecting_and_stalled_clients_disturb_nothing(server, browser):
     port = int(server.url.rstrip("/").rsplit(":", 1)[1])
     ctx, _watcher = open_page(browser, server.url)
+    stalled: list[socket.socket] = []
     try:
         server.wait(
             lambda: any(c["acked"] > 5 for c in server.get("api/stats")["clients"]), what="feed frames"
@@ -40,7 +42,7 @@ def test_reloading_disconnecting_and_stalled_clients_disturb_nothing(server, bro
         stats0 = server.get("api/stats")
         mine = max(stats0["clients"], key=lambda c: c["acked"])
         # two clients that stop reading (the feed socket and viser's socket) ...
-        stalled = [_stalled_websocket(port, "/ui/ws"), _stalled_websocket(port, "/", "viser-v1.1.1")]
+        stalled.extend([_stalled_websocket(port, "/ui/ws"), _stalled_websocket(port, "/", "viser-v1.1.1")])
         # ... one that reloads over and over, and one that comes and goes
         ctx2, flaky = open_page(browser, server.url)
         t0 = time.time()
@@ -59,11 +61,39 @@ def test_reloading_disconnecting_and_stalled_clients_disturb_nothing(server, bro
         # the watching browser kept receiving frames all along
         now = next(c for c in stats1["clients"] if c["tab"] == mine["tab"])
         assert now["acked"] > mine["acked"] + 5
-        # the stalled feed client held at most one frame in flight (nothing piled up for it), and
-        # once it missed the heartbeat the server dropped it
+        # the stalled feed client (if the heartbeat has not dropped it yet) was sent no more than
+        # the frames a client may have in flight: nothing piled up for it
         stuck = [c for c in stats1["clients"] if c["tab"] == ""]
-        assert all(c["sent"] <= 1 for c in stuck)
+        assert all(c["sent"] <= FeedClient.window for c in stuck), stuck
+    finally:
         for s in stalled:
             s.close()
-    finally:
         ctx.close()
+
+
+def test_clients_that_stopped_reading_neither_linger_nor_hold_the_server_at_exit():
+    s = start_server()
+    stalled: list[socket.socket] = []
+    try:
+        s.wait(lambda: s.get("api/health")["ok"], what="health", timeout=60)
+        port = int(s.url.rstrip("/").rsplit(":", 1)[1])
+        stalled = [_stalled_websocket(port, "/ui/ws"), _stalled_websocket(port, "/", "viser-v1.1.1")]
+        s.wait(
+            lambda: [c["sent"] for c in s.get("api/stats")["clients"]] == [FeedClient.window],
+            what="the stalled client's window of frames",
+        )
+        # a peer that answers no ping is dropped (the heartbeat's ping, then half as long for the pong)
+        s.wait(lambda: not s.get("api/stats")["clients"], timeout=30, what="the stalled client dropped")
+        stalled.append(_stalled_websocket(port, "/ui/ws"))
+        s.wait(lambda: s.get("api/stats")["clients"], what="a new stalled client")
+        # SIGTERM (or Ctrl-C) with stalled clients still connected: the server stops promptly
+        t0 = time.time()
+        s.proc.terminate()
+        s.proc.wait(timeout=15)
+        assert time.time() - t0 < 10, time.time() - t0
+        assert s.proc.returncode == 0, "".join(s.output)
+    finally:
+        for sock in stalled:
+            sock.close()
+        if s.proc.poll() is None:
+            stop_server(s)
