@@ -142,8 +142,9 @@ class Rollout:
                 if live and self.steps > 0:
                     if self.state != "takeover":
                         loop.set_action(None)  # a stale action must not wait for the hand-back
-                        self.state = "takeover"
+                        # recording first: whoever sees "takeover" sees its correction recording
                         self._begin_correction()
+                        self.state = "takeover"
                     continue
                 if self.state == "takeover":  # handed back
                     self._end_correction()
