@@ -138,17 +138,14 @@ def test_a_pinch_closes_the_hand_and_opening_reopens_it(server, headset):
     )
 
 
-def test_each_eye_shows_its_own_image(server, headset):
-    server.wait(lambda: (x := _xr(server)) and x["poses"] > 30, timeout=60, what="poses")
-    headset.wait_for_function("window.studioXR.frames > 0 || document.body.dataset.xr === 'running'")
-    import time
-
+def _each_eye_its_own_image(page, name: str) -> None:
+    """The page's canvas shows the left image (its red marker) on the left and the right image
+    (its blue marker) on the right, and is not black."""
     import cv2
 
-    time.sleep(3.0)  # a few frames drawn
     ARTIFACTS.mkdir(exist_ok=True)
-    path = ARTIFACTS / "xr_eyes.png"
-    headset.locator("#gl").screenshot(path=str(path))
+    path = ARTIFACTS / name
+    page.locator("#gl").screenshot(path=str(path))
     img = cv2.imread(str(path))[:, :, ::-1].astype(int)  # RGB
     w = img.shape[1]
     red = (img[..., 0] > 170) & (img[..., 1] < 80) & (img[..., 2] < 80)
@@ -157,6 +154,28 @@ def test_each_eye_shows_its_own_image(server, headset):
     assert red[:, left].sum() > 50 and blue[:, right].sum() > 50, (red[:, left].sum(), blue[:, right].sum())
     assert red[:, right].sum() < 10 and blue[:, left].sum() < 10
     assert img.mean() > 20  # not a black page
+
+
+def test_each_eye_shows_its_own_image(server, headset):
+    server.wait(lambda: (x := _xr(server)) and x["poses"] > 30, timeout=60, what="poses")
+    headset.wait_for_function("window.studioXR.frames > 0 || document.body.dataset.xr === 'running'")
+    import time
+
+    time.sleep(3.0)  # a few frames drawn
+    _each_eye_its_own_image(headset, "xr_eyes.png")
+
+
+def test_outside_vr_the_page_shows_the_live_feed(server, browser):
+    """Before entering VR (or where WebXR is missing) the page's canvas is the feed, not black."""
+    ctx = browser.new_context(viewport={"width": 1000, "height": 700})
+    try:
+        page = ctx.new_page()
+        page.goto(server.url + "xr/")
+        page.wait_for_function("window.studioXR && window.studioXR.previewed > 3", timeout=30000)
+        assert page.evaluate("document.body.dataset.xr") != "running"
+        _each_eye_its_own_image(page, "xr_preview.png")
+    finally:
+        ctx.close()
 
 
 def _post(server, path: str, body: dict) -> dict:

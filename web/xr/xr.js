@@ -21,7 +21,7 @@ const gl = canvas.getContext("webgl2", { xrCompatible: true, antialias: false })
 
 const state = window.studioXR = { engaged: false, pinchSince: null, toggled: false, ws: null, seq: 0, sentAt: new Map(), poseHz: 0, frameHz: 0, controls: false,
   controller: null, held: [], frames: 0, poses: 0, lastRate: performance.now(), pendingFrame: null, decoding: false,
-  recording: null, latencyMs: null, hudText: "" };
+  recording: null, latencyMs: null, hudText: "", previewed: 0 };
 
 // ---- websocket -------------------------------------------------------------------------------
 function connect() {
@@ -59,6 +59,7 @@ function decodeNewest() {
     bmp.close();
     texReady = true;
     texInfo = { w: eyeW, h: eyeH };
+    drawPreview();
     state.decoding = false;
     state.frames += 1;
     const sent = state.sentAt.get(poseSeq);
@@ -193,6 +194,29 @@ function drawEye(projection, eyeIndex) {
   gl.activeTexture(gl.TEXTURE0);
   gl.bindTexture(gl.TEXTURE_2D, tex);
   gl.drawArrays(gl.TRIANGLE_STRIP, 0, 4);
+}
+
+// Outside VR (before entering, on a desktop, after leaving) the page's canvas shows the feed as
+// it arrives, left eye | right eye, so the page is seen to be live before the headset goes on.
+const IDENTITY = new Float32Array([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]);
+function drawPreview() {
+  if (document.body.dataset.xr === "running") return;
+  if (canvas.width !== 2 * texInfo.w || canvas.height !== texInfo.h) {
+    canvas.width = 2 * texInfo.w;
+    canvas.height = texInfo.h;
+  }
+  gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+  gl.useProgram(prog);
+  gl.uniformMatrix4fv(uMvp, false, IDENTITY);
+  gl.bindVertexArray(vao);
+  gl.activeTexture(gl.TEXTURE0);
+  gl.bindTexture(gl.TEXTURE_2D, tex);
+  for (const eye of [0, 1]) {
+    gl.viewport(eye * texInfo.w, 0, texInfo.w, texInfo.h);
+    gl.uniform2f(uHalf, eye * 0.5, 1.0);
+    gl.drawArrays(gl.TRIANGLE_STRIP, 0, 4);
+  }
+  state.previewed += 1;
 }
 
 // ---- poses -----------------------------------------------------------------------------------
