@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import math
 import os
 import shutil
 import tempfile
@@ -34,11 +35,13 @@ SEND_HZ = 120  # the operator's stream, as a headset sends it
 
 
 class Stream:
-    """The scripted operator's inputs, computed once over a whole period of its motion (head 8 s,
-    grip 3 s: 24 s, after its 1 s ramp) and replayed in a loop, stamped as they are sent."""
+    """The scripted operator's inputs, computed once over a whole period of its motion (the head
+    turns with twice the arms' period, the grip has its own: 8 s and 3 s by default, 24 s in all),
+    after its 1 s ramp, and replayed in a loop, stamped as they are sent."""
 
     def __init__(self, op: ScriptedOperator) -> None:
-        self.inputs = [op(1.0 + k / SEND_HZ) for k in range(24 * SEND_HZ)]
+        ms = math.lcm(round(2000 * op.period), round(1000 * op.grip_period))
+        self.inputs = [op(1.0 + k / SEND_HZ) for k in range(ms * SEND_HZ // 1000)]
         self.i = 0
 
     def send(self, session: Session) -> None:
