@@ -122,7 +122,7 @@ def run(h: int, w: int, seconds: float, cycles: int) -> dict:
             "loop_hz": round(float(np.median([p["loop_hz"] for p in phases[kind]])), 2),
             "ticks": int(pooled.size),
             "tick_ms_p50": round(float(np.median(pooled)), 3),
-            "tick_ms_p99": round(_p99(bs), 3),
+            "tick_ms_p99": round(float(np.percentile(pooled, 99)), 3),
         }
     base = out["not_recording"]["tick_ms_p99"]
     for kind in ("recording", "saving"):
