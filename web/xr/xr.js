@@ -187,8 +187,13 @@ function drawEye(projection, eyeIndex) {
   // a head-locked quad QUAD_DISTANCE in front of the eye, as large as the camera's field of view
   const h = QUAD_DISTANCE * Math.tan(FOV_Y / 2), w = QUAD_DISTANCE * Math.tan(FOV_X / 2);
   const model = new Float32Array([w, 0, 0, 0, 0, h, 0, 0, 0, 0, 1, 0, 0, 0, -QUAD_DISTANCE, 1]);
+  drawHalf(mul(projection, model), eyeIndex);
+}
+
+// The feed's half for eye `eyeIndex` (0 left, 1 right) on the unit quad, transformed by `mvp`.
+function drawHalf(mvp, eyeIndex) {
   gl.useProgram(prog);
-  gl.uniformMatrix4fv(uMvp, false, mul(projection, model));
+  gl.uniformMatrix4fv(uMvp, false, mvp);
   gl.uniform2f(uHalf, eyeIndex === 1 ? 0.5 : 0.0, 1.0);
   gl.bindVertexArray(vao);
   gl.activeTexture(gl.TEXTURE0);
@@ -206,15 +211,9 @@ function drawPreview() {
     canvas.height = texInfo.h;
   }
   gl.bindFramebuffer(gl.FRAMEBUFFER, null);
-  gl.useProgram(prog);
-  gl.uniformMatrix4fv(uMvp, false, IDENTITY);
-  gl.bindVertexArray(vao);
-  gl.activeTexture(gl.TEXTURE0);
-  gl.bindTexture(gl.TEXTURE_2D, tex);
   for (const eye of [0, 1]) {
     gl.viewport(eye * texInfo.w, 0, texInfo.w, texInfo.h);
-    gl.uniform2f(uHalf, eye * 0.5, 1.0);
-    gl.drawArrays(gl.TRIANGLE_STRIP, 0, 4);
+    drawHalf(IDENTITY, eye);
   }
   state.previewed += 1;
 }
