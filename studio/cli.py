@@ -427,7 +427,8 @@ def demo(
 
 
 def robots() -> None:
-    """List the built-in robots and their action layouts."""
+    """List the robots found by name (STUDIO_ROBOTS_PATH's folders, then the built-in ones) and
+    their action layouts."""
     from studio.robot import load_robot
 
     for name in list_robots():

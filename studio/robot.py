@@ -3,13 +3,19 @@
 The MJCF is the one kinematic source for MuJoCo and Pinocchio. The TOML names the joint groups,
 end-effector sites, hand retargeting vectors and coupling, camera, limits, gains and home pose.
 Strings containing ``{side}`` are expanded for ``left`` and ``right``, so both sides share one
-description. Adding a robot adds no Python.
+description.
+
+Robots are found by name in the folders of ``STUDIO_ROBOTS_PATH`` (``os.pathsep``-separated,
+searched first) and then in the built-in ``robots/``; a folder path loads the robot there.
+Adding a robot adds no Python.
 """
 
 from __future__ import annotations
 
 import math
+import os
 import sys
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -28,6 +34,8 @@ else:  # pragma: no cover
 Side = Literal["left", "right"]
 SIDES: tuple[Side, Side] = ("left", "right")
 ROBOTS_DIR = Path(__file__).resolve().parent.parent / "robots"
+#: Folders searched for robots by name before ``ROBOTS_DIR`` (``os.pathsep``-separated).
+ROBOTS_PATH_ENV = "STUDIO_ROBOTS_PATH"
 
 
 @dataclass(frozen=True)
@@ -154,22 +162,60 @@ class RobotSpec:
         return self.hands[SIDES.index(side)]
 
 
-def list_robots(robots_dir: Path = ROBOTS_DIR) -> list[str]:
-    """Names of the built-in robots (folders holding a robot.toml)."""
-    return sorted(p.parent.name for p in robots_dir.glob("*/robot.toml"))
+def robot_dirs() -> tuple[Path, ...]:
+    """The folders searched for robots by name, in order: ``STUDIO_ROBOTS_PATH``'s, then ``ROBOTS_DIR``."""
+    extra = os.environ.get(ROBOTS_PATH_ENV, "")
+    return (*(Path(p).expanduser() for p in extra.split(os.pathsep) if p), ROBOTS_DIR)
 
 
-def load_robot(name_or_path: str | Path, robots_dir: Path = ROBOTS_DIR) -> RobotSpec:
-    """Load and validate a robot by built-in name or by folder path.
+def _search_dirs(robots_dir: Path | Sequence[Path] | None) -> tuple[Path, ...]:
+    if robots_dir is None:
+        return robot_dirs()
+    return (Path(robots_dir),) if isinstance(robots_dir, (str, Path)) else tuple(Path(d) for d in robots_dir)
+
+
+def list_robots(robots_dir: Path | Sequence[Path] | None = None) -> list[str]:
+    """Names of the robots found by name (folders holding a robot.toml), sorted.
+
+    Args:
+        robots_dir: the folder, or folders, to look in (default: :func:`robot_dirs`).
+    """
+    return sorted({p.parent.name for d in _search_dirs(robots_dir) for p in d.glob("*/robot.toml")})
+
+
+def find_robot(name_or_path: str | Path, robots_dir: Path | Sequence[Path] | None = None) -> Path:
+    """The folder of a robot given by folder path or by name (the first of the search folders
+    that holds it, see :func:`robot_dirs`).
+
+    Raises:
+        RobotSpecError: for neither, listing the robots there are.
+    """
+    path = Path(name_or_path).expanduser()
+    if (path / "robot.toml").exists():
+        return path
+    dirs = _search_dirs(robots_dir)
+    for d in dirs:
+        if (d / str(name_or_path) / "robot.toml").exists():
+            return d / str(name_or_path)
+    where = ", ".join(str(d) for d in dirs)
+    raise RobotSpecError(
+        unknown("robot", str(name_or_path), list_robots(dirs))
+        + f" (looked in {where}; add folders with {ROBOTS_PATH_ENV})"
+    )
+
+
+def load_robot(name_or_path: str | Path, robots_dir: Path | Sequence[Path] | None = None) -> RobotSpec:
+    """Load and validate a robot by name or by folder path.
+
+    Args:
+        name_or_path: a robot folder (holding robot.xml and robot.toml), or the name of one in
+            the search folders (:func:`robot_dirs`).
+        robots_dir: search these folders by name instead.
 
     Raises:
         RobotSpecError: naming the offending key and what is valid.
     """
-    path = Path(name_or_path)
-    if not (path / "robot.toml").exists():
-        path = robots_dir / str(name_or_path)
-    if not (path / "robot.toml").exists():
-        raise RobotSpecError(unknown("robot", str(name_or_path), list_robots(robots_dir)))
+    path = find_robot(name_or_path, robots_dir)
     xml = path / "robot.xml"
     if not xml.exists():
         raise RobotSpecError(f"{path}: robot.toml needs a robot.xml beside it")

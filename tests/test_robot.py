@@ -1,10 +1,12 @@
+import os
 import shutil
 
 import mujoco
 import numpy as np
 import pytest
-from conftest import TINY_TOML, write_tiny_robot
+from conftest import TINY_ARM, TINY_TOML, TINY_XML, write_tiny_robot
 
+from studio.cli import main
 from studio.errors import RobotSpecError, SceneError
 from studio.robot import ROBOTS_DIR, list_robots, load_robot
 from studio.sim import MujocoBackend, list_scenes
@@ -101,3 +103,26 @@ def test_builtin_robot_copied_elsewhere_loads_by_path(tmp_path):
     dst = tmp_path / "my_h1"
     shutil.copytree(ROBOTS_DIR / "gr1_gripper", dst)
     assert load_robot(dst).nu == 19
+
+
+def _tiny_xml(edit=lambda s: s) -> str:
+    """The tiny robot's MJCF, with ``edit`` applied to each arm (given the side's text)."""
+    arms = edit(TINY_ARM.format(s="left", y=0.15)) + edit(TINY_ARM.format(s="right", y=-0.15))
+    return TINY_XML.replace("{arms}", arms)
+
+
+def test_robots_path_folders_are_searched_first(tmp_path, monkeypatch, capsys):
+    """STUDIO_ROBOTS_PATH's folders (os.pathsep-separated) list and load by name before the
+    built-in ones: a folder there named like a built-in robot takes its place."""
+    write_tiny_robot(tmp_path / "a" / "tiny")
+    write_tiny_robot(tmp_path / "b" / "h1_inspire")
+    monkeypatch.delenv("STUDIO_ROBOTS_PATH", raising=False)
+    with pytest.raises(RobotSpecError, match=r"unknown robot 'tiny'.*STUDIO_ROBOTS_PATH"):
+        load_robot("tiny")
+    monkeypatch.setenv("STUDIO_ROBOTS_PATH", os.pathsep.join([str(tmp_path / "a"), str(tmp_path / "b")]))
+    assert {"tiny", "h1_inspire", "gr1_gripper"} <= set(list_robots())
+    assert load_robot("tiny").nu == 9
+    assert load_robot("h1_inspire").nu == 9, "the path's h1_inspire comes before the built-in one"
+    assert load_robot("gr1_gripper").nu == 19
+    assert main(["robots"]) == 0
+    assert "tiny" in capsys.readouterr().out

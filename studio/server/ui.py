@@ -51,9 +51,13 @@ class _ClientPanel:
         with gui.add_folder("Robot and scene"):
             robots, scenes = list_robots(), list_scenes()
             s = ui.app.session
-            self.robot = gui.add_dropdown(
-                "Robot", robots, initial_value=s.spec.name if s.spec.name in robots else robots[0]
-            )
+            # robots by name (STUDIO_ROBOTS_PATH's and the built-in ones); one started from a
+            # folder elsewhere is listed under its name too, and switching back loads that folder
+            self._robot_source = {n: n for n in robots}
+            if s.spec.name not in robots:
+                robots.append(s.spec.name)
+                self._robot_source[s.spec.name] = str(s.spec.root)
+            self.robot = gui.add_dropdown("Robot", robots, initial_value=s.spec.name)
             self.scene = gui.add_dropdown(
                 "Scene",
                 scenes,
@@ -300,6 +304,8 @@ class _ClientPanel:
         s = self.ui.app.session
         if (robot is None or robot == s.spec.name) and (scene is None or scene == str(s.config.scene)):
             return
+        if robot is not None:
+            robot = self._robot_source.get(robot, robot)
         if not self._guarded(lambda: None):
             self._show(s)
             return
