@@ -2,8 +2,11 @@
 
 The MJCF is the one kinematic source for MuJoCo and Pinocchio. The TOML names the joint groups,
 end-effector sites, hand retargeting vectors and coupling, camera, limits, gains and home pose.
-Strings containing ``{side}`` are expanded for ``left`` and ``right``, so both sides share one
-description.
+Strings holding a side placeholder are expanded once for the left side and once for the right,
+so both sides share one description: ``{side}`` -> ``left`` / ``right``, ``{Side}`` -> ``Left`` /
+``Right``, ``{LR}`` -> ``L`` / ``R``, ``{lr}`` -> ``l`` / ``r`` (``{LR}_index_proximal_joint``
+names the real Inspire hand's ``L_index_proximal_joint``). A group whose joint names hold a
+placeholder is one group per side (``left_hand``, ``right_hand``).
 
 Robots are found by name in the folders of ``STUDIO_ROBOTS_PATH`` (``os.pathsep``-separated,
 searched first) and then in the built-in ``robots/``; a folder path loads the robot there.
@@ -36,6 +39,13 @@ SIDES: tuple[Side, Side] = ("left", "right")
 ROBOTS_DIR = Path(__file__).resolve().parent.parent / "robots"
 #: Folders searched for robots by name before ``ROBOTS_DIR`` (``os.pathsep``-separated).
 ROBOTS_PATH_ENV = "STUDIO_ROBOTS_PATH"
+#: Side placeholders in robot.toml strings and what each becomes on the left and on the right.
+SIDE_PLACEHOLDERS: tuple[tuple[str, str, str], ...] = (
+    ("{side}", "left", "right"),
+    ("{Side}", "Left", "Right"),
+    ("{LR}", "L", "R"),
+    ("{lr}", "l", "r"),
+)
 
 
 @dataclass(frozen=True)
@@ -230,9 +240,19 @@ def load_robot(name_or_path: str | Path, robots_dir: Path | Sequence[Path] | Non
     return _build(data, path, xml, model)
 
 
+def _has_side(text: str) -> bool:
+    return any(ph in text for ph, _, _ in SIDE_PLACEHOLDERS)
+
+
 def _expand(value: Any, side: str) -> Any:
+    """``value`` (a string, or lists and tables of them) with the side placeholders filled in for
+    ``side`` ("left" or "right"; anything else leaves them)."""
     if isinstance(value, str):
-        return value.replace("{side}", side)
+        if side in SIDES:
+            k = SIDES.index(side)
+            for placeholder, *names in SIDE_PLACEHOLDERS:
+                value = value.replace(placeholder, names[k])
+        return value
     if isinstance(value, list):
         return [_expand(v, side) for v in value]
     if isinstance(value, dict):
@@ -271,7 +291,7 @@ def _build(data: dict[str, Any], root: Path, xml: Path, model: mujoco.MjModel) -
     raw_groups = _req(data, "groups", where)
     groups: dict[str, tuple[str, ...]] = {}
     for g, names in raw_groups.items():
-        per_side = any("{side}" in n for n in names)
+        per_side = any(_has_side(n) for n in names)
         for s in SIDES if per_side else ("",):
             key = f"{s}_{g}" if per_side else g
             groups[key] = tuple(joint(_expand(n, s), f"groups.{g}") for n in names)
@@ -402,8 +422,6 @@ def _build(data: dict[str, Any], root: Path, xml: Path, model: mujoco.MjModel) -
     home = np.clip(np.zeros(len(action_names)), lower, upper)
     for s in SIDES:
         for k, v in _expand(data.get("home", {}), s).items():
-            if "{side}" in k:
-                continue
             if k not in action_names:
                 raise RobotSpecError(f"{where}: home: " + unknown("action joint", k, action_names))
             home[action_names.index(k)] = float(v)

@@ -126,3 +126,32 @@ def test_robots_path_folders_are_searched_first(tmp_path, monkeypatch, capsys):
     assert load_robot("gr1_gripper").nu == 19
     assert main(["robots"]) == 0
     assert "tiny" in capsys.readouterr().out
+
+
+def test_side_placeholders_name_l_r_joints(tmp_path):
+    """{LR}, {lr} and {Side} expand like {side}: hand joints named L_/R_ (the real Inspire hand's
+    L_index_proximal_joint) form per-side groups, couplings and home poses."""
+
+    def edit(arm: str) -> str:
+        side = "left" if 'name="left_a"' in arm else "right"
+        for old, new in (
+            (f"{side}_grip", f"{side[0].upper()}_grip"),
+            (f'site name="{side}_ee"', f'site name="{side.capitalize()}_ee"'),
+            (f'site name="{side}_p', f'site name="{side[0]}_p'),
+        ):
+            arm = arm.replace(old, new)
+        return arm
+
+    toml = (
+        TINY_TOML.replace('"{side}_grip', '"{LR}_grip')
+        .replace('"{side}_ee"', '"{Side}_ee"')
+        .replace('["{side}_p1", "{side}_p2"]', '["{lr}_p1", "{lr}_p2"]')
+        .replace("[home]\n", '[home]\n"{LR}_grip_joint" = 0.01\n')
+    )
+    spec = load_robot(write_tiny_robot(tmp_path / "lr", toml, _tiny_xml(edit)))
+    assert spec.groups["left_hand"] == ("L_grip_joint",) and spec.groups["right_hand"] == ("R_grip_joint",)
+    assert [c.joint for c in spec.couplings()] == ["L_grip2_joint", "R_grip2_joint"]
+    assert (spec.arm("left").ee_site, spec.arm("right").ee_site) == ("Left_ee", "Right_ee")
+    assert spec.hand("right").vectors[0].origin == "r_p1"
+    assert spec.home[spec.indices("right_hand")] == pytest.approx([0.01])
+    assert spec.home[spec.indices("left_arm")][0] == pytest.approx(0.3)
