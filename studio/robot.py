@@ -270,11 +270,24 @@ def _build(data: dict[str, Any], root: Path, xml: Path, model: mujoco.MjModel) -
     where = str(root / "robot.toml")
     joint_names = [model.joint(i).name for i in range(model.njnt)]
     site_names = [model.site(i).name for i in range(model.nsite)]
+    body_names = [model.body(i).name for i in range(model.nbody)]
     for i in range(model.njnt):
         if int(model.jnt_type[i]) not in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)):
             raise RobotSpecError(f"{xml}: joint {joint_names[i]!r} is not a hinge or slide (fixed base only)")
-        if not joint_names[i].endswith("_joint"):
-            raise RobotSpecError(f"{xml}: joint {joint_names[i]!r} must end with '_joint' (Pinocchio frames)")
+    # Pinocchio makes a frame of every body, joint and site: a joint named like a body or a site
+    # gives two frames of one name, and buildReducedModel fails ("Several frames match the filter").
+    clashes = sorted(set(joint_names) & (set(body_names) | set(site_names)))
+    if clashes:
+        raise RobotSpecError(
+            f"{xml}: joint(s) {', '.join(clashes)} share their name with a body or a site; Pinocchio "
+            "would make two frames of one name (rename the joints, e.g. with a '_joint' suffix)"
+        )
+    if model.nu > 0:
+        actuators = [model.actuator(i).name or f"#{i}" for i in range(model.nu)]
+        raise RobotSpecError(
+            f"{xml}: has actuators ({', '.join(actuators)}); the studio adds its own position "
+            "actuators from robot.toml [gains], one per action joint: remove them from robot.xml"
+        )
     if model.nbody > 1 and (np.any(model.body_pos[1] != 0) or np.any(model.body_quat[1] != [1, 0, 0, 0])):
         raise RobotSpecError(f"{xml}: the root body must sit at the identity (Pinocchio drops its pose)")
 

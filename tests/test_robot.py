@@ -3,11 +3,13 @@ import shutil
 
 import mujoco
 import numpy as np
+import pinocchio as pin
 import pytest
 from conftest import TINY_ARM, TINY_TOML, TINY_XML, write_tiny_robot
 
 from studio.cli import main
 from studio.errors import RobotSpecError, SceneError
+from studio.kinematics import frame_id, joint_q_indices, reduced_model
 from studio.robot import ROBOTS_DIR, list_robots, load_robot
 from studio.sim import MujocoBackend, list_scenes
 
@@ -155,3 +157,45 @@ def test_side_placeholders_name_l_r_joints(tmp_path):
     assert spec.hand("right").vectors[0].origin == "r_p1"
     assert spec.home[spec.indices("right_hand")] == pytest.approx([0.01])
     assert spec.home[spec.indices("left_arm")][0] == pytest.approx(0.3)
+
+
+def test_actuators_in_robot_xml_are_refused(tmp_path):
+    xml = _tiny_xml().replace(
+        "</worldbody>", '</worldbody>\n  <actuator><position name="a_servo" joint="left_a_joint"/></actuator>'
+    )
+    with pytest.raises(RobotSpecError, match=r"robot\.xml: has actuators \(a_servo\).*\[gains\].*remove"):
+        load_robot(write_tiny_robot(tmp_path / "act", xml=xml))
+
+
+def test_joints_need_no_suffix_but_no_body_or_site_name(tmp_path):
+    """Joints named like the GR-1's (l_shoulder_pitch) load, and the solvers' reduced Pinocchio
+    models work with them (site poses as MuJoCo's); a joint named like a body is refused,
+    because it would give Pinocchio two frames of one name (buildReducedModel fails)."""
+
+    def rename(text: str) -> str:
+        for old, new in (("_a_joint", "_shoulder_pitch"), ("_b_joint", "_elbow"), ("_c_joint", "_wrist")):
+            text = text.replace(old, new)
+        return text
+
+    spec = load_robot(write_tiny_robot(tmp_path / "gr", rename(TINY_TOML), rename(_tiny_xml())))
+    assert spec.groups["left_arm"] == ("left_shoulder_pitch", "left_elbow", "left_wrist")
+    q = {n: 0.2 * (k + 1) for k, n in enumerate(spec.groups["left_arm"])}
+    model = reduced_model(spec, spec.groups["left_arm"], spec.joint_positions(spec.home))
+    data = model.createData()
+    qr = pin.neutral(model)
+    qr[joint_q_indices(model, list(q))] = list(q.values())
+    pin.framesForwardKinematics(model, data, qr)
+    mj = mujoco.MjModel.from_xml_path(str(spec.xml_path))
+    d = mujoco.MjData(mj)
+    for n, v in spec.joint_positions(spec.home).items():
+        d.qpos[mj.jnt_qposadr[mj.joint(n).id]] = q.get(n, v)
+    mujoco.mj_kinematics(mj, d)
+    np.testing.assert_allclose(
+        data.oMf[frame_id(model, "left_ee")].translation, d.site("left_ee").xpos, atol=1e-9
+    )
+
+    clash = _tiny_xml(lambda arm: arm.replace('joint name="left_b_joint"', 'joint name="left_b"'))
+    with pytest.raises(RobotSpecError, match=r"joint\(s\) left_b share their name with a body.*two frames"):
+        load_robot(
+            write_tiny_robot(tmp_path / "clash", TINY_TOML.replace("{side}_b_joint", "{side}_b"), clash)
+        )
