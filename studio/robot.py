@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 import os
 import sys
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -46,6 +47,13 @@ SIDE_PLACEHOLDERS: tuple[tuple[str, str, str], ...] = (
     ("{LR}", "L", "R"),
     ("{lr}", "l", "r"),
 )
+#: Faces of drawn meshes above which a robot renders slowly (full-resolution CAD meshes draw a
+#: stereo pair 5-10x slower than decimated ones and make ``/api/meshes`` about 5x larger).
+MESH_FACE_BUDGET = 100_000
+
+
+class RobotSpecWarning(UserWarning):
+    """A robot loads and works, but something about it will cost (speed, size)."""
 
 
 @dataclass(frozen=True)
@@ -224,6 +232,9 @@ def load_robot(name_or_path: str | Path, robots_dir: Path | Sequence[Path] | Non
 
     Raises:
         RobotSpecError: naming the offending key and what is valid.
+
+    Warns:
+        RobotSpecWarning: where the drawn meshes exceed :data:`MESH_FACE_BUDGET` faces.
     """
     path = find_robot(name_or_path, robots_dir)
     xml = path / "robot.xml"
@@ -237,7 +248,23 @@ def load_robot(name_or_path: str | Path, robots_dir: Path | Sequence[Path] | Non
         model = mujoco.MjModel.from_xml_path(str(xml))
     except ValueError as e:
         raise RobotSpecError(f"{xml}: MuJoCo cannot load it: {e}") from e
-    return _build(data, path, xml, model)
+    spec = _build(data, path, xml, model)
+    faces = drawn_mesh_faces(model)
+    if faces > MESH_FACE_BUDGET:
+        warnings.warn(
+            f"robot {spec.name!r} ({xml}) draws {faces} mesh faces, over the budget of "
+            f"{MESH_FACE_BUDGET}: it will render slowly and its /api/meshes will be large; decimate "
+            "its meshes (e.g. `studio robots import ... --faces N`)",
+            RobotSpecWarning,
+            stacklevel=2,
+        )
+    return spec
+
+
+def drawn_mesh_faces(model: mujoco.MjModel) -> int:
+    """Faces of the meshes the model's geoms draw (each mesh counted once per geom using it)."""
+    ids = model.geom_dataid[model.geom_type == int(mujoco.mjtGeom.mjGEOM_MESH)]
+    return int(model.mesh_facenum[ids[ids >= 0]].sum())
 
 
 def _has_side(text: str) -> bool:

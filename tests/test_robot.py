@@ -1,5 +1,6 @@
 import os
 import shutil
+import warnings
 
 import mujoco
 import numpy as np
@@ -7,10 +8,11 @@ import pinocchio as pin
 import pytest
 from conftest import TINY_ARM, TINY_TOML, TINY_XML, write_tiny_robot
 
+from studio import robot as robot_module
 from studio.cli import main
 from studio.errors import RobotSpecError, SceneError
 from studio.kinematics import frame_id, joint_q_indices, reduced_model
-from studio.robot import ROBOTS_DIR, list_robots, load_robot
+from studio.robot import ROBOTS_DIR, RobotSpecWarning, list_robots, load_robot
 from studio.sim import MujocoBackend, list_scenes
 
 
@@ -199,3 +201,27 @@ def test_joints_need_no_suffix_but_no_body_or_site_name(tmp_path):
         load_robot(
             write_tiny_robot(tmp_path / "clash", TINY_TOML.replace("{side}_b_joint", "{side}_b"), clash)
         )
+
+
+TETRA = '<mesh name="tetra" vertex="0 0 0  0.05 0 0  0 0.05 0  0 0 0.05" face="0 2 1  0 1 3  0 3 2  1 2 3"/>'
+
+
+def test_meshes_over_the_face_budget_warn(tmp_path, monkeypatch):
+    """The faces counted are those drawn: a tetrahedron (4 faces) on two geoms is 8; an unused
+    mesh does not count."""
+    xml = (
+        _tiny_xml()
+        .replace("<worldbody>", f"<asset>{TETRA}{TETRA.replace('tetra', 'unused')}</asset>\n  <worldbody>")
+        .replace('<site name="cam"', '<geom type="mesh" mesh="tetra" mass="0.1"/><site name="cam"')
+        .replace('<site name="anchor"/>', '<site name="anchor"/><geom type="mesh" mesh="tetra" mass="0.1"/>')
+    )
+    folder = write_tiny_robot(tmp_path / "mesh", xml=xml)
+    monkeypatch.setattr(robot_module, "MESH_FACE_BUDGET", 8)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        load_robot(folder)
+    monkeypatch.setattr(robot_module, "MESH_FACE_BUDGET", 7)
+    with pytest.warns(
+        RobotSpecWarning, match=r"robot 'tiny' .* draws 8 mesh faces, over the budget of 7.*decimate"
+    ):
+        load_robot(folder)
