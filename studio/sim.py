@@ -3,7 +3,8 @@
 ``RobotBackend`` is what the teleop loop talks to (read joint state, send joint targets, let time
 pass); a hardware driver implements the same three calls. The sim adds position actuators (gains
 from robot.toml) in action order, joint equalities for the hand coupling, gravity compensation,
-two eye cameras from the camera spec, and keeps the robot from colliding with itself.
+two eye cameras from the camera spec, and keeps the robot from colliding with itself (its
+drawn-only geoms, contype = conaffinity = 0, collide with nothing).
 """
 
 from __future__ import annotations
@@ -105,6 +106,10 @@ def build_spec(robot: RobotSpec, scene: str | Path | None = DEFAULT_SCENE) -> mu
     for b in _descendants(root):
         b.gravcomp = 1.0
         for g in b.geoms:
+            # a geom the robot marks as drawn only stays so: MuJoCo's URDF compiler gives a URDF's
+            # <visual> geoms contype = conaffinity = 0 beside the <collision> ones
+            if g.contype == 0 and g.conaffinity == 0:
+                continue
             g.contype, g.conaffinity = _ROBOT_CONTYPE, _ROBOT_CONAFFINITY
     frame = spec.worldbody.add_frame()
     with _robot_attach_quiet():

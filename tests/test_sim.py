@@ -1,8 +1,12 @@
+from pathlib import Path
+
+import mujoco
 import numpy as np
 import pytest
+from conftest import TINY_ARM, TINY_XML, write_tiny_robot
 
 from studio.camera import CameraStream, StereoRenderer
-from studio.robot import RobotSpec
+from studio.robot import RobotSpec, load_robot
 from studio.sim import MujocoBackend, list_scenes
 
 
@@ -56,3 +60,36 @@ def test_camera_stream_hands_out_newest_frames(spec: RobotSpec):
         assert f2.jpeg is not None and f2.jpeg[:2] == b"\xff\xd8"
     finally:
         cam.stop()
+
+
+URDF = """
+<robot name="u">
+  <mujoco><compiler discardvisual="false"/></mujoco>
+  <link name="base">
+    <visual><geometry><box size="0.1 0.1 0.1"/></geometry></visual>
+    <collision><geometry><box size="0.2 0.2 0.2"/></geometry></collision>
+  </link>
+</robot>
+"""
+
+
+def test_drawn_only_geoms_stay_out_of_collisions(tmp_path: Path):
+    """A geom the robot's MJCF marks as non-colliding (contype = conaffinity = 0: what MuJoCo's
+    URDF compiler makes of a URDF's <visual>) collides with nothing once composed; the others
+    collide with the scene but not with the robot."""
+    (tmp_path / "u.urdf").write_text(URDF)
+    m = mujoco.MjModel.from_xml_path(str(tmp_path / "u.urdf"))
+    visual = int(np.argmin(m.geom_size[:, 0]))  # the 0.1 m box is the visual one
+    assert (m.geom_contype[visual], m.geom_conaffinity[visual], m.geom_group[visual]) == (0, 0, 1)
+    assert (m.geom_contype[1 - visual], m.geom_conaffinity[1 - visual]) == (1, 1)
+
+    xml = TINY_XML.replace("{arms}", TINY_ARM.format(s="left", y=0.15) + TINY_ARM.format(s="right", y=-0.15))
+    xml = xml.replace(
+        '<site name="anchor"/>',
+        '<site name="anchor"/><geom name="drawn" size="0.3" contype="0" conaffinity="0" group="1" density="0"/>',
+    )
+    model = MujocoBackend(load_robot(write_tiny_robot(tmp_path / "t", xml=xml)), scene=None).model
+    robot = [i for i in range(model.ngeom) if model.geom_bodyid[i] != 0]
+    drawn = model.geom("drawn").id
+    assert (model.geom_contype[drawn], model.geom_conaffinity[drawn]) == (0, 0)
+    assert all((model.geom_contype[i], model.geom_conaffinity[i]) == (2, 0) for i in robot if i != drawn)
