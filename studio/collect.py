@@ -186,18 +186,19 @@ def _studio_info(ds: LeRobotDataset) -> dict[str, Any]:
     return meta
 
 
-def _check_existing(root: Path, config: CollectConfig, objects: int, scene: str) -> int:
+def _check_existing(root: Path, config: CollectConfig, robot: str, objects: int, scene: str) -> int:
     """The number of complete episodes a dataset holds that this collection continues (0 for a
-    new one); raises CollectError where it would not be the same collection."""
+    new one); raises CollectError where it would not be the same collection. ``robot``: the
+    loaded robot's name (``config.robot`` may be a folder)."""
     if not (root / "meta" / "info.json").exists():
         return 0
     ds = LeRobotDataset(root)
     ds.repair()
     info = _studio_info(ds)
     where = f"{root} was recorded"
-    if info.get("robot") != config.robot:
+    if info.get("robot") != robot:
         raise CollectError(
-            f"{where} with robot {info.get('robot')!r}, not {config.robot!r}: collect into it with "
+            f"{where} with robot {info.get('robot')!r}, not {robot!r}: collect into it with "
             f"--robot {info.get('robot')} or use another --dataset"
         )
     if info.get("scene") != scene:
@@ -239,7 +240,7 @@ def collect(config: CollectConfig, progress: TextIO | None = sys.stderr) -> list
         )
     root = config.dataset.expanduser()
     scene = task.scene.parent.name
-    first = _check_existing(root, config, objects, scene)
+    first = _check_existing(root, config, spec.name, objects, scene)
     if first >= config.episodes:
         if progress is not None:
             print(

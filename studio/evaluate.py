@@ -69,12 +69,14 @@ def _episode(
     objects: int | None,
     layout: Sequence[tuple[str, float, float]] | None = None,
 ) -> tuple[MujocoBackend, TeleopLoop, TaskRun, float]:
-    """A task reset for ``seed`` on a fresh robot and loop, and the episode's time limit (s)."""
+    """A task reset for ``seed`` on a fresh robot and loop, and the episode's time limit (s).
+    ``robot`` is a name or a folder; the task's per-robot data is looked up by the loaded
+    robot's name."""
     spec_t = load_task(task)
     spec = load_robot(robot)
     backend = MujocoBackend(spec, spec_t.scene)
     loop = TeleopLoop(spec, backend)
-    run = TaskRun(spec_t, backend, robot, len(layout) if layout is not None else objects)
+    run = TaskRun(spec_t, backend, spec.name, len(layout) if layout is not None else objects)
     run.reset(seed, layout)
     loop.reset()
     limit = max_seconds if max_seconds is not None else run.n_objects * spec_t.seconds_per_object
@@ -92,8 +94,8 @@ def run_episode(
     """One scripted episode, headless, ticking the control loop in simulated time (``objects``:
     a shorter episode than the task's; ``layout``: these objects at these spots, see
     :meth:`TaskRun.reset`)."""
-    _, loop, run, limit = _episode(task, robot, seed, max_seconds, objects, layout)
-    op = scripted_operator(run, loop, robot)
+    backend, loop, run, limit = _episode(task, robot, seed, max_seconds, objects, layout)
+    op = scripted_operator(run, loop, backend.spec.name)
     t = 0.0
     while not run.done and t < limit:
         loop.tick(op(t), now=t)
@@ -153,8 +155,9 @@ def evaluate(
 ) -> dict[str, Any]:
     """Run ``episodes`` seeded episodes with ``operator`` ("scripted" or a policy checkpoint);
     write results.json and results.csv to ``out``. ``objects``, ``max_seconds``: shorter
-    episodes than the task's."""
+    episodes than the task's. ``robot``: a name or a folder (results name the robot)."""
     stages = load_task(task).stages
+    name = load_robot(robot).name
     runner = None
     if operator != "scripted":
         import torch
@@ -182,7 +185,7 @@ def evaluate(
     rates = {s: float(np.mean([r.stages[s] for r in objs])) if objs else 0.0 for s in stages}
     result = {
         "task": task,
-        "robot": robot,
+        "robot": name,
         "operator": operator,
         "episodes": episodes,
         "seed": seed,
@@ -199,7 +202,7 @@ def evaluate(
         with open(out / "results.csv", "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(["task", "robot", "operator", "episodes", "objects", *stages])
-            w.writerow([task, robot, operator, episodes, len(objs), *(f"{rates[s]:.3f}" for s in stages)])
+            w.writerow([task, name, operator, episodes, len(objs), *(f"{rates[s]:.3f}" for s in stages)])
     return result
 
 

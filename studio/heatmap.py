@@ -23,6 +23,7 @@ import numpy as np
 
 from studio.errors import StudioError
 from studio.evaluate import run_episode
+from studio.robot import load_robot
 from studio.tasks import TaskSpec, load_task
 
 
@@ -81,7 +82,8 @@ def heatmap(
     """Run every trial; returns (and writes to ``out`` as heatmap.json and heatmap.png) the pick
     rate of each cell. ``rates[r][c]``: row r along x (forward), col c along y (left)."""
     spec = load_task(task)
-    spec.objects(robot)  # a robot the task knows
+    name = load_robot(robot).name  # a name or a folder; the task knows robots by name
+    spec.objects(name)
     xe, ye = cell_edges(spec, cells)
     done = []
     for i, t in enumerate(trials(spec, cells, per_cell, seed)):
@@ -102,7 +104,7 @@ def heatmap(
     ]
     result: dict[str, Any] = {
         "task": task,
-        "robot": robot,
+        "robot": name,
         "operator": "scripted",
         "stage": "pick",
         "cells": cells,

@@ -14,7 +14,9 @@ from studio.cli import main
 from studio.collect import CollectConfig, CollectError, ReplayCheck, collect, outcome_of, verify
 from studio.dataset import DATA_PATH, LeRobotDataset
 from studio.errors import RobotSpecError
+from studio.evaluate import evaluate, run_episode
 from studio.heatmap import cell_edges, draw, heatmap, trials
+from studio.robot import ROBOTS_DIR
 from studio.tasks import ObjectResult, TaskError, load_task
 
 H1 = "h1_inspire"
@@ -150,3 +152,14 @@ def test_heatmap_runs_a_trial_through_the_stack_and_draws_it(tmp_path: Path):
     # the cell of row 0 (near), col 1 (left) is drawn bottom-left, row 0 col 0 bottom-right
     bottom_left, bottom_right = im[70 + 150, 110 + 10], im[70 + 150, 110 + 190]
     assert bottom_left[1] > bottom_left[2] and bottom_right[2] > bottom_right[1]
+
+
+def test_eval_and_collect_take_a_robot_folder_as_its_name(one_can: Path, tmp_path: Path):
+    """--robot robots/h1_inspire is the robot named h1_inspire: the task's per-robot data (objects,
+    grasp) and a dataset's recorded robot are matched by the loaded robot's name."""
+    folder = str(ROBOTS_DIR / H1)
+    o = run_episode("can_sorting", folder, seed=0, max_seconds=0.0)
+    assert o.seconds == 0.0
+    assert collect(_config(one_can, robot=folder), progress=None) == [], "the same collection, complete"
+    result = evaluate("can_sorting", folder, episodes=0, seed=0)
+    assert result["robot"] == H1
