@@ -442,6 +442,52 @@ class LeRobotDataset:
             self.info = self._new_info(features, fps, robot_type, extra_info or {})
 
     # -- metadata --
+    @property
+    def recorded_robot(self) -> str | None:
+        """The robot the dataset was recorded for (the studio's record of it, else
+        ``robot_type``), or None where it does not say."""
+        studio = self.info.get("studio")
+        name = studio.get("robot") if isinstance(studio, dict) else None
+        name = name or self.info.get("robot_type")
+        return None if name is None else str(name)
+
+    @property
+    def action_names(self) -> tuple[str, ...] | None:
+        """The action layout (``features["action"]["names"]``), or None where it has none."""
+        names = self.info["features"].get("action", {}).get("names")
+        return tuple(str(n) for n in names) if names else None
+
+    def check_layout(self, robot: str | None, action_names: Sequence[str]) -> None:
+        """Refuse to use the dataset for a robot or action layout other than its own.
+
+        Args:
+            robot: the robot's name (None: compare the layouts only).
+            action_names: the robot's action layout.
+
+        Raises:
+            DatasetError: naming both robots and layouts, and the first action that differs.
+        """
+        have, want = self.action_names, tuple(action_names)
+        other_robot = robot is not None and self.recorded_robot not in (None, robot)
+        if not other_robot and (have is None or have == want):
+            return
+        there = f"robot {self.recorded_robot or '(not stored)'!r}"
+        if have is not None:
+            there += f" ({len(have)} actions)"
+        here = f"{robot or 'this robot'!r} ({len(want)} actions)"
+        why = ""
+        if have is not None and have != want:
+            k = next(
+                (i for i, (a, b) in enumerate(zip(have, want, strict=False)) if a != b),
+                min(len(have), len(want)),
+            )
+            a = have[k] if k < len(have) else "(none)"
+            b = want[k] if k < len(want) else "(none)"
+            why = f"; action {k} is {a!r} there, {b!r} here"
+        raise DatasetError(
+            f"{self.root} was recorded with another robot or action layout: {there}, not {here}{why}"
+        )
+
     @staticmethod
     def _new_info(
         features: list[FeatureSpec], fps: int, robot_type: str | None, extra: dict[str, Any]

@@ -261,6 +261,9 @@ class Recorder:
             self.status.dataset = str(root)
             self.status.episodes = 0
             if (root / "meta" / "info.json").exists():
+                # never append to another robot's or layout's dataset; say whose it is
+                actions = next((f.names for f in self.features if f.key == "action"), None) or ()
+                LeRobotDataset(root).check_layout(self.robot_type, actions)
                 ds = LeRobotDataset(root, self.features, self.fps)
                 ds.repair()
                 self.status.episodes = ds.num_episodes

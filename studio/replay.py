@@ -52,6 +52,7 @@ class Replayer:
     ) -> None:
         self.dataset = dataset if isinstance(dataset, LeRobotDataset) else LeRobotDataset(dataset)
         self.episode = episode
+        self.dataset.check_layout(backend.spec.name, backend.spec.action_names)
         frames = self.dataset.frames(episode)
         if "sim.state" not in frames:
             raise DatasetError(f"episode {episode} has no simulator state (recorded on hardware?)")

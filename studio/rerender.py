@@ -29,6 +29,7 @@ def rerender(source: str | Path, out: str | Path, width: int, height: int, progr
     if Path(out).exists():
         raise DatasetError(f"{out} exists; choose a new directory")
     spec = load_robot(str(meta["robot"]))
+    src.check_layout(spec.name, spec.action_names)  # its robot.toml may have changed since
     backend = MujocoBackend(spec, str(meta["scene"]))
     if src.features["sim.state"]["shape"] != [backend.state_size]:
         raise DatasetError(f"{source}: its simulator state does not fit {spec.name} in {meta['scene']}")

@@ -404,3 +404,40 @@ def test_the_save_process_runs_at_the_lowest_priority():
     code = "import os; from studio.recorder import _worker_init; _worker_init(); print(os.nice(0), os.sched_getscheduler(0) == os.SCHED_OTHER)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert out.returncode == 0 and out.stdout.split() == ["19", "True"], out.stdout + out.stderr
+
+
+def _tiny_dataset(root: Path, backend: MujocoBackend, robot: str, action_names: list[str]) -> None:
+    """A one-episode dataset of the tiny robot's sizes, recorded as ``robot`` with ``action_names``."""
+    feats = studio_features(action_names, HW, backend.state_size)
+    ds = LeRobotDataset(root, feats, 30, robot, {"studio": {"robot": robot, "scene": "none"}})
+    cols = {f.key: np.zeros((3, *f.shape)) for f in feats if not f.video}
+    ds.append(EpisodeData(cols, np.zeros((3, 2, *HW, 3), np.uint8), "t"))
+
+
+def test_a_dataset_of_another_robot_or_layout_is_refused_naming_both(tiny_robot: Path, tmp_path: Path):
+    """Same sizes, so nothing else would notice: a replay, and a recorder about to append, refuse
+    a dataset whose robot or action layout is not this robot's, and say whose it is."""
+    from studio.robot import load_robot
+
+    spec = load_robot(tiny_robot)
+    backend = MujocoBackend(spec, scene=None)
+    names = list(spec.action_names)
+    swapped = [names[1], names[0], *names[2:]]
+    _tiny_dataset(tmp_path / "layout", backend, spec.name, swapped)
+    _tiny_dataset(tmp_path / "robot", backend, "other", names)
+    _tiny_dataset(tmp_path / "same", backend, spec.name, names)
+    layout = r"robot 'tiny' \(9 actions\), not 'tiny' \(9 actions\); action 0 is 'left_b_joint' there, 'left_a_joint' here"
+    robot = r"another robot or action layout: robot 'other' \(9 actions\), not 'tiny'"
+    for folder, message in (("layout", layout), ("robot", robot)):
+        with pytest.raises(DatasetError, match=message):
+            Replayer(tmp_path / folder, 0, backend)
+        with pytest.raises(DatasetError, match=message):
+            Recorder(
+                tmp_path / folder,
+                studio_features(names, HW, backend.state_size),
+                30,
+                HW,
+                robot_type=spec.name,
+                model=backend.model,
+            )
+    assert len(Replayer(tmp_path / "same", 0, backend)) == 3

@@ -175,6 +175,14 @@ def train(
         stride = int(payload["meta"].get("stride", 1))
     episodes = list(cfg.episodes) if cfg.episodes is not None else None
     data = ChunkDataset(cfg.dataset, policy, episodes, stride=stride)
+    if payload is not None:
+        trained = list(payload["meta"].get("action_names") or [])
+        if trained and trained != data.action_names:
+            raise PolicyError(
+                f"{ckpt_path} was trained on robot {payload['meta'].get('robot')!r} ({len(trained)} "
+                f"actions); {cfg.dataset} holds robot {data.dataset.recorded_robot!r} "
+                f"({len(data.action_names)} actions): resume on its own dataset, or train anew"
+            )
     torch.manual_seed(cfg.seed)
     model = ACT(policy, data.n_joints, load_weights=payload is None).to(device)
     if payload is None:
