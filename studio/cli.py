@@ -436,7 +436,63 @@ def robots() -> None:
         print(f"{name:14s} action {spec.nu:2d}  {spec.description}")
 
 
+def robots_import(
+    source: Annotated[str | None, tyro.conf.Positional] = None,
+    name: str | None = None,
+    keep: tuple[str, ...] = (),
+    attach: tuple[str, ...] = (),
+    site: tuple[str, ...] = (),
+    faces: int | None = None,
+    stand: bool = False,
+    out: Path = Path("robots"),
+    recipe: Path | None = None,
+) -> None:
+    """Import a URDF or MJCF as robots/NAME: joints not kept welded, mimic joints as coupling,
+    meshes decimated, a robot.toml skeleton where there is none, checked at the end.
+
+    Args:
+        source: the URDF or MJCF file (or pkg:PACKAGE/PATH inside an installed package); with
+            --recipe, imports from here instead of the recipe's source.
+        name: the robot's name (its folder under --out).
+        keep: regular expressions of the joints to keep (full match); the others are welded.
+        attach: MJCF fragments to attach, FILE.xml@BODY.
+        site: sites to add, NAME@BODY:x,y,z or NAME@BODY:x,y,z:qw,qx,qy,qz (m, body frame).
+        faces: the face budget of the drawn meshes together.
+        stand: put the robot on its feet on the floor under a new root body 'base'.
+        out: the robots folder to write into.
+        recipe: an import.toml holding these settings (robots/NAME/import.toml).
+    """
+    from studio.errors import RobotSpecError
+    from studio.importer import DEFAULT_FACES, ImportConfig, import_robot, load_recipe
+
+    if recipe is not None:
+        cfg = load_recipe(recipe, source=source, faces=faces)
+    else:
+        if source is None or name is None:
+            raise RobotSpecError("robots import needs SOURCE and --name (or --recipe FILE)")
+        cfg = ImportConfig(
+            source=source,
+            name=name,
+            keep=keep,
+            attach=attach,
+            sites=site,
+            faces=faces or DEFAULT_FACES,
+            out=out,
+            stand=stand,
+        )
+    for line in import_robot(cfg).lines():
+        print(line)
+
+
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:2] == ["robots", "import"]:
+        try:
+            tyro.cli(robots_import, args=argv[2:], prog="studio robots import")
+        except StudioError as e:
+            print(f"studio: error: {e}", file=sys.stderr)
+            return 2
+        return 0
     commands: dict[str, Callable[..., None]] = {
         "serve": serve,
         "demo": demo,

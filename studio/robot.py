@@ -262,8 +262,10 @@ def load_robot(name_or_path: str | Path, robots_dir: Path | Sequence[Path] | Non
 
 
 def drawn_mesh_faces(model: mujoco.MjModel) -> int:
-    """Faces of the meshes the model's geoms draw (each mesh counted once per geom using it)."""
-    ids = model.geom_dataid[model.geom_type == int(mujoco.mjtGeom.mjGEOM_MESH)]
+    """Faces of the meshes the model's geoms draw (each mesh counted once per geom using it). Geoms
+    in groups 3-5 (collision geometry) are not drawn by the head camera or the browser."""
+    drawn = (model.geom_type == int(mujoco.mjtGeom.mjGEOM_MESH)) & (model.geom_group <= 2)
+    ids = model.geom_dataid[drawn]
     return int(model.mesh_facenum[ids[ids >= 0]].sum())
 
 

@@ -112,7 +112,7 @@ def build_spec(robot: RobotSpec, scene: str | Path | None = DEFAULT_SCENE) -> mu
                 continue
             g.contype, g.conaffinity = _ROBOT_CONTYPE, _ROBOT_CONAFFINITY
     frame = spec.worldbody.add_frame()
-    with _robot_attach_quiet():
+    with attach_quiet():
         frame.attach_body(root)
 
     for name, kp, kv, lo, hi in zip(
@@ -155,7 +155,7 @@ def build_spec(robot: RobotSpec, scene: str | Path | None = DEFAULT_SCENE) -> mu
 
 
 @contextlib.contextmanager
-def _robot_attach_quiet() -> Iterator[None]:
+def attach_quiet() -> Iterator[None]:
     """Attaching the robot without a name prefix (so its names stay as authored) makes MuJoCo warn
     that the model may not save back to XML; that is fine here, other warnings pass through."""
     previous = mujoco.get_mju_user_warning()
@@ -176,7 +176,7 @@ def _robot_attach_quiet() -> Iterator[None]:
 def compile_model(robot: RobotSpec, scene: str | Path | None = DEFAULT_SCENE) -> mujoco.MjModel:
     """Compose and compile; errors name the robot and the scene."""
     try:
-        with _robot_attach_quiet():
+        with attach_quiet():
             return build_spec(robot, scene).compile()
     except ValueError as e:
         raise SceneError(f"cannot compose robot {robot.name!r} with scene {scene!r}: {e}") from e

@@ -1,0 +1,261 @@
+"""``studio robots import``: a URDF or MJCF becomes a robot the studio loads."""
+
+import textwrap
+import warnings
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+import trimesh
+
+from studio.cli import main
+from studio.errors import RobotSpecError
+from studio.importer import ImportConfig, import_robot, side_template
+from studio.kinematics import full_model
+from studio.robot import load_robot
+
+_LINK = """
+  <link name="{name}">
+    <inertial><origin xyz="0 0 0"/><mass value="{mass}"/>
+      <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial>
+    <visual><geometry><mesh filename="meshes/{mesh}.stl"/></geometry></visual>
+    <collision><geometry><box size="0.03 0.03 0.03"/></geometry></collision>
+  </link>"""
+_JOINT = """
+  <joint name="{name}" type="revolute">
+    <parent link="{parent}"/><child link="{child}"/><origin xyz="{xyz}"/><axis xyz="{axis}"/>
+    <limit lower="{lo}" upper="{hi}" effort="10" velocity="5"/>{mimic}
+  </joint>"""
+
+
+def _tiny_urdf(tmp: Path) -> Path:
+    """A torso on two legs' worth of welded joints, two 2-link arms, L_/R_ hands with a mimic
+    finger and a fingertip frame, a neck: 1,280-face sphere meshes to decimate."""
+    (tmp / "meshes").mkdir(parents=True, exist_ok=True)
+    trimesh.creation.icosphere(subdivisions=3, radius=0.03).export(tmp / "meshes" / "ball.stl")
+    links = [
+        _LINK.format(name="pelvis", mass=5.0, mesh="ball"),
+        _LINK.format(name="torso", mass=5.0, mesh="ball"),
+    ]
+    joints = [
+        _JOINT.format(
+            name="waist_joint",
+            parent="pelvis",
+            child="torso",
+            xyz="0 0 0.2",
+            axis="0 0 1",
+            lo=-1,
+            hi=1,
+            mimic="",
+        )
+    ]
+    for s, y, S in (("left", 0.2, "L"), ("right", -0.2, "R")):
+        chain = [
+            (f"{s}_shoulder_joint", "torso", f"{s}_upper", f"0 {y} 0.3", "0 1 0"),
+            (f"{s}_elbow_joint", f"{s}_upper", f"{s}_lower", "0 0 -0.25", "0 1 0"),
+            (f"{s}_wrist_joint", f"{s}_lower", f"{S}_hand_base", "0 0 -0.25", "1 0 0"),
+            (f"{S}_index_proximal_joint", f"{S}_hand_base", f"{S}_index_proximal", "0 0 -0.05", "0 1 0"),
+        ]
+        for name, parent, child, xyz, axis in chain:
+            links.append(_LINK.format(name=child, mass=0.5, mesh="ball"))
+            joints.append(
+                _JOINT.format(
+                    name=name, parent=parent, child=child, xyz=xyz, axis=axis, lo=0, hi=1.5, mimic=""
+                )
+            )
+        links.append(_LINK.format(name=f"{S}_index_distal", mass=0.05, mesh="ball"))
+        joints.append(
+            _JOINT.format(
+                name=f"{S}_index_distal_joint",
+                parent=f"{S}_index_proximal",
+                child=f"{S}_index_distal",
+                xyz="0 0 -0.03",
+                axis="0 1 0",
+                lo=0,
+                hi=2.0,
+                mimic=f'<mimic joint="{S}_index_proximal_joint" multiplier="1.3" offset="0"/>',
+            )
+        )
+        links.append(f'<link name="{S}_index_tip"/>')
+        joints.append(
+            f'<joint name="{S}_index_tip_joint" type="fixed"><parent link="{S}_index_distal"/>'
+            f'<child link="{S}_index_tip"/><origin xyz="0 0 -0.02"/></joint>'
+        )
+    links.append(_LINK.format(name="head", mass=0.5, mesh="ball"))
+    joints.append(
+        _JOINT.format(
+            name="neck_yaw_joint",
+            parent="torso",
+            child="head",
+            xyz="0 0 0.45",
+            axis="0 0 1",
+            lo=-1,
+            hi=1,
+            mimic="",
+        )
+    )
+    path = tmp / "tiny.urdf"
+    path.write_text('<robot name="tiny">' + "".join(links) + "".join(joints) + "</robot>")
+    return path
+
+
+_TOML = """
+name = "tiny"
+action = ["arm", "hand", "neck"]
+[groups]
+arm = ["{side}_shoulder_joint", "{side}_elbow_joint", "{side}_wrist_joint"]
+hand = ["{LR}_index_proximal_joint"]
+neck = ["neck_yaw_joint"]
+[arm]
+ee_site = "{side}_ee"
+anchor_site = "anchor"
+[hand]
+kind = "dexterous"
+base_site = "{side}_ee"
+vectors = [{ robot = ["{side}_ee", "{LR}_index_tip"], human = ["wrist", "index-finger-tip"] }]
+coupling = [{ joint = "{LR}_index_distal_joint", source = "{LR}_index_proximal_joint", ratio = 1.3 }]
+[neck]
+camera_site = "cam"
+[camera]
+site = "cam"
+baseline = 0.06
+width = 64
+height = 48
+fovy_deg = 50.0
+[limits.velocity]
+arm = 3.0
+hand = 6.0
+neck = 4.0
+[gains]
+arm = { kp = 100.0, kv = 5.0 }
+hand = { kp = 2.0, kv = 0.05 }
+neck = { kp = 20.0, kv = 1.0 }
+"""
+
+
+def _config(tmp: Path, **kw) -> ImportConfig:
+    base = dict(
+        source=str(_tiny_urdf(tmp / "src")),
+        name="tiny",
+        keep=(r"(left|right)_.*_joint", r"[LR]_.*_joint", "neck_.*"),
+        sites=(
+            "left_ee@L_hand_base:0,0,0",
+            "right_ee@R_hand_base:0,0,0",
+            "anchor@torso:0,0,0.45",
+            "cam@head:0.05,0,0",
+        ),
+        faces=1200,
+        out=tmp / "robots",
+        stand=True,
+    )
+    base.update(kw)
+    return ImportConfig(**base)
+
+
+def test_a_urdf_imports_into_a_robot_that_loads(tmp_path):
+    cfg = _config(tmp_path)
+    (tmp_path / "robots" / "tiny").mkdir(parents=True)
+    (tmp_path / "robots" / "tiny" / "robot.toml").write_text(_TOML)
+    report = import_robot(cfg)
+    assert report.problems == [], report.problems
+    assert report.welded == ["waist_joint"]
+    assert sorted(j for j, _, _, _ in report.couplings) == ["L_index_distal_joint", "R_index_distal_joint"]
+    assert set(report.sites_from_links) == {"L_index_tip", "R_index_tip"}
+    # a 1,280-face sphere drawn by all 13 links, decimated to the budget of drawn faces
+    assert report.faces_before == 13 * 1280 and report.faces_after <= 1_200
+    spec = load_robot(tmp_path / "robots" / "tiny")
+    m = mujoco.MjModel.from_xml_path(str(spec.xml_path))
+    assert m.nu == 0 and m.neq == 0  # the studio adds actuators and the coupling itself
+    # joint names and limits are the source's; the robot stands on the floor under a root 'base'
+    assert spec.lower[spec.action_names.index("left_elbow_joint")] == 0.0
+    assert spec.upper[spec.action_names.index("L_index_proximal_joint")] == 1.5
+    d = mujoco.MjData(m)
+    mujoco.mj_kinematics(m, d)
+    assert m.body(1).name == "base" and d.xpos[m.body("pelvis").id][2] == pytest.approx(
+        0.11, abs=1e-3
+    )  # the hands hang lowest
+    # visual geoms never collide and are drawn; collision geoms are not drawn
+    for g in range(m.ngeom):
+        visual = m.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH
+        assert (m.geom_contype[g] == 0 and m.geom_group[g] == 1) if visual else m.geom_group[g] == 3
+    # Pinocchio agrees with MuJoCo on every site (sites under welded bodies included)
+    model = full_model(spec)
+    data = model.createData()
+    import pinocchio as pin
+
+    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    for i in range(m.nsite):
+        np.testing.assert_allclose(
+            data.oMf[model.getFrameId(m.site(i).name)].translation,
+            d.site_xpos[i],
+            atol=1e-6,
+            err_msg=m.site(i).name,
+        )
+    assert (tmp_path / "robots" / "tiny" / "NOTICE.md").read_text().count("waist_joint") == 1
+
+
+def test_a_skeleton_is_written_and_what_is_missing_is_named(tmp_path, capsys):
+    cfg = _config(tmp_path)
+    src = cfg.source
+    argv = [
+        "robots",
+        "import",
+        src,
+        "--name",
+        "tiny",
+        "--out",
+        str(tmp_path / "robots"),
+        "--keep",
+        "(left|right)_.*_joint",
+        "[LR]_.*_joint",
+        "neck_.*",
+        "--stand",
+    ]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert main(argv) == 0
+    out = capsys.readouterr().out
+    text = (tmp_path / "robots" / "tiny" / "robot.toml").read_text()
+    assert 'arm = ["{side}_shoulder_joint", "{side}_elbow_joint", "{side}_wrist_joint"]' in text
+    assert 'hand = ["{LR}_index_proximal_joint"]' in text and 'neck = ["neck_yaw_joint"]' in text
+    assert '{ joint = "{LR}_index_distal_joint", source = "{LR}_index_proximal_joint", ratio = 1.3' in text
+    assert "robot.toml is not complete yet" in out and "TODO" in out
+
+
+def test_side_templates_cover_the_usual_namings():
+    assert side_template("L_index_proximal_joint") == ("{LR}_index_proximal_joint", "left")
+    assert side_template("right_elbow_joint") == ("{side}_elbow_joint", "right")
+    assert side_template("l_shoulder_pitch") == ("{lr}_shoulder_pitch", "left")
+    assert side_template("arm_Right_joint") == ("arm_{Side}_joint", "right")
+    assert side_template("neck_yaw_joint") is None
+
+
+def test_bad_sources_and_floating_bases_are_refused(tmp_path):
+    with pytest.raises(RobotSpecError, match="no such file"):
+        import_robot(ImportConfig(source=str(tmp_path / "missing.urdf"), name="x", out=tmp_path))
+    free = tmp_path / "free.xml"
+    free.write_text(
+        '<mujoco><worldbody><body name="b"><freejoint name="f"/><geom size="0.1"/></body>'
+        "</worldbody></mujoco>"
+    )
+    with pytest.raises(RobotSpecError, match="fixed base"):
+        import_robot(ImportConfig(source=str(free), name="x", out=tmp_path, keep=(".*",)))
+    with pytest.raises(RobotSpecError, match="no joint matches"):
+        import_robot(_config(tmp_path, keep=("nothing",)))
+    with pytest.raises(RobotSpecError, match="NAME@BODY"):
+        _config(tmp_path, sites=("bad",))
+
+
+def test_actuators_in_an_mjcf_source_are_dropped_and_said(tmp_path):
+    src = tmp_path / "arm.xml"
+    src.write_text(
+        textwrap.dedent("""
+        <mujoco><worldbody><body name="root"><body name="link" pos="0 0 0.1">
+          <joint name="hinge_joint" axis="0 1 0" range="-1 1"/><geom type="box" size="0.02 0.02 0.1"/>
+        </body></body></worldbody>
+        <actuator><position name="servo" joint="hinge_joint" kp="10"/></actuator></mujoco>""")
+    )
+    report = import_robot(ImportConfig(source=str(src), name="arm", out=tmp_path / "robots", keep=(".*",)))
+    assert "actuator servo" in report.dropped
+    assert mujoco.MjModel.from_xml_path(str(tmp_path / "robots" / "arm" / "robot.xml")).nu == 0
