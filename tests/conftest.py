@@ -1,6 +1,8 @@
 import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+# the stand-in robots the tasks were first tuned on live here as test fixtures (found by name)
+os.environ.setdefault("STUDIO_ROBOTS_PATH", os.path.join(os.path.dirname(__file__), "fixtures", "robots"))
 
 import textwrap
 import time

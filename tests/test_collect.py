@@ -19,7 +19,7 @@ from studio.heatmap import cell_edges, draw, heatmap, trials
 from studio.robot import ROBOTS_DIR
 from studio.tasks import ObjectResult, TaskError, load_task
 
-H1 = "h1_inspire"
+H1 = "h1_standin"
 SMALL = {"width": 64, "height": 48}
 
 
@@ -84,7 +84,7 @@ def test_collect_resumes_after_an_interruption_without_duplicates(one_can: Path,
 
 
 def test_collect_refuses_what_is_not_the_same_collection(one_can: Path, tmp_path: Path):
-    with pytest.raises(CollectError, match=r"robot 'h1_inspire', not 'gr1_gripper'.*--robot h1_inspire"):
+    with pytest.raises(CollectError, match=r"robot 'h1_standin', not 'gr1_gripper'.*--robot h1_standin"):
         collect(_config(one_can, robot="gr1_gripper", episodes=2), progress=None)
     with pytest.raises(CollectError, match=r"seed 0 for episode 0, not 5; rerun with --seed 0"):
         collect(_config(one_can, seed=5, episodes=2), progress=None)
@@ -105,7 +105,7 @@ def test_collect_refuses_what_is_not_the_same_collection(one_can: Path, tmp_path
         verify(by_hand)
     with pytest.raises(TaskError, match=r"tasks: .*can_sorting"):
         collect(_config(tmp_path / "x", task="no_such_task"), progress=None)
-    with pytest.raises(RobotSpecError, match=r"robots: .*h1_inspire"):
+    with pytest.raises(RobotSpecError, match=r"robots: .*h1_standin"):
         collect(_config(tmp_path / "x", robot="nao"), progress=None)
     with pytest.raises(CollectError, match=r"does not divide"):
         _config(tmp_path / "x", fps=25)

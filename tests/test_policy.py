@@ -49,7 +49,7 @@ def _batch(config: PolicyConfig, n: int, B: int = 4, seed: int = 0) -> dict[str,
 def episode_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """One scripted H1 episode (4 s at 30 fps, 48x64 stereo) recorded through the real stack."""
     root = tmp_path_factory.mktemp("policy") / "ds"
-    spec = load_robot("h1_inspire")
+    spec = load_robot("h1_standin")
     backend = MujocoBackend(spec)
     loop = TeleopLoop(spec, backend)
     rec = Recorder(
@@ -343,7 +343,7 @@ def test_a_corrupt_checkpoint_gives_a_clear_error(tmp_path: Path) -> None:
 
 
 def test_a_policy_action_drives_the_robot_and_an_operator_takes_over_without_a_jump() -> None:
-    spec = load_robot("h1_inspire")
+    spec = load_robot("h1_standin")
     backend = MujocoBackend(spec)
     loop = TeleopLoop(spec, backend)
     goal = np.array(spec.home, dtype=float)
@@ -373,7 +373,7 @@ def test_studio_eval_runs_a_policy_checkpoint(episode_dataset: Path, tmp_path: P
     train(config, TrainConfig(episode_dataset, out, steps=2, save_every=2), on_progress=None)
     result = evaluate(
         "can_sorting",
-        "h1_inspire",
+        "h1_standin",
         1,
         0,
         tmp_path / "eval",
@@ -386,7 +386,7 @@ def test_studio_eval_runs_a_policy_checkpoint(episode_dataset: Path, tmp_path: P
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         gr1 = load_robot("gr1_gripper")
-    with pytest.raises(PolicyError, match="trained on h1_inspire"):
+    with pytest.raises(PolicyError, match="trained on h1_standin"):
         PolicyRunner(out).check_robot(gr1)
 
 

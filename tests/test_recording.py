@@ -173,7 +173,7 @@ _KILL_SCRIPT = textwrap.dedent(
     from test_recording import _setup
 
     def main():
-        spec = load_robot("h1_inspire")
+        spec = load_robot("h1_standin")
         backend, loop, rec, renderer = _setup(spec, {root!r})
         op = ScriptedOperator.for_loop(loop)
         record_headless(loop, op, rec, 0.5)
@@ -195,7 +195,7 @@ _KILL_SCRIPT = textwrap.dedent(
 
 
 def test_sigkill_mid_episode_keeps_earlier_episodes_and_appends(tmp_path: Path, spec: RobotSpec):
-    if spec.name != "h1_inspire":
+    if spec.name != "h1_standin":
         pytest.skip("one robot is enough")
     root = tmp_path / "ds"
     script = tmp_path / "kill.py"
@@ -219,7 +219,7 @@ def test_sigkill_mid_episode_keeps_earlier_episodes_and_appends(tmp_path: Path, 
 
 
 def test_interrupted_save_leaves_nothing_counted(tmp_path: Path, spec: RobotSpec):
-    if spec.name != "h1_inspire":
+    if spec.name != "h1_standin":
         pytest.skip("one robot is enough")
     root = tmp_path / "ds"
     _record(spec, root, seconds=0.3)
@@ -290,7 +290,7 @@ def test_replay_reproduces_the_recorded_trajectory(spec: RobotSpec, tmp_path: Pa
 def test_replay_rejects_another_robot(tmp_path: Path):
     from studio.robot import load_robot
 
-    _record(load_robot("h1_inspire"), tmp_path / "ds", seconds=0.2)
+    _record(load_robot("h1_standin"), tmp_path / "ds", seconds=0.2)
     with pytest.raises(DatasetError, match="another robot"):
         Replayer(tmp_path / "ds", 0, MujocoBackend(load_robot("gr1_gripper")))
 
@@ -338,7 +338,7 @@ def test_ending_gesture_needs_open_hands_palms_up(palms_up: bool, curl: float):
 def test_ending_gesture_ends_and_trims_the_episode(tmp_path: Path):
     from studio.robot import load_robot
 
-    spec = load_robot("h1_inspire")
+    spec = load_robot("h1_standin")
     _backend, loop, rec, renderer = _setup(spec, tmp_path / "ds", every=2)
     op = ScriptedOperator.for_loop(loop)
 

@@ -12,7 +12,7 @@ from tests.conftest import wait_until
 
 
 def test_the_loop_rests_when_idle_and_holds_before_it_rests():
-    spec = load_robot("h1_inspire")
+    spec = load_robot("h1_standin")
     loop = TeleopLoop(spec, MujocoBackend(spec))
     op = ScriptedOperator.for_loop(loop)
     idle = {"v": False}

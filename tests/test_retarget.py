@@ -49,7 +49,10 @@ def test_gripper_opens_monotonically_with_the_pinch_distance(side):
 @pytest.mark.parametrize("side", SIDES)
 def test_dexterous_hand_closes_for_a_fist_and_opens_for_a_flat_hand(side):
     r = HandRetargeter(load_robot("h1_inspire"), side)
-    fingers = [r.hand.joints.index(f"{side}_{f}_joint") for f in ("index", "middle", "ring", "pinky")]
+    fingers = [
+        i for i, j in enumerate(r.hand.joints) if any(f in j for f in ("index", "middle", "ring", "pinky"))
+    ]
+    assert len(fingers) == 4
     for _ in range(10):
         open_q = r(synthetic_hand(side, curl=0.0)[:, :3, 3]).q
     for _ in range(10):

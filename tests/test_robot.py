@@ -27,15 +27,12 @@ def test_builtin_robots_and_action_layouts():
         # the layout is arms, hands, neck
         assert spec.action_names[:7] == spec.groups["left_arm"]
         assert spec.action_names[-neck:] == spec.groups["neck"]
-    # H1 hands: 12 joints, 6 actuated
+    # H1 hands (the real Inspire hand's L_/R_ joints): 12 joints, 6 actuated, 6 on linkages
     m = mujoco.MjModel.from_xml_path(str(h1.xml_path))
-    left_hand = [
-        m.joint(i).name
-        for i in range(m.njnt)
-        if m.joint(i).name.startswith("left_") and m.joint(i).name not in h1.groups["left_arm"]
-    ]
+    left_hand = [m.joint(i).name for i in range(m.njnt) if m.joint(i).name.startswith("L_")]
     assert len(left_hand) == 12
     assert len(h1.hand("left").coupling) == 6
+    assert set(h1.groups["left_hand"]) | {c.joint for c in h1.hand("left").coupling} == set(left_hand)
 
 
 def test_camera_matches_a_crop_of_the_zed_mini_image():

@@ -25,7 +25,7 @@ from tests.conftest import wait_until  # noqa: E402
 
 
 def test_rollout_takeover_and_reset(tmp_path: Path) -> None:
-    spec = load_robot("h1_inspire")
+    spec = load_robot("h1_standin")
     torch.manual_seed(0)
     model = ACT(PolicyConfig.tiny(chunk=8), spec.nu)
     home = np.asarray(spec.home, dtype=float)
@@ -39,7 +39,7 @@ def test_rollout_takeover_and_reset(tmp_path: Path) -> None:
     ckpt = save_checkpoint(
         tmp_path / "p.pt", model, {"action_names": list(spec.action_names), "fps": 30, "robot": spec.name}
     )
-    s = Session(SessionConfig(robot="h1_inspire", width=80, height=64, dataset=str(tmp_path / "ds"))).start()
+    s = Session(SessionConfig(robot="h1_standin", width=80, height=64, dataset=str(tmp_path / "ds"))).start()
     r = Rollout(s, ckpt)
     try:
         start_q = s.backend.read().q.copy()

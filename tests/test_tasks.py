@@ -38,21 +38,21 @@ def _settle(run: TaskRun, seconds: float = 0.6) -> None:
 @pytest.fixture
 def insertion() -> TaskRun:
     task = load_task("can_insertion")
-    return TaskRun(task, MujocoBackend(load_robot("h1_inspire"), task.scene), "h1_inspire")
+    return TaskRun(task, MujocoBackend(load_robot("h1_standin"), task.scene), "h1_standin")
 
 
 def test_tasks_load_and_name_what_is_valid():
     assert set(TASKS) <= set(list_tasks())
     t = load_task("can_sorting")
-    assert t.stages == ("pick", "place") and t.objects("h1_inspire") == 10 and t.objects("gr1_gripper") == 6
+    assert t.stages == ("pick", "place") and t.objects("h1_standin") == 10 and t.objects("gr1_gripper") == 6
     assert t.judges == {"pick": "lifted", "place": "placed"} and t.operator == "can_sorting"
     assert t.order == "shuffled" and t.upright is None
     u = load_task("unloading")
-    assert u.stages == ("extract", "pass", "place") and u.objects("h1_inspire") == 4 and len(u.slots) == 4
+    assert u.stages == ("extract", "pass", "place") and u.objects("h1_standin") == 4 and len(u.slots) == 4
     assert u.judges == {"extract": "lifted", "pass": "handed_over", "place": "released"}
     assert u.operator == "unloading" and not u.keep_placed
     ins = load_task("can_insertion")
-    assert ins.stages == ("pick", "insert") and ins.objects("h1_inspire") == 6 and ins.order == "listed"
+    assert ins.stages == ("pick", "insert") and ins.objects("h1_standin") == 6 and ins.order == "listed"
     assert ins.judges == {"pick": "lifted", "insert": "placed"} and ins.operator == "insertion"
     assert ins.upright == 10.0 and ins.keep_placed
     (kind,) = ins.kinds
@@ -63,7 +63,7 @@ def test_tasks_load_and_name_what_is_valid():
         t.objects("nao")
     with pytest.raises(TaskError, match=r"robot for task"):
         u.objects("gr1_gripper")  # the unloading is an H1 task
-    with pytest.raises(TaskError, match=r"gr1_gripper.*: h1_inspire"):
+    with pytest.raises(TaskError, match=r"gr1_gripper.*: h1_standin"):
         ins.objects("gr1_gripper")
 
 
@@ -205,7 +205,7 @@ def test_a_layout_puts_the_objects_it_names_where_it_says(run: TaskRun):
 
 @pytest.fixture
 def unloading() -> TaskRun:
-    return _task_run("unloading", load_robot("h1_inspire"))
+    return _task_run("unloading", load_robot("h1_standin"))
 
 
 def _tube(run: TaskRun) -> str:
@@ -308,7 +308,7 @@ def test_place_needs_the_tube_at_rest_on_the_spot_and_let_go(unloading: TaskRun,
 
 def test_insertion_reset_is_deterministic_for_a_seed(insertion: TaskRun):
     task = insertion.spec
-    other = TaskRun(task, MujocoBackend(load_robot("h1_inspire"), task.scene), "h1_inspire")
+    other = TaskRun(task, MujocoBackend(load_robot("h1_standin"), task.scene), "h1_standin")
     insertion.reset(5)
     other.reset(5)
     np.testing.assert_array_equal(insertion.backend.data.qpos, other.backend.data.qpos)
