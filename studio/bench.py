@@ -15,14 +15,16 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import mujoco
 import numpy as np
 
 from studio.camera import CameraStream, StereoRenderer, encode_jpeg
 from studio.frames import wrist_target, xr_to_robot
+from studio.geometry import body_meshes, mesh_payload
 from studio.hands import keypoints_in_wrist
 from studio.operator import ScriptedOperator
 from studio.retarget import HandRetargeter
-from studio.robot import SIDES, list_robots, load_robot
+from studio.robot import SIDES, drawn_mesh_faces, list_robots, load_robot
 from studio.sim import MujocoBackend
 from studio.teleop import TeleopLoop
 
@@ -93,6 +95,14 @@ def bench_robot(name: str, frames: int = 600, scene: str | None = "can_sorting")
     assert isinstance(backend, MujocoBackend)
     backend.reset()
     out["physics_ms_per_frame"] = _dist(_timed(lambda: backend.advance(1 / 60), frames // 2))
+    # what /api/meshes sends for the robot alone (an empty scene), as JSON
+    bare = MujocoBackend(loop.spec, None)
+    mujoco.mj_kinematics(bare.model, bare.data)
+    meshes = body_meshes(bare.model)
+    ids = [m.body_id for m in meshes]
+    payload = mesh_payload(meshes, bare.data.xpos[ids], bare.data.xquat[ids])
+    out["api_meshes_mb"] = round(len(json.dumps({"robot": name, "bodies": payload})) / 1e6, 3)
+    out["mesh_faces_drawn"] = drawn_mesh_faces(bare.model)
     return out
 
 

@@ -110,3 +110,21 @@ def body_meshes(model: mujoco.MjModel, *, groups: tuple[int, ...] = (0, 1, 2)) -
             assert isinstance(mesh, trimesh.Trimesh)
             out.append(BodyMesh(model.body(b).name or "world", b, mesh))
     return out
+
+
+def mesh_payload(meshes: list[BodyMesh], pos: np.ndarray, quat: np.ndarray) -> list[dict[str, object]]:
+    """The bodies of ``/api/meshes``: each mesh in its body frame with the body's world pose."""
+    out: list[dict[str, object]] = []
+    for m, p, q in zip(meshes, pos, quat, strict=True):
+        colors = m.mesh.visual.face_colors  # type: ignore[union-attr]
+        out.append(
+            {
+                "body": m.body,
+                "vertices": np.round(m.mesh.vertices, 5).reshape(-1).tolist(),
+                "faces": m.mesh.faces.reshape(-1).tolist(),
+                "face_colors": colors[:, :3].reshape(-1).tolist(),
+                "position": p.tolist(),
+                "wxyz": q.tolist(),
+            }
+        )
+    return out

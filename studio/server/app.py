@@ -36,6 +36,7 @@ from aiohttp import WSMsgType, web
 from studio import timing
 from studio.camera import StereoFrame
 from studio.errors import InputError, StudioError
+from studio.geometry import mesh_payload
 from studio.server import tls
 from studio.server.control import Control
 from studio.server.tls import TLSFiles
@@ -456,18 +457,7 @@ class StudioServer:
         """Body meshes (body frame) and current poses, for pages that draw the robot themselves."""
         s = self.session
         pos, quat = s.body_poses()
-        bodies = []
-        for m, p, q in zip(s.meshes, pos, quat, strict=True):
-            bodies.append(
-                {
-                    "body": m.body,
-                    "vertices": np.round(m.mesh.vertices, 5).reshape(-1).tolist(),
-                    "faces": m.mesh.faces.reshape(-1).tolist(),
-                    "face_colors": m.mesh.visual.face_colors[:, :3].reshape(-1).tolist(),  # type: ignore[union-attr]
-                    "position": p.tolist(),
-                    "wxyz": q.tolist(),
-                }
-            )
+        bodies = mesh_payload(s.meshes, pos, quat)
         return web.json_response({"robot": s.spec.name, "bodies": bodies})
 
     async def _ca(self, request: web.Request) -> web.StreamResponse:
