@@ -28,6 +28,7 @@ from its source with ``studio robots import --recipe robots/NAME/import.toml``.
 
 from __future__ import annotations
 
+import importlib.metadata
 import re
 import shutil
 import sys
@@ -640,7 +641,8 @@ def _simplify(tm: trimesh.Trimesh, faces: int) -> trimesh.Trimesh:
 
 
 def _write_notice(cfg: ImportConfig, src: Path, report: ImportReport, folder: Path) -> None:
-    lic = Path(cfg.license) if cfg.license else _find_license(src)
+    lic = Path(cfg.license) if cfg.license else _find_license(src) or _package_license(cfg.source)
+    dist = _distribution(cfg.source)
     if lic is not None and lic.is_file():
         shutil.copyfile(lic, folder / "LICENSE")
     lines = [
@@ -648,7 +650,9 @@ def _write_notice(cfg: ImportConfig, src: Path, report: ImportReport, folder: Pa
         "",
         f"{cfg.description}".strip() or "(no description)",
         "",
-        f"Source: `{cfg.source}` ({src.name}); its license is in `LICENSE` beside this file"
+        f"Source: `{cfg.source}` ({src.name}"
+        + (f", {dist.metadata['Name']} {dist.version}" if dist is not None else "")
+        + "); its license is in `LICENSE` beside this file"
         if lic is not None
         else f"Source: `{cfg.source}` ({src.name}); no license file was found beside it: check its terms.",
         "",
@@ -670,6 +674,33 @@ def _write_notice(cfg: ImportConfig, src: Path, report: ImportReport, folder: Pa
         "",
     ]
     (folder / "NOTICE.md").write_text("\n".join(lines))
+
+
+def _distribution(source: str) -> importlib.metadata.Distribution | None:
+    """The installed distribution a ``pkg:PACKAGE/PATH`` source comes from (None for a file)."""
+    if not source.startswith("pkg:"):
+        return None
+    pkg = source[4:].partition("/")[0]
+    for name in importlib.metadata.packages_distributions().get(pkg, []):
+        try:
+            return importlib.metadata.distribution(name)
+        except importlib.metadata.PackageNotFoundError:
+            continue
+    return None
+
+
+def _package_license(source: str) -> Path | None:
+    """The license file a ``pkg:`` source's distribution installed (a wheel keeps it in its
+    ``.dist-info``, not beside the package's files)."""
+    dist = _distribution(source)
+    if dist is None:
+        return None
+    for f in dist.files or []:
+        if f.name.split(".")[0].upper() in ("LICENSE", "LICENCE", "COPYING"):
+            path = Path(str(dist.locate_file(f)))
+            if path.is_file():
+                return path
+    return None
 
 
 def _find_license(src: Path) -> Path | None:
