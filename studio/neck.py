@@ -40,3 +40,12 @@ class NeckMapper:
         angles = Rotation.from_matrix(np.asarray(R_world_head, dtype=float)).as_euler(self._seq)
         q = angles[: len(self._letters)] * self._signs
         return np.clip(q, self.lower, self.upper)
+
+    def look(self, q: np.ndarray) -> tuple[float, float, float]:
+        """The head's (yaw, pitch, roll), rad, that neck angles ``q`` (n,) point it to (yaw left,
+        pitch down, roll positive; 0 about an axis the neck has no joint for): the inverse of
+        :meth:`__call__` within the limits, whatever the neck's joints are named."""
+        out = dict.fromkeys(_AXES, 0.0)
+        for letter, sign, v in zip(self._letters, self._signs, np.asarray(q, dtype=float), strict=True):
+            out[letter] = float(sign * v)
+        return out["z"], out["y"], out["x"]

@@ -155,8 +155,7 @@ class ScriptedOperator:
         """An operator standing in the robot's home pose: wrists at the home end-effectors,
         looking where the home neck looks, so the motion starts without a jump."""
         spec = loop.spec
-        neck = dict(zip(spec.action_names, spec.home, strict=True))
-        pitch = neck.get("neck_pitch_joint", 0.0)
+        _, pitch, _ = loop.neck.look(spec.home[spec.indices("neck")])
         T = loop.ik.forward(loop.ik.rest)
         return cls(T, loop.anchor[0], np.asarray(spec.arms[0].offset), pitch=pitch, **kw)
 

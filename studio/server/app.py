@@ -687,19 +687,15 @@ class StudioServer:
 
     def _current_look(self) -> tuple[float, float]:
         """Where the neck points now (yaw, pitch), so the first drag starts from there."""
-        q = self.session.loop.neck_angles()
-        names = self.session.spec.neck.joints
-        get = {n: float(v) for n, v in zip(names, q, strict=True)}
-        return get.get("neck_yaw_joint", 0.0), get.get("neck_pitch_joint", 0.0)
+        loop = self.session.loop
+        yaw, pitch, _ = loop.neck.look(loop.neck_angles())
+        return yaw, pitch
 
     def set_look(self, yaw: float, pitch: float) -> None:
         """Drag-to-look: head yaw (left positive) and pitch (down positive), rad, within the neck's reach."""
         loop = self.session.loop
-        q = loop.set_look(yaw, pitch)
-        names = self.session.spec.neck.joints
         # keep the accumulated angles inside what the neck can do, so dragging back responds at once
-        yaw = float(q[names.index("neck_yaw_joint")]) if "neck_yaw_joint" in names else yaw
-        pitch = float(q[names.index("neck_pitch_joint")]) if "neck_pitch_joint" in names else pitch
+        yaw, pitch, _ = loop.neck.look(loop.set_look(yaw, pitch))
         self.look = [yaw, pitch]
 
     async def _feed_sender(self, c: FeedClient) -> None:
