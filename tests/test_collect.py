@@ -84,8 +84,8 @@ def test_collect_resumes_after_an_interruption_without_duplicates(one_can: Path,
 
 
 def test_collect_refuses_what_is_not_the_same_collection(one_can: Path, tmp_path: Path):
-    with pytest.raises(CollectError, match=r"robot 'h1_standin', not 'gr1_gripper'.*--robot h1_standin"):
-        collect(_config(one_can, robot="gr1_gripper", episodes=2), progress=None)
+    with pytest.raises(CollectError, match=r"robot 'h1_standin', not 'gr1_standin'.*--robot h1_standin"):
+        collect(_config(one_can, robot="gr1_standin", episodes=2), progress=None)
     with pytest.raises(CollectError, match=r"seed 0 for episode 0, not 5; rerun with --seed 0"):
         collect(_config(one_can, seed=5, episodes=2), progress=None)
     with pytest.raises(CollectError, match=r"objects 1, this collection's is 2"):

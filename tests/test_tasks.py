@@ -26,8 +26,7 @@ def _task_run(task: str, spec: RobotSpec, objects: int | None = None) -> TaskRun
 
 @pytest.fixture
 def run(spec: RobotSpec) -> TaskRun:
-    task = load_task("can_sorting")
-    return TaskRun(task, MujocoBackend(spec, task.scene), spec.name)
+    return _task_run("can_sorting", spec)
 
 
 def _settle(run: TaskRun, seconds: float = 0.6) -> None:
@@ -44,7 +43,7 @@ def insertion() -> TaskRun:
 def test_tasks_load_and_name_what_is_valid():
     assert set(TASKS) <= set(list_tasks())
     t = load_task("can_sorting")
-    assert t.stages == ("pick", "place") and t.objects("h1_standin") == 10 and t.objects("gr1_gripper") == 6
+    assert t.stages == ("pick", "place") and t.objects("h1_standin") == 10 and t.objects("gr1_standin") == 6
     assert t.judges == {"pick": "lifted", "place": "placed"} and t.operator == "can_sorting"
     assert t.order == "shuffled" and t.upright is None
     u = load_task("unloading")
