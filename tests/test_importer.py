@@ -259,3 +259,127 @@ def test_actuators_in_an_mjcf_source_are_dropped_and_said(tmp_path):
     report = import_robot(ImportConfig(source=str(src), name="arm", out=tmp_path / "robots", keep=(".*",)))
     assert "actuator servo" in report.dropped
     assert mujoco.MjModel.from_xml_path(str(tmp_path / "robots" / "arm" / "robot.xml")).nu == 0
+
+
+_GR2_TOML = """
+name = "gr2"
+action = ["arm", "hand", "neck"]
+[groups]
+arm = ["{side}_shoulder_pitch_joint", "{side}_shoulder_roll_joint", "{side}_shoulder_yaw_joint",
+       "{side}_elbow_pitch_joint", "{side}_wrist_yaw_joint", "{side}_wrist_pitch_joint", "{side}_wrist_roll_joint"]
+hand = ["{side}_gripper_joint"]
+neck = ["head_yaw_joint", "head_pitch_joint"]
+[arm]
+ee_site = "{side}_ee"
+anchor_site = "head_anchor"
+[hand]
+kind = "gripper"
+base_site = "{side}_ee"
+vectors = [{ robot = ["{side}_jaw_a_pad", "{side}_jaw_b_pad"], human = ["thumb-tip", "index-finger-tip"], mode = "length" }]
+coupling = [{ joint = "{side}_gripper_mimic_joint", source = "{side}_gripper_joint", ratio = 1.0 }]
+[neck]
+camera_site = "head_camera"
+[camera]
+site = "head_camera"
+baseline = 0.063
+width = 64
+height = 48
+fovy_deg = 57.0
+[limits.velocity]
+arm = 3.0
+hand = 0.25
+neck = 4.0
+[gains]
+arm = { kp = 300.0, kv = 15.0 }
+hand = { kp = 400.0, kv = 10.0 }
+neck = { kp = 40.0, kv = 2.0 }
+"""
+
+
+def _urdf_in_package(rel: str) -> Path:
+    from importlib import resources
+
+    return Path(str(resources.files("fourier_robot_descriptions"))) / rel
+
+
+def test_a_fourier_gr2_from_its_package_imports_and_pinocchio_agrees_on_every_site(tmp_path):
+    """A URDF no recipe was written for (fourier-robot-descriptions' GR-2, no hands: the GR-1's
+    grippers attached), from inside its wheel: it loads, and Pinocchio agrees with MuJoCo on every
+    site away from the zero pose (the site frames are set at zero)."""
+    pytest.importorskip("fourier_robot_descriptions")
+    import pinocchio as pin
+
+    from studio.kinematics import configuration
+
+    grippers = Path(__file__).parents[1] / "robots" / "gr1_gripper" / "source"
+    (tmp_path / "robots" / "gr2").mkdir(parents=True)
+    (tmp_path / "robots" / "gr2" / "robot.toml").write_text(_GR2_TOML)
+    cfg = ImportConfig(
+        source="pkg:fourier_robot_descriptions/assets/urdf/gr2t2.urdf",
+        name="gr2",
+        keep=(r"(left|right)_(shoulder|elbow|wrist)_.*_joint", r"head_.*_joint"),
+        attach=tuple(f"{grippers / f'gripper_{s}.xml'}@{s}_hand_roll_link" for s in ("left", "right")),
+        sites=(
+            "left_ee@left_hand_roll_link:0,0,-0.023:0.5,-0.5,0.5,0.5",
+            "right_ee@right_hand_roll_link:0,0,-0.023:0.5,0.5,0.5,-0.5",
+            "head_anchor@torso_link:0.1,0,0.25",
+            "head_camera@camera_link:0.02,0,0",
+        ),
+        faces=10_000,
+        out=tmp_path / "robots",
+        stand=True,
+    )
+    report = import_robot(cfg)
+    assert report.problems == [], report.problems
+    assert len(report.welded) == 13 and all(
+        ("hip" in j or "knee" in j or "ankle" in j or "waist" in j) for j in report.welded
+    )
+    # the quadric decimator lands near each mesh's share, not on it (measured 10,108 here)
+    assert report.faces_before == 186_497 and report.faces_after == pytest.approx(10_000, rel=0.02)
+    # the license is the wheel's (in its .dist-info, not beside the URDF)
+    assert "Apache License" in (tmp_path / "robots" / "gr2" / "LICENSE").read_text()
+    assert "fourier-robot-descriptions" in (tmp_path / "robots" / "gr2" / "NOTICE.md").read_text()
+    spec = load_robot(tmp_path / "robots" / "gr2")
+    assert spec.nu == 7 + 7 + 1 + 1 + 2
+    m = mujoco.MjModel.from_xml_path(str(spec.xml_path))
+    d = mujoco.MjData(m)
+    model = full_model(spec)
+    data = model.createData()
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        q = {m.joint(i).name: float(rng.uniform(*m.jnt_range[i])) for i in range(m.njnt)}
+        for i in range(m.njnt):
+            d.qpos[m.jnt_qposadr[i]] = q[m.joint(i).name]
+        mujoco.mj_kinematics(m, d)
+        pin.framesForwardKinematics(model, data, configuration(model, q))
+        for i in range(m.nsite):
+            name = m.site(i).name
+            assert model.existFrame(name), name
+            T = data.oMf[model.getFrameId(name)]
+            np.testing.assert_allclose(T.translation, d.site_xpos[i], atol=1e-6, err_msg=name)
+            np.testing.assert_allclose(T.rotation, d.site_xmat[i].reshape(3, 3), atol=1e-6, err_msg=name)
+
+
+def test_the_gr1s_joints_and_limits_are_its_urdfs():
+    """robots/gr1_gripper keeps the Fourier GR-1 T1's arm and head joints with the URDF's names,
+    axes and limits; its other joints are the authored grippers'."""
+    pytest.importorskip("fourier_robot_descriptions")
+    import xml.etree.ElementTree as ET
+
+    urdf = ET.parse(_urdf_in_package("assets/urdf/gr1t1.urdf")).getroot()
+    revolute = {j.get("name"): j for j in urdf.findall("joint") if j.get("type") == "revolute"}
+    spec = load_robot("gr1_gripper")
+    m = mujoco.MjModel.from_xml_path(str(spec.xml_path))
+    kept = [m.joint(i).name for i in range(m.njnt) if m.joint(i).name in revolute]
+    assert sorted(set(m.joint(i).name for i in range(m.njnt)) - set(kept)) == [
+        f"{s}_gripper{x}_joint" for s in ("left", "right") for x in ("", "_mimic")
+    ]
+    assert set(kept) == {n for n in spec.action_names if "gripper" not in n}
+    assert all(("hip" in n or "knee" in n or "ankle" in n or "waist" in n) for n in set(revolute) - set(kept))
+    for name in kept:
+        j, lim = m.joint(name), revolute[name].find("limit")
+        assert lim is not None
+        assert tuple(m.jnt_range[j.id]) == (float(lim.get("lower")), float(lim.get("upper"))), name
+        axis = np.array([float(x) for x in revolute[name].find("axis").get("xyz").split()])  # type: ignore[union-attr]
+        # a URDF's axis is in its joint's frame, which is the child link's: MuJoCo's body frame
+        np.testing.assert_allclose(m.jnt_axis[j.id], axis, atol=1e-9, err_msg=name)
