@@ -151,6 +151,18 @@ class RobotSpec:
     home: np.ndarray = field(repr=False)
     sites: tuple[str, ...] = field(repr=False)
     joint_types: dict[str, str] = field(repr=False)
+    #: what differs for this robot on a task, by task name: ``objects`` (per episode) and
+    #: ``grasp`` (fields that replace the task's own ``[grasp]``), from ``[tasks.<name>]``
+    tasks: dict[str, dict[str, Any]] = field(default_factory=dict, repr=False)
+    #: the shoulders' height above the floor (m): the first arm joints' mean height at rest
+    shoulder_height: float = 0.0
+    #: how far each arm's end-effector gets from its first joint (m, left, right): the most over
+    #: sampled configurations of the arm within its limits
+    reach: tuple[float, float] = (0.0, 0.0)
+    #: the first arm joints' positions at rest (2, 3), m
+    shoulders: np.ndarray = field(default_factory=lambda: np.zeros((2, 3)), repr=False)
+    #: how far each hand reaches beyond its end-effector site (m, left, right): its farthest site
+    hand_length: tuple[float, float] = (0.0, 0.0)
 
     @property
     def nu(self) -> int:
@@ -495,7 +507,67 @@ def _build(data: dict[str, Any], root: Path, xml: Path, model: mujoco.MjModel) -
         home=home,
         sites=tuple(site_names),
         joint_types=types,
+        tasks=_tasks(data.get("tasks", {}), where),
+        **_reach(model, arms, home, action_names),
     )
+
+
+def _reach(model: mujoco.MjModel, arms: list[ArmSpec], home: np.ndarray, action: list[str]) -> dict[str, Any]:
+    """Shoulder positions and height, and each arm's reach, from the model (seeded sampling)."""
+    d = mujoco.MjData(model)
+    for n, v in zip(action, home, strict=True):
+        d.qpos[model.jnt_qposadr[model.joint(n).id]] = v
+    mujoco.mj_kinematics(model, d)
+    shoulders = np.array([d.xanchor[model.joint(a.joints[0]).id] for a in arms])
+    hand = []
+    for a in arms:
+        site = model.site(a.ee_site).id
+        root = int(model.site_bodyid[site])
+        inside = [i for i in range(model.nsite) if _descends(model, int(model.site_bodyid[i]), root)]
+        hand.append(max(float(np.linalg.norm(d.site_xpos[i] - d.site_xpos[site])) for i in inside))
+    rng = np.random.default_rng(0)
+    reach = []
+    for k, a in enumerate(arms):
+        ids = [model.joint(n).id for n in a.joints]
+        adr = model.jnt_qposadr[ids]
+        lo, hi = model.jnt_range[ids, 0], model.jnt_range[ids, 1]
+        site = model.site(a.ee_site).id
+        far = 0.0
+        for _ in range(400):
+            d.qpos[adr] = rng.uniform(lo, hi)
+            mujoco.mj_kinematics(model, d)
+            far = max(far, float(np.linalg.norm(d.site_xpos[site] - shoulders[k])))
+        reach.append(far)
+    return {
+        "shoulders": shoulders,
+        "shoulder_height": float(shoulders[:, 2].mean()),
+        "reach": (reach[0], reach[1]),
+        "hand_length": (hand[0], hand[1]),
+    }
+
+
+def _descends(model: mujoco.MjModel, body: int, root: int) -> bool:
+    while body > 0:
+        if body == root:
+            return True
+        body = int(model.body_parentid[body])
+    return body == root
+
+
+def _tasks(table: Any, where: str) -> dict[str, dict[str, Any]]:
+    """``[tasks.<name>]``: per task, ``objects`` (a positive count) and ``grasp`` (a table)."""
+    if not isinstance(table, dict):
+        raise RobotSpecError(f"{where}: [tasks] must be a table of tasks")
+    out: dict[str, dict[str, Any]] = {}
+    for name, t in table.items():
+        if not isinstance(t, dict) or set(t) - {"objects", "grasp"}:
+            raise RobotSpecError(f"{where}: [tasks.{name}] takes objects and grasp")
+        if "objects" in t and (not isinstance(t["objects"], int) or t["objects"] < 1):
+            raise RobotSpecError(f"{where}: [tasks.{name}] objects must be a positive integer")
+        if "grasp" in t and not isinstance(t["grasp"], dict):
+            raise RobotSpecError(f"{where}: [tasks.{name}] grasp must be a table")
+        out[str(name)] = dict(t)
+    return out
 
 
 def _crop_fov(source_fov: Any, source_size: Any, width: int, height: int, fovy: Any) -> tuple[float, float]:

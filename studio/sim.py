@@ -101,6 +101,11 @@ def build_spec(robot: RobotSpec, scene: str | Path | None = DEFAULT_SCENE) -> mu
     spec.visual.global_.offwidth = max(spec.visual.global_.offwidth, robot.camera.width)
     spec.visual.global_.offheight = max(spec.visual.global_.offheight, robot.camera.height)
 
+    lift = work_lift(robot, spec)
+    if lift:
+        _lift_work(spec, lift)
+    spec.add_numeric(name=LIFT_NUMERIC, data=[lift])  # what the tasks read back (MujocoBackend.work_lift)
+
     rspec = mujoco.MjSpec.from_file(str(robot.xml_path))
     root = rspec.worldbody.first_body()
     for b in _descendants(root):
@@ -154,6 +159,54 @@ def build_spec(robot: RobotSpec, scene: str | Path | None = DEFAULT_SCENE) -> mu
     return spec
 
 
+#: a scene states where its work is for a robot: ``<custom><numeric name="studio_work"
+#: data="H LO HI"/></custom>``: the work's height (a table top, m) and how far above it (m) a
+#: robot's shoulders may be for the scene's tasks (the band its scripted operators were made in)
+WORK_NUMERIC = "studio_work"
+LIFT_NUMERIC = "studio_work_lift"
+
+
+def scene_work(spec: mujoco.MjSpec) -> tuple[float, float, float] | None:
+    """The scene's (work height, lowest, highest shoulder height above it), or None."""
+    for n in spec.numerics:
+        if n.name == WORK_NUMERIC:
+            v = [float(x) for x in n.data]
+            if len(v) != 3 or not v[1] <= v[2]:
+                raise SceneError(f"numeric {WORK_NUMERIC}: give the work's height, then lowest <= highest")
+            return v[0], v[1], v[2]
+    return None
+
+
+def work_lift(robot: RobotSpec, spec: mujoco.MjSpec) -> float:
+    """How far the scene's work must rise (m, negative: sink) for the robot's shoulders to stand
+    within the scene's band above it: a tall robot gets a taller table, as in a lab."""
+    work = scene_work(spec)
+    if work is None:
+        return 0.0
+    height, lo, hi = work
+    above = robot.shoulder_height - height
+    return round(above - hi if above > hi else (above - lo if above < lo else 0.0), 4)
+
+
+def _lift_work(spec: mujoco.MjSpec, lift: float) -> None:
+    """Raise every body of the scene by ``lift`` (the floor and lights stay); a body's upright box
+    or cylinder that stood on the floor (a table leg) grows to reach it still."""
+    for body in spec.worldbody.bodies:
+        fixed = not any(j.type == mujoco.mjtJoint.mjJNT_FREE for j in body.joints)
+        upright = np.allclose(body.quat, [1, 0, 0, 0])
+        for g in body.geoms if fixed and upright else ():
+            if g.type not in (mujoco.mjtGeom.mjGEOM_BOX, mujoco.mjtGeom.mjGEOM_CYLINDER):
+                continue
+            half = g.size[2] if g.type == mujoco.mjtGeom.mjGEOM_BOX else g.size[1]
+            if np.allclose(g.quat, [1, 0, 0, 0]) and abs(body.pos[2] + g.pos[2] - half) < 1e-3:
+                k = 2 if g.type == mujoco.mjtGeom.mjGEOM_BOX else 1
+                size = np.array(g.size)
+                size[k] = half + lift / 2
+                g.size = size
+                g.pos = np.array(g.pos) + np.array([0.0, 0.0, -lift / 2])
+        body.pos = np.array(body.pos) + np.array([0.0, 0.0, lift])
+
+
 @contextlib.contextmanager
 def attach_quiet() -> Iterator[None]:
     """Attaching the robot without a name prefix (so its names stay as authored) makes MuJoCo warn
@@ -201,6 +254,8 @@ class MujocoBackend:
         self.spec = spec
         self.scene = scene
         self.model = compile_model(spec, scene)
+        #: how far the scene's work was raised for this robot (m; sim.work_lift)
+        self.work_lift = float(self.model.numeric(LIFT_NUMERIC).data[0])
         self.data = mujoco.MjData(self.model)
         self.lock = threading.RLock()
         self._qadr = np.array([self.model.jnt_qposadr[self.model.joint(n).id] for n in spec.action_names])

@@ -16,6 +16,12 @@
     <material name="holder" rgba="0.25 0.3 0.38 1"/>
     <material name="can" rgba="0.85 0.55 0.12 1"/>
   </asset>
+  <!-- where the work is for a robot (studio/sim.py): the table top is 0.88 m up, and a robot's
+       shoulders stand 0.40-0.52 m above it (the band the scripted operators were made in); a
+       taller robot gets the table (and all on it) raised, a shorter one lowered -->
+  <custom>
+    <numeric name="studio_work" data="0.88 0.40 0.52"/>
+  </custom>
   <worldbody>
     <light name="key" pos="0.6 -0.8 2.6" dir="-0.2 0.3 -1" diffuse="0.6 0.6 0.6" castshadow="false"/>
     <geom name="floor" type="plane" size="0 0 0.05" material="floor" contype="1" conaffinity="3"/>
