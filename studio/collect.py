@@ -233,11 +233,7 @@ def collect(config: CollectConfig, progress: TextIO | None = sys.stderr) -> list
     """
     task = load_task(config.task)
     spec = load_robot(config.robot)
-    objects = config.objects if config.objects is not None else task.objects(spec.name)
-    if spec.name not in task.grasps:
-        raise CollectError(
-            f"task {task.name} has no scripted operator for {spec.name}; robots: {', '.join(sorted(task.grasps))}"
-        )
+    objects = config.objects if config.objects is not None else task.objects(spec)
     root = config.dataset.expanduser()
     scene = task.scene.parent.name
     first = _check_existing(root, config, spec.name, objects, scene)
@@ -316,12 +312,12 @@ def _collect_one(
     t0 = time.perf_counter()
     backend.reset()
     loop = TeleopLoop(spec, backend, LoopConfig(rate=config.rate))
-    run = TaskRun(task, backend, spec.name, objects)
+    run = TaskRun(task, backend, objects)
     run.reset(seed)
     # the first state as the dataset stores it: where a replay starts
     backend.set_sim_state(backend.sim_state().astype(np.float32).astype(np.float64))
     loop.reset()
-    op = scripted_operator(run, loop, spec.name)
+    op = scripted_operator(run, loop)
     advanced: list[float] = []
     last_t = [0.0]
 
@@ -395,7 +391,7 @@ def verify(
     out = []
     for k, i in enumerate(which):
         meta = ds.episode_meta(i)
-        run = TaskRun(task, backend, spec.name, int(c["objects"]))
+        run = TaskRun(task, backend, int(c["objects"]))
         run.reset(int(meta["seed"]))
         rep = Replayer(ds, i, backend, float(info.get("control_rate", 60.0)))
         rep.seek(0)

@@ -34,15 +34,13 @@ class EpisodeOutcome:
     seconds: float
 
 
-def scripted_operator(run: TaskRun, loop: TeleopLoop, robot: str) -> PlannedOperator:
+def scripted_operator(run: TaskRun, loop: TeleopLoop) -> PlannedOperator:
     """The scripted operator the task names (its ``operator``: :data:`studio.scripted.OPERATORS`),
-    holding as its grasp for ``robot`` says (``[grasp.<robot>]``: any field of the operator's
-    grasp type, :class:`~studio.scripted.Grasp` or :class:`~studio.scripted.HandoverGrasp`)."""
-    g = run.spec.grasps.get(robot)
-    if g is None:
-        raise StudioError(
-            f"task {run.spec.name} has no scripted grasp for {robot}; grasps: {', '.join(run.spec.grasps) or '(none)'}"
-        )
+    holding as the task's ``[grasp]`` says, with the fields the robot's ``[tasks.<name>] grasp``
+    replaces (any field of the operator's grasp type, :class:`~studio.scripted.Grasp`,
+    :class:`~studio.scripted.HandoverGrasp` or :class:`~studio.scripted.ClothGrasp`)."""
+    robot = run.backend.spec.name
+    g = run.spec.grasp(run.backend.spec)
     cls = OPERATORS.get(run.spec.operator)
     if cls is None:
         raise StudioError(
@@ -76,7 +74,7 @@ def _episode(
     spec = load_robot(robot)
     backend = MujocoBackend(spec, spec_t.scene)
     loop = TeleopLoop(spec, backend)
-    run = TaskRun(spec_t, backend, spec.name, len(layout) if layout is not None else objects)
+    run = TaskRun(spec_t, backend, len(layout) if layout is not None else objects)
     run.reset(seed, layout)
     loop.reset()
     limit = max_seconds if max_seconds is not None else run.n_objects * spec_t.seconds_per_object
@@ -94,8 +92,8 @@ def run_episode(
     """One scripted episode, headless, ticking the control loop in simulated time (``objects``:
     a shorter episode than the task's; ``layout``: these objects at these spots, see
     :meth:`TaskRun.reset`)."""
-    backend, loop, run, limit = _episode(task, robot, seed, max_seconds, objects, layout)
-    op = scripted_operator(run, loop, backend.spec.name)
+    _, loop, run, limit = _episode(task, robot, seed, max_seconds, objects, layout)
+    op = scripted_operator(run, loop)
     t = 0.0
     while not run.done and t < limit:
         loop.tick(op(t), now=t)

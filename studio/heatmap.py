@@ -82,8 +82,9 @@ def heatmap(
     """Run every trial; returns (and writes to ``out`` as heatmap.json and heatmap.png) the pick
     rate of each cell. ``rates[r][c]``: row r along x (forward), col c along y (left)."""
     spec = load_task(task)
-    name = load_robot(robot).name  # a name or a folder; the task knows robots by name
-    spec.objects(name)
+    robot_spec = load_robot(robot)  # a name or a folder
+    spec.check_robot(robot_spec)  # a robot whose hands the task can use
+    name = robot_spec.name
     xe, ye = cell_edges(spec, cells)
     done = []
     for i, t in enumerate(trials(spec, cells, per_cell, seed)):

@@ -56,6 +56,9 @@ class Grasp:
     # "curl": every finger closes (a power grasp; a gripper also gets the pinch that drives it);
     # "pinch": thumb and index close on each other, the other fingers stay open
     fingers: Literal["curl", "pinch"] = "curl"
+    # the fingers tilted down (deg) round the object's centre: an arm whose wrist bends little
+    # (the real H1's) reaches a can on the table with its fingers pointing down a little
+    pitch: float = 0.0
 
     def __post_init__(self) -> None:
         if self.style not in ("side", "behind", "inside"):
@@ -64,6 +67,20 @@ class Grasp:
             raise ValueError(f"unknown grasp fingers {self.fingers!r}; fingers: curl, pinch")
         if not (0.0 <= self.closure <= 1.0):
             raise ValueError(f"grasp closure {self.closure} must be within 0..1")
+
+    def tilted(self, R: np.ndarray, off: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """A hand orientation ``R`` (fingers along its x, level) and ``off`` (the object's centre
+        minus the end-effector, world) turned by ``pitch``, fingers down, round the object's
+        centre: (orientation, offset)."""
+        if not self.pitch:
+            return R, off
+        fingers = R[:, 0]
+        axis = np.cross(fingers, np.array([0.0, 0.0, -1.0]))  # turning fingers toward down
+        n = float(np.linalg.norm(axis))
+        if n < 1e-9:
+            return R, off
+        turn = pin.exp3(axis / n * math.radians(self.pitch))
+        return turn @ R, turn @ off
 
     def curl_pinch(self, closure: float) -> tuple[float, float]:
         """The synthetic hand's curl and pinch (0..1) for a hand closed this much."""
@@ -198,7 +215,9 @@ class PlannedOperator:
         self._head = np.array([0.0, 0.0, self.head_height])
         self._targets = self._home.copy()
         self._curls = np.zeros(2)
-        self._look = np.array([0.5, 0.0, 0.9])
+        #: where the operator looks between objects: over the middle of the (raised) table
+        self._rest_look = np.array([0.5, 0.0, 0.9 + self.run.lift])
+        self._look = self._rest_look
 
     def _plan_part(self, t: float, part: int) -> list[_Phase]:
         """The phases of part ``part`` of the current object's plan, from time ``t``."""
@@ -284,11 +303,11 @@ class CanSortingOperator(PlannedOperator):
         can = self.run.position(name)
         g = self.grasp
         off = np.array([g.offset[0], s * g.offset[1], g.offset[2]])
+        # palm toward the can, fingers forward (side); level from behind, jaws sideways (behind)
+        R, off = g.tilted(rot("x", -s * math.pi / 2) if g.style == "side" else np.eye(3), off)
         if g.style == "side":
-            R = rot("x", -s * math.pi / 2)  # palm toward the can, fingers forward
             beside = can - off + np.array([0.0, s * g.approach, 0.0])
         else:
-            R = np.eye(3)
             beside = can - off - np.array([g.approach, 0.0, 0.0])
         hold = can - off
         lift = hold + np.array([0.0, 0.0, 0.16])
@@ -309,8 +328,8 @@ class CanSortingOperator(PlannedOperator):
             (0.7, over_bin, R, 0.0, bin_c),
             (0.6, over_bin + np.array([0.0, 0.0, 0.12]), R, 0.0, bin_c),  # up and out before going back
             # back at that height, clear of cans left high in the bin, then down to the rest pose
-            (0.8, np.r_[home[:2, 3], over_bin[2] + 0.12], home[:3, :3], 0.0, np.array([0.5, 0.0, 0.9])),
-            (0.6, home[:3, 3], home[:3, :3], 0.0, np.array([0.5, 0.0, 0.9])),
+            (0.8, np.r_[home[:2, 3], over_bin[2] + 0.12], home[:3, :3], 0.0, self._rest_look),
+            (0.6, home[:3, 3], home[:3, :3], 0.0, self._rest_look),
         ]
         return _one_hand(side, steps)
 
@@ -357,7 +376,7 @@ class UnloadingOperator(PlannedOperator):
         C = g.closure
         if part == 0:  # take it out and carry it, turning palm up, to the hand-over point
             hold = tube + take
-            point = np.asarray(g.point)
+            point = np.asarray(g.point) + np.array([0.0, 0.0, self.run.lift])
             # where the tube will lie: turned with the hand, from its free end inward
             turn = up_R @ R[give].T
             at_point = point + turn @ take
@@ -405,7 +424,7 @@ class UnloadingOperator(PlannedOperator):
             (0.6, {recv: (placed, R[recv], 0.0)}, spot),
             (0.6, {recv: (placed + side_r, R[recv], 0.0)}, spot),
             (0.5, {recv: (placed + side_r + 0.06 * up, R[recv], 0.0)}, spot),
-            (1.2, {recv: (home[recv][:3, 3], home[recv][:3, :3], 0.0)}, np.array([0.5, 0.0, 0.9])),
+            (1.2, {recv: (home[recv][:3, 3], home[recv][:3, :3], 0.0)}, self._rest_look),
         ]
 
 
@@ -438,7 +457,7 @@ class CanInsertionOperator(PlannedOperator):
         g = self.grasp
         off = np.array([g.offset[0], s * g.offset[1], g.offset[2]])
         # palm toward the can, fingers forward; thumb up from the outer side, down from the inner
-        R = rot("x", (1.0 if g.style == "inside" else -1.0) * s * math.pi / 2)
+        R, off = g.tilted(rot("x", (1.0 if g.style == "inside" else -1.0) * s * math.pi / 2), off)
         if part == 0:
             hold = can - off
             # the open thumb hangs below the index: come in from behind the can, not from its side
@@ -473,7 +492,7 @@ class CanInsertionOperator(PlannedOperator):
                 (0.9, down, R, g.closure, slot),
                 (0.6, down, R, 0.0, slot),  # let go
                 (0.6, down + np.array([0.0, 0.0, 0.12]), R, 0.0, slot),  # up and out before going back
-                (1.2, home[:3, 3], home[:3, :3], 0.0, np.array([0.5, 0.0, 0.9])),
+                (1.2, home[:3, 3], home[:3, :3], 0.0, self._rest_look),
             ],
         )
 
@@ -621,7 +640,7 @@ class FoldingOperator(PlannedOperator):
                 return phases
             home = {k: (self._home[k][:3, 3], self._home[k][:3, :3], 0.0) for k in range(2)}
             # home, and a moment's wait there while the towel settles (as a person looks at it)
-            return [*phases, (1.2, home, np.array([0.5, 0.0, 0.9])), (1.0, home, look)]
+            return [*phases, (1.2, home, self._rest_look), (1.0, home, look)]
         # move: thumb and index closed in the air, their tips pressed onto the folded towel by its
         # near corners, slide each corner to the table's edge and rise (a pinch closed on the towel
         # would bunch it up)

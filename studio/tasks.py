@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal
 
@@ -39,6 +39,7 @@ import numpy as np
 
 from studio.cloth import Cloth, ClothError, ClothSpec
 from studio.errors import StudioError, unknown
+from studio.robot import RobotSpec
 from studio.sim import SCENES_DIR, MujocoBackend
 
 if sys.version_info >= (3, 11):
@@ -111,7 +112,7 @@ class TaskSpec:
     description: str
     scene: Path
     stages: tuple[str, ...]
-    objects_per_episode: dict[str, int]
+    objects_per_episode: int  # a robot may say otherwise ([tasks.<name>] objects in its robot.toml)
     seconds_per_object: float
     spawn: tuple[tuple[float, float], tuple[float, float], float]
     park_origin: tuple[float, float, float]
@@ -120,7 +121,7 @@ class TaskSpec:
     regions: dict[str, Region]
     lifted: float
     at_rest: float
-    grasps: dict[str, dict[str, Any]]  # per robot, for scripted operators
+    grasp_default: dict[str, Any]  # how a scripted operator holds (a robot replaces fields of it)
     # spawn in one of these (x, y) slots (m, world) instead of the square, drawn uniformly
     slots: tuple[tuple[float, float], ...] = ()
     judges: dict[str, str] = field(default_factory=lambda: dict(DEFAULT_JUDGES))  # stage -> detector
@@ -137,16 +138,31 @@ class TaskSpec:
     cloth: ClothSpec | None = None
     checks: dict[str, ClothCheck] = field(default_factory=dict)  # stage -> what it asks
     sequential: bool = False  # a stage counts only once the stage before it has
+    hands: tuple[str, ...] = ("dexterous", "gripper")  # the hand kinds its scripted operator works with
 
     @property
     def final_stage(self) -> str:
         """The last stage: once it succeeds, the object is through (``place``, ``insert``)."""
         return self.stages[-1]
 
-    def objects(self, robot: str) -> int:
-        if robot not in self.objects_per_episode:
-            raise TaskError(unknown(f"robot for task {self.name}", robot, sorted(self.objects_per_episode)))
-        return self.objects_per_episode[robot]
+    def check_robot(self, robot: RobotSpec) -> None:
+        """Refuse a robot whose hands this task's scripted operator cannot work with."""
+        kind = robot.hands[0].kind
+        if kind not in self.hands:
+            raise TaskError(
+                f"task {self.name} needs {' or '.join(self.hands)} hands; robot {robot.name} has a {kind}"
+            )
+
+    def objects(self, robot: RobotSpec) -> int:
+        """Objects per episode for ``robot`` (its ``[tasks.<name>] objects``, else the task's)."""
+        self.check_robot(robot)
+        return int(robot.tasks.get(self.name, {}).get("objects", self.objects_per_episode))
+
+    def grasp(self, robot: RobotSpec) -> dict[str, Any]:
+        """The scripted operator's grasp for ``robot``: the task's ``[grasp]`` with the fields of
+        the robot's ``[tasks.<name>] grasp`` in their place."""
+        self.check_robot(robot)
+        return {**self.grasp_default, **robot.tasks.get(self.name, {}).get("grasp", {})}
 
 
 def list_tasks(scenes_dir: Path = SCENES_DIR) -> list[str]:
@@ -177,7 +193,7 @@ def load_task(name: str, scenes_dir: Path = SCENES_DIR) -> TaskSpec:
             description=str(d.get("description", "")),
             scene=path.parent / "scene.xml",
             stages=tuple(d["stages"]),
-            objects_per_episode={str(k): int(v) for k, v in d["episode"]["objects"].items()},
+            objects_per_episode=_count(d["episode"]["objects"]),
             seconds_per_object=float(d["episode"]["seconds_per_object"]),
             spawn=(tuple(spawn["x"]), tuple(spawn["y"]), float(spawn["z"])),
             park_origin=tuple(d["park"]["origin"]),
@@ -189,7 +205,7 @@ def load_task(name: str, scenes_dir: Path = SCENES_DIR) -> TaskSpec:
             regions={k: Region(v["body"], tuple(v["half"])) for k, v in d["regions"].items()},
             lifted=float(d["success"].get("lifted", 0.0) if cloth else d["success"]["lifted"]),
             at_rest=float(d["success"].get("at_rest", 0.0) if cloth else d["success"]["at_rest"]),
-            grasps={str(k): dict(v) for k, v in d.get("grasp", {}).items()},
+            grasp_default=dict(d.get("grasp", {})),
             slots=slots,
             judges={s: str(judges[s]) for s in d["stages"] if s in judges},
             hand_over=tuple(d["success"].get("hand_over", ("right", "left"))),
@@ -201,6 +217,7 @@ def load_task(name: str, scenes_dir: Path = SCENES_DIR) -> TaskSpec:
             cloth=cloth,
             checks={s: _check(d["success"].get(s, {})) for s in d["stages"] if cloth is not None},
             sequential=bool(d.get("sequential", False)),
+            hands=tuple(str(h) for h in d.get("hands", ("dexterous", "gripper"))),
         )
     except (KeyError, TypeError, ValueError, ClothError, tomllib.TOMLDecodeError) as e:
         raise TaskError(f"{path}: {type(e).__name__}: {e}") from e
@@ -236,6 +253,16 @@ def load_task(name: str, scenes_dir: Path = SCENES_DIR) -> TaskSpec:
                         f"{path}: stage {stage!r}: " + unknown("cloth point", name, sorted(spec.cloth.points))
                     )
     return spec
+
+
+def _count(v: Any) -> int:
+    if isinstance(v, dict):
+        raise ValueError(
+            "[episode] objects is one count; what differs per robot goes in its robot.toml ([tasks.<name>] objects)"
+        )
+    if int(v) < 1:
+        raise ValueError(f"[episode] objects {v} must be at least 1")
+    return int(v)
 
 
 def _cloth_spec(c: dict[str, Any]) -> ClothSpec:
@@ -278,11 +305,14 @@ class ObjectResult:
 class TaskRun:
     """One episode of a task on a MuJoCo backend (call from the thread that steps it)."""
 
-    def __init__(
-        self, spec: TaskSpec, backend: MujocoBackend, robot: str, objects: int | None = None
-    ) -> None:
+    def __init__(self, spec: TaskSpec, backend: MujocoBackend, objects: int | None = None) -> None:
+        # the task as placed for this robot: where objects appear rises with the scene's work
+        #: how far the scene's work was raised for this robot's shoulders (m; studio.sim.work_lift)
+        self.lift = backend.work_lift
+        (x0, x1), (y0, y1), z = spec.spawn
+        spec = replace(spec, spawn=((x0, x1), (y0, y1), z + self.lift))
         self.spec, self.backend = spec, backend
-        self.n_objects = spec.objects(robot) if objects is None else objects
+        self.n_objects = spec.objects(backend.spec) if objects is None else objects
         m = backend.model
         self.cloth: Cloth | None = None
         if spec.cloth is not None:
@@ -321,6 +351,48 @@ class TaskRun:
         self._held_since: float | None = None  # since when the receiving hand alone holds the object
         self._order: list[tuple[str, Kind]] = []
         self._layout: list[tuple[str, float, float]] | None = None
+        self._check_reach()
+
+    def _check_reach(self) -> None:
+        """Up front: every place an object appears and every target region (the middle of its
+        top) is within reach of a hand (an arm's reach from its shoulder plus its hand's length),
+        else a TaskError that names the place and how far out it is."""
+        m, r = self.backend.model, self.backend.spec
+        d = mujoco.MjData(m)
+        mujoco.mj_kinematics(m, d)
+        (x0, x1), (y0, y1), z = self.spec.spawn
+        places = [
+            (f"spawn corner ({x:.2f}, {y:.2f}, {z:.2f})", np.array([x, y, z]))
+            for x in (x0, x1)
+            for y in (y0, y1)
+        ]
+        if self.spec.slots:
+            places = [
+                (f"spawn slot ({x:.2f}, {y:.2f}, {z:.2f})", np.array([x, y, z])) for x, y in self.spec.slots
+            ]
+        for name, body in self._region_body.items():  # a region is reached over its top
+            top = d.xpos[body] + d.xmat[body].reshape(3, 3) @ np.array(
+                [0.0, 0.0, self.spec.regions[name].half[2]]
+            )
+            places.append((f"region {name}", top))
+        if self.cloth is not None:
+            c = self.cloth
+            places = [(f"cloth point {p}", c.rest[c.spec.index(p)]) for p in c.spec.points]
+        worst: tuple[float, str, int] | None = None
+        for label, p in places:
+            out = [
+                float(np.linalg.norm(p - r.shoulders[k])) - r.reach[k] - r.hand_length[k] for k in range(2)
+            ]
+            k = int(np.argmin(out))
+            if out[k] > 0 and (worst is None or out[k] > worst[0]):
+                worst = (out[k], label, k)
+        if worst is not None:
+            gap, label, k = worst
+            side = ("left", "right")[k]
+            raise TaskError(
+                f"task {self.spec.name}: {label} is {100 * gap:.1f} cm out of robot {r.name}'s reach "
+                f"(its {side} hand gets {r.reach[k] + r.hand_length[k]:.2f} m from its shoulder)"
+            )
 
     # -- episode --
     def reset(self, seed: int, layout: Sequence[tuple[str, float, float]] | None = None) -> None:

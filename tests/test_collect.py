@@ -16,7 +16,6 @@ from studio.dataset import DATA_PATH, LeRobotDataset
 from studio.errors import RobotSpecError
 from studio.evaluate import evaluate, run_episode
 from studio.heatmap import cell_edges, draw, heatmap, trials
-from studio.robot import ROBOTS_DIR
 from studio.tasks import ObjectResult, TaskError, load_task
 
 H1 = "h1_standin"
@@ -155,9 +154,9 @@ def test_heatmap_runs_a_trial_through_the_stack_and_draws_it(tmp_path: Path):
 
 
 def test_eval_and_collect_take_a_robot_folder_as_its_name(one_can: Path, tmp_path: Path):
-    """--robot robots/h1_inspire is the robot named h1_inspire: the task's per-robot data (objects,
+    """--robot tests/fixtures/robots/h1_standin is the robot named h1_standin: the task's per-robot data (objects,
     grasp) and a dataset's recorded robot are matched by the loaded robot's name."""
-    folder = str(ROBOTS_DIR / H1)
+    folder = str(Path(__file__).parent / "fixtures" / "robots" / H1)
     o = run_episode("can_sorting", folder, seed=0, max_seconds=0.0)
     assert o.seconds == 0.0
     assert collect(_config(one_can, robot=folder), progress=None) == [], "the same collection, complete"

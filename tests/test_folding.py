@@ -24,7 +24,7 @@ def backend() -> MujocoBackend:
 @pytest.fixture
 def run(backend: MujocoBackend) -> TaskRun:
     backend.reset()
-    r = TaskRun(load_task("folding"), backend, "h1_standin")
+    r = TaskRun(load_task("folding"), backend)
     r.reset(0)
     return r
 
@@ -83,7 +83,7 @@ def test_a_cloth_task_names_its_points(tmp_path: Path):
 
 
 def test_reset_is_deterministic_for_a_seed(run: TaskRun):
-    other = TaskRun(run.spec, MujocoBackend(load_robot("h1_standin"), run.spec.scene), "h1_standin")
+    other = TaskRun(run.spec, MujocoBackend(load_robot("h1_standin"), run.spec.scene))
     run.reset(7)
     other.reset(7)
     np.testing.assert_array_equal(run.backend.data.qpos, other.backend.data.qpos)
@@ -247,8 +247,8 @@ def test_the_scripted_operator_pinches_and_lifts_the_towel_through_the_whole_sta
 
     t = load_task("folding")
     b = MujocoBackend(load_robot("h1_standin"), t.scene)
-    r = TaskRun(t, b, "h1_standin")
-    op = scripted_operator(r, TeleopLoop(b.spec, b), "h1_standin")
+    r = TaskRun(t, b)
+    op = scripted_operator(r, TeleopLoop(b.spec, b))
     assert type(op) is FoldingOperator and type(op.grasp) is ClothGrasp
     kinds = {int(k) for k in b.model.eq_type}  # the hand couplings and the towel's own edges only
     assert kinds == {int(mujoco.mjtEq.mjEQ_JOINT), int(mujoco.mjtEq.mjEQ_FLEX)}, "nothing welds the cloth"

@@ -19,15 +19,15 @@ TASKS = ["can_sorting", "unloading", "can_insertion"]
 def _task_run(task: str, spec: RobotSpec, objects: int | None = None) -> TaskRun:
     """A run of ``task`` on ``spec``'s robot; skips robots the task is not made for."""
     t = load_task(task)
-    if spec.name not in t.objects_per_episode:
-        pytest.skip(f"{task} is not defined for {spec.name}")
-    return TaskRun(t, MujocoBackend(spec, t.scene), spec.name, objects)
+    if spec.hands[0].kind not in t.hands:
+        pytest.skip(f"{task} needs {t.hands} hands, {spec.name} has a {spec.hands[0].kind}")
+    return TaskRun(t, MujocoBackend(spec, t.scene), objects)
 
 
 @pytest.fixture
 def run(spec: RobotSpec) -> TaskRun:
     task = load_task("can_sorting")
-    return TaskRun(task, MujocoBackend(spec, task.scene), spec.name)
+    return TaskRun(task, MujocoBackend(spec, task.scene))
 
 
 def _settle(run: TaskRun, seconds: float = 0.6) -> None:
@@ -38,33 +38,36 @@ def _settle(run: TaskRun, seconds: float = 0.6) -> None:
 @pytest.fixture
 def insertion() -> TaskRun:
     task = load_task("can_insertion")
-    return TaskRun(task, MujocoBackend(load_robot("h1_standin"), task.scene), "h1_standin")
+    return TaskRun(task, MujocoBackend(load_robot("h1_standin"), task.scene))
 
 
 def test_tasks_load_and_name_what_is_valid():
     assert set(TASKS) <= set(list_tasks())
     t = load_task("can_sorting")
-    assert t.stages == ("pick", "place") and t.objects("h1_standin") == 10 and t.objects("gr1_gripper") == 6
+    h1, gr1 = load_robot("h1_standin"), load_robot("gr1_gripper")
+    assert t.stages == ("pick", "place") and t.objects(h1) == 10 and t.objects(gr1) == 6
+    # the GR-1's own grasp replaces the task's fields; the H1 holds as the task says
+    assert t.grasp(gr1)["style"] == "behind" and t.grasp(h1) == t.grasp_default
     assert t.judges == {"pick": "lifted", "place": "placed"} and t.operator == "can_sorting"
     assert t.order == "shuffled" and t.upright is None
     u = load_task("unloading")
-    assert u.stages == ("extract", "pass", "place") and u.objects("h1_standin") == 4 and len(u.slots) == 4
+    assert u.stages == ("extract", "pass", "place") and u.objects(h1) == 4 and len(u.slots) == 4
     assert u.judges == {"extract": "lifted", "pass": "handed_over", "place": "released"}
     assert u.operator == "unloading" and not u.keep_placed
     ins = load_task("can_insertion")
-    assert ins.stages == ("pick", "insert") and ins.objects("h1_standin") == 6 and ins.order == "listed"
+    assert ins.stages == ("pick", "insert") and ins.objects(h1) == 6 and ins.order == "listed"
     assert ins.judges == {"pick": "lifted", "insert": "placed"} and ins.operator == "insertion"
     assert ins.upright == 10.0 and ins.keep_placed
     (kind,) = ins.kinds
     assert [kind.target_of(o) for o in kind.objects] == [f"slot_{k}" for k in range(6)]
     with pytest.raises(TaskError, match=r"tasks: .*can_sorting"):
         load_task("no_such_task")
-    with pytest.raises(TaskError, match=r"robot for task"):
-        t.objects("nao")
-    with pytest.raises(TaskError, match=r"robot for task"):
-        u.objects("gr1_gripper")  # the issue's unloading is an H1 task
-    with pytest.raises(TaskError, match=r"gr1_gripper.*: h1_standin"):
-        ins.objects("gr1_gripper")
+    with pytest.raises(
+        TaskError, match=r"task unloading needs dexterous hands; robot gr1_gripper has a gripper"
+    ):
+        u.objects(gr1)  # its operator hands a tube over from fingers to fingers
+    with pytest.raises(TaskError, match=r"needs dexterous hands"):
+        ins.grasp(gr1)
 
 
 def test_a_kind_needs_a_known_region_for_each_object(tmp_path: Path):
@@ -177,8 +180,8 @@ def test_the_scripted_operator_works_through_the_whole_stack(spec: RobotSpec, ta
     thumb-index pinch, inserted upright into its slot)."""
     from studio.evaluate import run_episode
 
-    if spec.name not in load_task(task).objects_per_episode:
-        pytest.skip(f"{task} is not defined for {spec.name}")
+    if spec.hands[0].kind not in load_task(task).hands:
+        pytest.skip(f"{task} needs {load_task(task).hands} hands")
     o = run_episode(task, spec.name, seed=0, objects=2)
     assert len(o.objects) == 2
     for stage in load_task(task).stages:
@@ -308,7 +311,7 @@ def test_place_needs_the_tube_at_rest_on_the_spot_and_let_go(unloading: TaskRun,
 
 def test_insertion_reset_is_deterministic_for_a_seed(insertion: TaskRun):
     task = insertion.spec
-    other = TaskRun(task, MujocoBackend(load_robot("h1_standin"), task.scene), "h1_standin")
+    other = TaskRun(task, MujocoBackend(load_robot("h1_standin"), task.scene))
     insertion.reset(5)
     other.reset(5)
     np.testing.assert_array_equal(insertion.backend.data.qpos, other.backend.data.qpos)
@@ -391,7 +394,7 @@ def test_each_task_names_its_scripted_operator_and_holds_as_its_grasp_says(spec:
     from studio.teleop import TeleopLoop
 
     run = _task_run(task, spec)
-    op = scripted_operator(run, TeleopLoop(spec, run.backend), spec.name)
+    op = scripted_operator(run, TeleopLoop(spec, run.backend))
     assert type(op) is OPERATORS[run.spec.operator]
     assert type(op.grasp) is type(op).grasp_type
 
@@ -400,3 +403,43 @@ def test_upright_needs_a_stage_judged_at_rest(tmp_path: Path):
     edited_task(tmp_path, "can_insertion", 'stages = ["pick", "insert"]', 'stages = ["pick"]')
     with pytest.raises(TaskError, match=r"upright needs a stage judged placed or released"):
         load_task("t", tmp_path)
+
+
+def test_a_tilted_grasp_turns_the_fingers_down_round_the_object():
+    from studio.frames import rot
+    from studio.scripted import Grasp
+
+    R0, off = rot("x", -np.pi / 2), np.array([0.09, -0.044, -0.02])  # palm toward the can, left hand
+    R, o = Grasp(offset=(0.09, -0.044, -0.02), pitch=30.0).tilted(R0, off)
+    assert R[2, 0] == pytest.approx(-np.sin(np.radians(30)))  # the fingers point 30 degrees down
+    # the object sits where it did in the hand's frame: the hand turned round it
+    np.testing.assert_allclose(R.T @ o, R0.T @ off, atol=1e-12)
+    assert Grasp(offset=(0.1, 0.0, 0.0)).tilted(R0, off) == (R0, off)
+
+
+def test_a_task_out_of_reach_is_reported_before_it_runs(tmp_path: Path):
+    scenes = edited_task(tmp_path, "can_sorting", "x = [0.38, 0.50]", "x = [0.38, 1.60]")
+    task = load_task("t", scenes)
+    with pytest.raises(
+        TaskError, match=r"spawn corner \(1\.60, .*\) is \d+\.\d cm out of robot h1_standin's reach"
+    ):
+        TaskRun(task, MujocoBackend(load_robot("h1_standin"), load_task("can_sorting").scene))
+
+
+def test_a_tall_robot_gets_the_work_raised_to_its_shoulders():
+    """The real H1's shoulders stand 0.59 m above can sorting's table, over the scene's band
+    (0.40-0.52): the table and all on it rise by the difference, its legs still on the floor; the
+    stand-ins the band was made with keep the table as it is."""
+    task = load_task("can_sorting")
+    h1 = load_robot("h1_inspire")
+    run = TaskRun(task, MujocoBackend(h1, task.scene))
+    assert run.lift == pytest.approx(h1.shoulder_height - 0.88 - 0.52, abs=1e-4) and run.lift > 0.05
+    m, d = run.backend.model, run.backend.data
+    mujoco.mj_forward(m, d)
+    top = m.geom("table_top").id
+    assert d.geom_xpos[top][2] + m.geom_size[top][2] == pytest.approx(0.88 + run.lift, abs=1e-6)
+    legs = [g for g in range(m.ngeom) if m.geom_bodyid[g] == m.body("table").id and g != top]
+    assert legs and all(abs(d.geom_xpos[g][2] - m.geom_size[g][2]) < 1e-6 for g in legs)  # on the floor
+    assert run.spec.spawn[2] == pytest.approx(task.spawn[2] + run.lift)
+    for name in ("h1_standin", "gr1_gripper"):
+        assert MujocoBackend(load_robot(name), task.scene).work_lift == 0.0

@@ -158,7 +158,8 @@ def test_grip_control_closes_the_hand(server, browser):
     ctx, page = open_page(browser, server.url)
     try:
         take_control(page)
-        fingers = ["right_index_joint", "right_middle_joint", "right_ring_joint", "right_pinky_joint"]
+        # the real H1's right Inspire hand (its URDF's joint names)
+        fingers = [f"R_{f}_proximal_joint" for f in ("index", "middle", "ring", "pinky")]
         before = server.get("api/state")["joints"]
         box = page.get_by_text("Grip right").bounding_box()
         # the slider's number field sits on the same row as its label

@@ -116,7 +116,8 @@ def test_turning_the_head_turns_the_neck(server, headset):
 
 def test_a_pinch_closes_the_hand_and_opening_reopens_it(server, headset):
     server.wait(lambda: (x := _xr(server)) and x["poses"] > 30, timeout=60, what="poses")
-    fingers = ["right_index_joint", "right_thumb_yaw_joint"]
+    index = "R_index_proximal_joint"  # the real H1's right Inspire hand
+    fingers = [index, "R_thumb_proximal_yaw_joint"]
 
     def joints():
         return server.get("api/state")["joints"]
@@ -125,14 +126,14 @@ def test_a_pinch_closes_the_hand_and_opening_reopens_it(server, headset):
     open_q = server.wait(lambda: (j := joints()) and j, what="state")
     headset.evaluate("window.__xr.hands.right.updatePinchValue(1)")  # iwer blends to its pinch pose
     closed = server.wait(
-        lambda: (j := joints())["right_index_joint"] > open_q["right_index_joint"] + 0.2 and j,
+        lambda: (j := joints())[index] > open_q[index] + 0.2 and j,
         timeout=20,
         what="the index finger to close",
     )
     assert any(closed[f] != open_q[f] for f in fingers)
     headset.evaluate("window.__xr.hands.right.updatePinchValue(0)")
     server.wait(
-        lambda: joints()["right_index_joint"] < closed["right_index_joint"] - 0.15,
+        lambda: joints()[index] < closed[index] - 0.15,
         timeout=20,
         what="the hand to reopen",
     )
