@@ -354,35 +354,39 @@ class TaskRun:
         self._check_reach()
 
     def _check_reach(self) -> None:
-        """Up front: every place an object appears and every target region (the middle of its
-        top) is within reach of a hand (an arm's reach from its shoulder plus its hand's length),
-        else a TaskError that names the place and how far out it is."""
+        """Up front: every place an object appears and every target region (the point of its
+        top nearest the hand's shoulder: an object goes in anywhere over it) is within reach of a
+        hand (an arm's reach from its shoulder plus its hand's length), else a TaskError that
+        names the place and how far out it is."""
         m, r = self.backend.model, self.backend.spec
         d = mujoco.MjData(m)
         mujoco.mj_kinematics(m, d)
         (x0, x1), (y0, y1), z = self.spec.spawn
-        places = [
+        points = [
             (f"spawn corner ({x:.2f}, {y:.2f}, {z:.2f})", np.array([x, y, z]))
             for x in (x0, x1)
             for y in (y0, y1)
         ]
         if self.spec.slots:
-            places = [
+            points = [
                 (f"spawn slot ({x:.2f}, {y:.2f}, {z:.2f})", np.array([x, y, z])) for x, y in self.spec.slots
             ]
-        for name, body in self._region_body.items():  # a region is reached over its top
-            top = d.xpos[body] + d.xmat[body].reshape(3, 3) @ np.array(
-                [0.0, 0.0, self.spec.regions[name].half[2]]
-            )
-            places.append((f"region {name}", top))
         if self.cloth is not None:
             c = self.cloth
-            places = [(f"cloth point {p}", c.rest[c.spec.index(p)]) for p in c.spec.points]
+            points = [(f"cloth point {p}", c.rest[c.spec.index(p)]) for p in c.spec.points]
+        # a place: its centre, its axes and its half-extents along their x and y (a point: none)
+        places = [(label, p, np.eye(3), np.zeros(2)) for label, p in points]
+        if self.cloth is None:
+            for name, body in self._region_body.items():  # over its top, at its nearest point
+                R, half = d.xmat[body].reshape(3, 3), np.asarray(self.spec.regions[name].half)
+                places.append((f"region {name}", d.xpos[body] + R[:, 2] * half[2], R, half[:2]))
         worst: tuple[float, str, int] | None = None
-        for label, p in places:
-            out = [
-                float(np.linalg.norm(p - r.shoulders[k])) - r.reach[k] - r.hand_length[k] for k in range(2)
-            ]
+        for label, p, R, h in places:
+            out = []
+            for k in range(2):
+                s = r.shoulders[k]
+                near = p + R[:, :2] @ np.clip((R.T @ (s - p))[:2], -h, h)
+                out.append(float(np.linalg.norm(near - s)) - r.reach[k] - r.hand_length[k])
             k = int(np.argmin(out))
             if out[k] > 0 and (worst is None or out[k] > worst[0]):
                 worst = (out[k], label, k)
