@@ -59,6 +59,11 @@ class Grasp:
     # the fingers tilted down (deg) round the object's centre: an arm whose wrist bends little
     # (the real H1's) reaches a can on the table with its fingers pointing down a little
     pitch: float = 0.0
+    # where the hand lets a can go: its centre from the bin's centre, forward, toward the middle
+    # and up (m; can sorting), and how far the cans of a bin spread round it (x, y: fractions of
+    # the spots' spread): a short arm drops them along the near wall
+    drop: tuple[float, float, float] = (0.02, 0.04, 0.22)
+    spread: tuple[float, float] = (1.0, 1.0)
 
     def __post_init__(self) -> None:
         if self.style not in ("side", "behind", "inside"):
@@ -313,10 +318,10 @@ class CanSortingOperator(PlannedOperator):
         lift = hold + np.array([0.0, 0.0, 0.16])
         # drop each can of a bin on its own spot, so that they do not pile up
         n_in = sum(1 for r in self.run.results[:-1] if r.kind == kind)
-        spot = _SPOTS[n_in % len(_SPOTS)]
+        sx, sy = (a * b for a, b in zip(_SPOTS[n_in % len(_SPOTS)], g.spread, strict=True))
         # a short drop (cans stay in); the hand holds a can a little behind the planned point
-        # 4 cm over the walls, 4 cm from the bin's centre toward the middle (within easy reach)
-        over_bin = bin_c + np.array([0.02 + spot[0], spot[1] - s * 0.04, 0.22]) - off
+        # (by default 4 cm over the walls, 4 cm from the bin's centre toward the middle)
+        over_bin = bin_c + np.array([g.drop[0] + sx, sy - s * g.drop[1], g.drop[2]]) - off
         home = self._home[side]
         steps: list[_Step] = [
             (1.4, beside + np.array([0.0, 0.0, g.above]), R, 0.0, can),
