@@ -285,10 +285,11 @@ def test_switching_the_robot_reloads_cleanly(server, browser):
         page.get_by_role("option", name="gr1_gripper").click()
         server.wait(lambda: server.get("api/health")["robot"] == "gr1_gripper", timeout=90, what="the switch")
         st = server.get("api/state")
+        # the real GR-1's 3-DoF head is its neck (its URDF's joint names)
         assert len(st["joints"]) == 19 and set(st["neck"]) == {
-            "neck_yaw_joint",
-            "neck_roll_joint",
-            "neck_pitch_joint",
+            "head_yaw_joint",
+            "head_roll_joint",
+            "head_pitch_joint",
         }
         # the loop and the feed run again
         t0 = server.get("api/stats")["ticks"]
