@@ -2,7 +2,9 @@
 and the triangles of each cloth (a 2-D flex), whose vertices move on their own.
 
 The browser UI and the headset page draw the robot and the scene from these meshes, so what they
-show is exactly what MuJoCo simulates and renders.
+show is what MuJoCo simulates and renders; a robot's meshes are thinned further for them
+(:data:`BROWSER_FACES`): a page in software WebGL, or a phone, drawing 76k faces answered a click
+after tens of seconds, where the camera renders those faces on the server in 36 ms.
 """
 
 from __future__ import annotations
@@ -14,6 +16,11 @@ import numpy as np
 import trimesh
 
 from studio.frames import matrix_from_quat_wxyz, pose
+
+
+#: the faces the browser and the headset page draw of the meshes in a model, at most (about);
+#: MuJoCo's camera draws the model's own
+BROWSER_FACES = 25_000
 
 
 @dataclass(frozen=True)
@@ -89,8 +96,20 @@ def _rgba(model: mujoco.MjModel, g: int) -> np.ndarray:
     return (np.clip(rgba, 0, 1) * 255).astype(np.uint8)
 
 
-def body_meshes(model: mujoco.MjModel, *, groups: tuple[int, ...] = (0, 1, 2)) -> list[BodyMesh]:
-    """Meshes of every body that has visible geoms (world static geoms under body 0)."""
+def body_meshes(
+    model: mujoco.MjModel, *, groups: tuple[int, ...] = (0, 1, 2), faces: int | None = BROWSER_FACES
+) -> list[BodyMesh]:
+    """Meshes of every body that has visible geoms (world static geoms under body 0). Mesh geoms
+    are decimated alike so that they draw about ``faces`` faces together (None: as they are)."""
+    drawn = [
+        g
+        for g in range(model.ngeom)
+        if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH
+        and model.geom_group[g] in groups
+        and model.geom_rgba[g][3] != 0
+    ]
+    total = int(sum(model.mesh_facenum[model.geom_dataid[g]] for g in drawn))
+    scale = 1.0 if faces is None or total <= faces else faces / total
     out = []
     for b in range(model.nbody):
         parts = []
@@ -100,6 +119,8 @@ def body_meshes(model: mujoco.MjModel, *, groups: tuple[int, ...] = (0, 1, 2)) -
             m = _primitive(model, int(g))
             if m is None:
                 continue
+            if scale < 1.0 and model.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH and len(m.faces) > 60:
+                m = m.simplify_quadric_decimation(face_count=max(60, int(scale * len(m.faces))))
             m.apply_transform(pose(matrix_from_quat_wxyz(model.geom_quat[g]), model.geom_pos[g]))
             m.visual = trimesh.visual.ColorVisuals(
                 m, face_colors=np.tile(_rgba(model, int(g)), (len(m.faces), 1))

@@ -242,25 +242,35 @@ def test_dragging_a_wrist_gizmo_moves_that_arm(server, browser):
         R = matrix_from_quat_wxyz(np.asarray(T["wxyz"]))
         p0 = np.asarray(T["position"])
         ee0 = np.asarray(st["end_effectors"][side]["position"])
-        # grab the gizmo's arrow along its local axis with the longest on-screen extent, drag along it
-        best = None
-        for axis in range(3):
-            a = _project(cam, p0 + R[:, axis] * 0.16 * 0.75)
-            b = _project(cam, p0 + R[:, axis] * 0.16 * 0.95)
-            d = np.subtract(b, a)
-            if best is None or np.linalg.norm(d) > np.linalg.norm(best[2]):
-                best = (axis, a, d)
-        axis, start, d = best
-        direction = d / np.linalg.norm(d)
-        drag(page, start[0], start[1], direction[0] * 60, direction[1] * 60, steps=20)
-        # the target moved along that axis, and the arm's end-effector followed it
-        moved = server.wait(
-            lambda: (
-                np.linalg.norm(np.asarray(server.get("api/state")["targets"][side]["position"]) - p0) > 0.02
-                and server.get("api/state")
-            ),
-            what="the gizmo to move the target",
-        )
+        # grab one of the gizmo's arrows and drag along it, the longest on screen first: where an
+        # arrow's grab point falls on a rotation ring (which turns the target, not moves it), try
+        # the next, from where the target then is
+        moved = None
+        for attempt in range(3):
+            T = server.get("api/state")["targets"][side]
+            R, p0 = matrix_from_quat_wxyz(np.asarray(T["wxyz"])), np.asarray(T["position"])
+            arrows = []
+            for k in range(3):
+                a = _project(cam, p0 + R[:, k] * 0.16 * 0.9)  # near the tip, clear of the rings
+                b = _project(cam, p0 + R[:, k] * 0.16 * 1.0)
+                arrows.append((float(np.linalg.norm(np.subtract(b, a))), k, a, np.subtract(b, a)))
+            _, axis, start, d = sorted(arrows, reverse=True)[attempt]
+            direction = d / np.linalg.norm(d)
+            drag(page, start[0], start[1], direction[0] * 60, direction[1] * 60, steps=20)
+            # the target moved along that axis, and the arm's end-effector followed it
+            with contextlib.suppress(AssertionError):
+                moved = server.wait(
+                    lambda p0=p0: (
+                        np.linalg.norm(np.asarray(server.get("api/state")["targets"][side]["position"]) - p0)
+                        > 0.02
+                        and server.get("api/state")
+                    ),
+                    timeout=8,
+                    what="the gizmo to move the target",
+                )
+            if moved:
+                break
+        assert moved, "no arrow of the gizmo moved the target"
         p1 = np.asarray(moved["targets"][side]["position"])
         assert (p1 - p0) @ R[:, axis] > 0.02
         server.wait(
