@@ -59,6 +59,11 @@ class Grasp:
     # the fingers tilted down (deg) round the object's centre: an arm whose wrist bends little
     # (the real H1's) reaches a can on the table with its fingers pointing down a little
     pitch: float = 0.0
+    # can sorting: where the hand lets go of its object over the bin, from the bin's centre (m):
+    # toward the front (+x), toward the middle (the other hand's side), up. The default drops
+    # 4 cm over the walls, 4 cm toward the middle; an arm that reaches less (the real H1's) lets
+    # go nearer its shoulder, over the bin's near inner part
+    over_bin: tuple[float, float, float] = (0.02, 0.04, 0.22)
 
     def __post_init__(self) -> None:
         if self.style not in ("side", "behind", "inside"):
@@ -315,8 +320,9 @@ class CanSortingOperator(PlannedOperator):
         n_in = sum(1 for r in self.run.results[:-1] if r.kind == kind)
         spot = _SPOTS[n_in % len(_SPOTS)]
         # a short drop (cans stay in); the hand holds a can a little behind the planned point
-        # 4 cm over the walls, 4 cm from the bin's centre toward the middle (within easy reach)
-        over_bin = bin_c + np.array([0.02 + spot[0], spot[1] - s * 0.04, 0.22]) - off
+        # (over_bin: by default 4 cm over the walls, 4 cm from the bin's centre toward the middle)
+        ob = g.over_bin
+        over_bin = bin_c + np.array([ob[0] + spot[0], spot[1] - s * ob[1], ob[2]]) - off
         home = self._home[side]
         steps: list[_Step] = [
             (1.4, beside + np.array([0.0, 0.0, g.above]), R, 0.0, can),
