@@ -17,7 +17,6 @@ import trimesh
 
 from studio.frames import matrix_from_quat_wxyz, pose
 
-
 #: the faces the browser and the headset page draw of the meshes in a model, at most (about);
 #: MuJoCo's camera draws the model's own
 BROWSER_FACES = 25_000
