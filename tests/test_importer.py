@@ -383,3 +383,37 @@ def test_the_gr1s_joints_and_limits_are_its_urdfs():
         axis = np.array([float(x) for x in revolute[name].find("axis").get("xyz").split()])  # type: ignore[union-attr]
         # a URDF's axis is in its joint's frame, which is the child link's: MuJoCo's body frame
         np.testing.assert_allclose(m.jnt_axis[j.id], axis, atol=1e-9, err_msg=name)
+
+
+H1_URDF = (
+    Path(__file__).resolve().parents[2] / "shared" / "assets" / "h1_inspire" / "urdf" / "h1_inspire.urdf"
+)
+
+
+def test_the_h1s_joints_and_limits_are_its_urdfs():
+    """robots/h1_inspire keeps the Open-TeleVision H1's arm and Inspire hand joints with the URDF's
+    names, axes and limits, its mimic joints as the URDF's multipliers; the neck is authored."""
+    if not H1_URDF.exists():
+        pytest.skip(f"the H1's source is not here ({H1_URDF})")
+    import xml.etree.ElementTree as ET
+
+    urdf = ET.parse(H1_URDF).getroot()
+    revolute = {j.get("name"): j for j in urdf.findall("joint") if j.get("type") == "revolute"}
+    spec = load_robot("h1_inspire")
+    m = mujoco.MjModel.from_xml_path(str(spec.xml_path))
+    names = {m.joint(i).name for i in range(m.njnt)}
+    assert names - set(revolute) == {"neck_yaw_joint", "neck_pitch_joint"}
+    assert all(
+        ("hip" in n or "knee" in n or "ankle" in n or n == "torso_joint") for n in set(revolute) - names
+    )
+    for name in names & set(revolute):
+        j, lim = m.joint(name), revolute[name].find("limit")
+        assert lim is not None
+        assert tuple(m.jnt_range[j.id]) == (float(lim.get("lower")), float(lim.get("upper"))), name
+        axis = np.array([float(x) for x in revolute[name].find("axis").get("xyz").split()])  # type: ignore[union-attr]
+        np.testing.assert_allclose(m.jnt_axis[j.id], axis, atol=1e-9, err_msg=name)
+    coupling = {c.joint: (c.source, c.ratio) for c in spec.couplings()}
+    for name, j in revolute.items():
+        mimic = j.find("mimic")
+        if mimic is not None:
+            assert coupling[name] == (mimic.get("joint"), float(mimic.get("multiplier"))), name
