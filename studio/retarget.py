@@ -136,12 +136,13 @@ class HandRetargeter:
         m, d = self.model, self.data
         if jac:
             pin.computeJointJacobians(m, d, qf)  # also places the joints
-            pin.updateFramePlacements(m, d)
         else:
-            pin.framesForwardKinematics(m, d, qf)
-        oMf, p = d.oMf, self._p
+            pin.forwardKinematics(m, d, qf)
+        p = self._p
+        # only the frames the vectors use: a real robot's model holds a frame for every link and
+        # site of the whole body, and placing them all cost a third of a gripper's solve
         for i, f in self._moving:
-            p[i] = oMf[f].translation
+            p[i] = pin.updateFramePlacement(m, d, f).translation
         f = self._S @ p
         if not jac:
             return f, None
