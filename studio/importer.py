@@ -534,10 +534,6 @@ def _parse_site(item: str) -> tuple[str, str, tuple[float, ...], tuple[float, ..
     return name, body, pos, quat
 
 
-def _children(body: mujoco.MjsBody) -> list[mujoco.MjsBody]:
-    return list(body.bodies)
-
-
 def _frames_to_sites(spec: mujoco.MjSpec) -> list[str]:
     """Links with nothing in them become sites on their parents (fingertip frames)."""
     out = []
@@ -548,7 +544,7 @@ def _frames_to_sites(spec: mujoco.MjSpec) -> list[str]:
         if (
             list(b.geoms)
             or list(b.joints)
-            or _children(b)
+            or list(b.bodies)
             or list(b.sites)
             or list(b.cameras)
             or b.mass > 1e-6

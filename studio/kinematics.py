@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-import mujoco
 import numpy as np
 import pinocchio as pin
 
@@ -21,22 +20,16 @@ def full_model(spec: RobotSpec) -> pin.Model:
 
     Pinocchio (4.1) misplaces a site under joint-less bodies (it skips their offsets: a site on
     a torso welded above a pelvis, or on a hand fixed to a wrist link), so every site's frame is
-    set from MuJoCo's pose of it at the zero configuration, relative to its parent joint.
+    set from MuJoCo's pose of it at the zero configuration (``spec.site_poses``, taken when the
+    robot loaded), relative to its parent joint.
     """
     model = pin.buildModelFromMJCF(str(spec.xml_path))
-    m = mujoco.MjModel.from_xml_path(str(spec.xml_path))
-    d = mujoco.MjData(m)
-    mujoco.mj_kinematics(m, d)
     data = model.createData()
-    q = configuration(model, {m.joint(i).name: float(d.qpos[m.jnt_qposadr[i]]) for i in range(m.njnt)})
-    pin.forwardKinematics(model, data, q)
-    for i in range(m.nsite):
-        name = m.site(i).name
-        if not model.existFrame(name):
-            continue
-        f = model.frames[model.getFrameId(name)]
-        T_world_site = pin.SE3(d.site_xmat[i].reshape(3, 3).copy(), d.site_xpos[i].copy())
-        f.placement = data.oMi[f.parentJoint].inverse() * T_world_site
+    pin.forwardKinematics(model, data, configuration(model, spec.qpos0))
+    for name, T in spec.site_poses.items():
+        if model.existFrame(name):
+            f = model.frames[model.getFrameId(name)]
+            f.placement = data.oMi[f.parentJoint].inverse() * pin.SE3(T[:3, :3].copy(), T[:3, 3].copy())
     return model
 
 

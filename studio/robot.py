@@ -163,6 +163,10 @@ class RobotSpec:
     shoulders: np.ndarray = field(default_factory=lambda: np.zeros((2, 3)), repr=False)
     #: how far each hand reaches beyond its end-effector site (m, left, right): its farthest site
     hand_length: tuple[float, float] = (0.0, 0.0)
+    #: every site's world pose (4, 4) and every joint's position at MuJoCo's zero configuration
+    #: (qpos0), for the Pinocchio model's site frames (studio.kinematics.full_model)
+    site_poses: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+    qpos0: dict[str, float] = field(default_factory=dict, repr=False)
 
     @property
     def nu(self) -> int:
@@ -513,8 +517,16 @@ def _build(data: dict[str, Any], root: Path, xml: Path, model: mujoco.MjModel) -
 
 
 def _reach(model: mujoco.MjModel, arms: list[ArmSpec], home: np.ndarray, action: list[str]) -> dict[str, Any]:
-    """Shoulder positions and height, and each arm's reach, from the model (seeded sampling)."""
+    """Shoulder positions and height, each arm's reach (seeded sampling), and the sites' poses at
+    the zero configuration, from the model."""
     d = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, d)
+    site_poses = {}
+    for i in range(model.nsite):
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = d.site_xmat[i].reshape(3, 3), d.site_xpos[i]
+        site_poses[model.site(i).name] = T
+    qpos0 = {model.joint(i).name: float(d.qpos[model.jnt_qposadr[i]]) for i in range(model.njnt)}
     for n, v in zip(action, home, strict=True):
         d.qpos[model.jnt_qposadr[model.joint(n).id]] = v
     mujoco.mj_kinematics(model, d)
@@ -543,6 +555,8 @@ def _reach(model: mujoco.MjModel, arms: list[ArmSpec], home: np.ndarray, action:
         "shoulder_height": float(shoulders[:, 2].mean()),
         "reach": (reach[0], reach[1]),
         "hand_length": (hand[0], hand[1]),
+        "site_poses": site_poses,
+        "qpos0": qpos0,
     }
 
 
