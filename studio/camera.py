@@ -9,6 +9,8 @@ slot: a slow consumer skips frames instead of queueing them.
 from __future__ import annotations
 
 import contextlib
+import copy
+import math
 import multiprocessing
 import os
 import threading
@@ -45,7 +47,14 @@ class StereoFrame:
 
 
 class StereoRenderer:
-    """Renders the two eye cameras of a compiled model. Create and use it on one thread."""
+    """Renders the two eye cameras of a compiled model. Create and use it on one thread.
+
+    Geoms wholly outside both eyes' view (their bounding spheres outside the frustum) are left
+    out before drawing: on a CPU renderer the cost is the triangles, and a head camera looking
+    at the table sees well under half of a real robot's meshes (its legs, shoulders and back lie
+    outside). The images are the same as drawing everything. The renderer keeps its own copy of
+    the model, whose geom groups it changes for that.
+    """
 
     def __init__(
         self,
@@ -56,13 +65,17 @@ class StereoRenderer:
         shadows: bool = False,
         reflections: bool = False,
     ) -> None:
-        self.model = model
+        self.model = model = copy.copy(model)  # its geom groups change with what the eyes see
         self.data = mujoco.MjData(model)
         self.width, self.height = width, height
         self._renderer = mujoco.Renderer(model, height=height, width=width)
         self._cams = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, eye_camera_name(e)) for e in EYES]
         if min(self._cams) < 0:
             raise ValueError("model has no left_eye/right_eye cameras; compose it with studio.sim.build_spec")
+        self._groups = model.geom_group.copy()
+        # a bounded geom may be culled; planes (rbound 0) and geoms already hidden stay as they are
+        self._cullable = (model.geom_rbound > 0) & (self._groups < 3)
+        self._tan = np.array([_half_fov_tan(model, c, width, height) for c in self._cams])
         self._flags = {
             mujoco.mjtRndFlag.mjRND_SHADOW: shadows,
             mujoco.mjtRndFlag.mjRND_REFLECTION: reflections,
@@ -79,6 +92,7 @@ class StereoRenderer:
         if self.model.nflex:
             mujoco.mj_flex(self.model, self.data)  # a cloth's vertices (else drawn nowhere)
         mujoco.mj_camlight(self.model, self.data)
+        self._cull()
         for k, cam in enumerate(self._cams):
             self._renderer.update_scene(self.data, camera=cam, scene_option=self._option)
             for flag, on in self._flags.items():
@@ -86,8 +100,34 @@ class StereoRenderer:
             self._renderer.render(out=self._out[k])
         return self._out.copy()
 
+    def _cull(self) -> None:
+        """Hide (group 3, not drawn) every geom outside both eyes' frusta, show the rest."""
+        m, d = self.model, self.data
+        r = m.geom_rbound
+        seen = np.zeros(m.ngeom, dtype=bool)
+        for cam, (tx, ty) in zip(self._cams, self._tan, strict=True):
+            rel = (d.geom_xpos - d.cam_xpos[cam]) @ d.cam_xmat[cam].reshape(3, 3)  # x right, y up, -z ahead
+            z = -rel[:, 2]
+            seen |= (
+                (z + r > 0)
+                & (np.abs(rel[:, 0]) - r * math.hypot(1.0, tx) < z * tx)
+                & (np.abs(rel[:, 1]) - r * math.hypot(1.0, ty) < z * ty)
+            )
+        m.geom_group[:] = np.where(self._cullable & ~seen, 3, self._groups)
+
     def close(self) -> None:
         self._renderer.close()
+
+
+def _half_fov_tan(model: mujoco.MjModel, cam: int, width: int, height: int) -> tuple[float, float]:
+    """tan of a camera's half field of view (horizontal, vertical) as MuJoCo draws it at this
+    image size: from its sensor and focal length where it has them, else from fovy and the
+    image's aspect."""
+    sensor, intr = model.cam_sensorsize[cam], model.cam_intrinsic[cam]
+    if sensor[0] > 0 and sensor[1] > 0 and intr[0] > 0 and intr[1] > 0:
+        return float(sensor[0] / 2 / intr[0]), float(sensor[1] / 2 / intr[1])
+    ty = math.tan(math.radians(float(model.cam_fovy[cam])) / 2)
+    return ty * width / height, ty
 
 
 #: Test marker colours (RGB): a square in the top-left corner of each eye's image.

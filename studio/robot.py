@@ -569,13 +569,19 @@ def _descends(model: mujoco.MjModel, body: int, root: int) -> bool:
 
 
 def _tasks(table: Any, where: str) -> dict[str, dict[str, Any]]:
-    """``[tasks.<name>]``: per task, ``objects`` (a positive count) and ``grasp`` (a table)."""
+    """``[tasks.<name>]``: per task, ``objects`` (a positive count), ``grasp`` (a table) and
+    ``closer`` (m: how much nearer the scene's work the robot stands)."""
     if not isinstance(table, dict):
         raise RobotSpecError(f"{where}: [tasks] must be a table of tasks")
     out: dict[str, dict[str, Any]] = {}
     for name, t in table.items():
-        if not isinstance(t, dict) or set(t) - {"objects", "grasp"}:
-            raise RobotSpecError(f"{where}: [tasks.{name}] takes objects and grasp")
+        if not isinstance(t, dict) or set(t) - {"objects", "grasp", "closer"}:
+            raise RobotSpecError(f"{where}: [tasks.{name}] takes objects, grasp and closer")
+        closer = t.get("closer", 0.0)
+        if not isinstance(closer, int | float) or isinstance(closer, bool) or not -0.2 <= closer <= 0.2:
+            raise RobotSpecError(
+                f"{where}: [tasks.{name}] closer must be a number of metres within -0.2..0.2"
+            )
         if "objects" in t and (not isinstance(t["objects"], int) or t["objects"] < 1):
             raise RobotSpecError(f"{where}: [tasks.{name}] objects must be a positive integer")
         if "grasp" in t and not isinstance(t["grasp"], dict):

@@ -64,6 +64,9 @@ class Grasp:
     # the spots' spread): a short arm drops them along the near wall
     drop: tuple[float, float, float] = (0.02, 0.04, 0.22)
     spread: tuple[float, float] = (1.0, 1.0)
+    # how long the hand takes to carry a can from where it lifted it to over the bin (s): an arm
+    # swung fast across the body shakes a can out of a hand that holds it by the fingers
+    carry: float = 1.6
 
     def __post_init__(self) -> None:
         if self.style not in ("side", "behind", "inside"):
@@ -221,7 +224,7 @@ class PlannedOperator:
         self._targets = self._home.copy()
         self._curls = np.zeros(2)
         #: where the operator looks between objects: over the middle of the (raised) table
-        self._rest_look = np.array([0.5, 0.0, 0.9 + self.run.lift])
+        self._rest_look = np.array([0.5, 0.0, 0.9]) + self.run.shift
         self._look = self._rest_look
 
     def _plan_part(self, t: float, part: int) -> list[_Phase]:
@@ -329,7 +332,7 @@ class CanSortingOperator(PlannedOperator):
             (0.7, hold, R, 0.0, can),
             (0.8, hold, R, g.closure, can),
             (0.9, lift, R, g.closure, can),
-            (1.6, over_bin, R, g.closure, bin_c),
+            (g.carry, over_bin, R, g.closure, bin_c),
             (0.7, over_bin, R, 0.0, bin_c),
             (0.6, over_bin + np.array([0.0, 0.0, 0.12]), R, 0.0, bin_c),  # up and out before going back
             # back at that height, clear of cans left high in the bin, then down to the rest pose
@@ -381,7 +384,7 @@ class UnloadingOperator(PlannedOperator):
         C = g.closure
         if part == 0:  # take it out and carry it, turning palm up, to the hand-over point
             hold = tube + take
-            point = np.asarray(g.point) + np.array([0.0, 0.0, self.run.lift])
+            point = np.asarray(g.point) + self.run.shift
             # where the tube will lie: turned with the hand, from its free end inward
             turn = up_R @ R[give].T
             at_point = point + turn @ take

@@ -90,8 +90,10 @@ def build_spec(robot: RobotSpec, scene: str | Path | None = DEFAULT_SCENE) -> mu
         spec.option.timestep = 0.002
         spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
         spec.worldbody.add_light(pos=[0.5, -0.5, 2.5], dir=[-0.2, 0.2, -1], castshadow=False)
+        task = ""
     else:
         path = scene_path(scene)
+        task = path.parent.name  # a scene's folder holds its task
         try:
             spec = mujoco.MjSpec.from_file(str(path))
         except ValueError as e:
@@ -101,10 +103,11 @@ def build_spec(robot: RobotSpec, scene: str | Path | None = DEFAULT_SCENE) -> mu
     spec.visual.global_.offwidth = max(spec.visual.global_.offwidth, robot.camera.width)
     spec.visual.global_.offheight = max(spec.visual.global_.offheight, robot.camera.height)
 
-    lift = work_lift(robot, spec)
-    if lift:
-        _lift_work(spec, lift)
-    spec.add_numeric(name=LIFT_NUMERIC, data=[lift])  # what the tasks read back (MujocoBackend.work_lift)
+    shift = work_shift(robot, spec, task)
+    if shift.any():
+        _move_work(spec, shift)
+    # what the tasks read back (MujocoBackend.work_shift)
+    spec.add_numeric(name=SHIFT_NUMERIC, data=shift.tolist())
 
     rspec = mujoco.MjSpec.from_file(str(robot.xml_path))
     root = rspec.worldbody.first_body()
@@ -163,7 +166,7 @@ def build_spec(robot: RobotSpec, scene: str | Path | None = DEFAULT_SCENE) -> mu
 #: data="H LO HI"/></custom>``: the work's height (a table top, m) and how far above it (m) a
 #: robot's shoulders may be for the scene's tasks (the band its scripted operators were made in)
 WORK_NUMERIC = "studio_work"
-LIFT_NUMERIC = "studio_work_lift"
+SHIFT_NUMERIC = "studio_work_shift"
 
 
 def scene_work(spec: mujoco.MjSpec) -> tuple[float, float, float] | None:
@@ -188,9 +191,18 @@ def work_lift(robot: RobotSpec, spec: mujoco.MjSpec) -> float:
     return round(above - hi if above > hi else (above - lo if above < lo else 0.0), 4)
 
 
-def _lift_work(spec: mujoco.MjSpec, lift: float) -> None:
-    """Raise every body of the scene by ``lift`` (the floor and lights stay); a body's upright box
-    or cylinder that stood on the floor (a table leg) grows to reach it still."""
+def work_shift(robot: RobotSpec, spec: mujoco.MjSpec, task: str) -> np.ndarray:
+    """How far the scene's work moves for the robot (m, world): up or down by :func:`work_lift`,
+    and toward the robot by its ``[tasks.<task>] closer`` (a robot with a short reach or a stiff
+    wrist stands nearer the table, as it would in a lab)."""
+    closer = float(robot.tasks.get(task, {}).get("closer", 0.0))
+    return np.array([-closer, 0.0, work_lift(robot, spec)])
+
+
+def _move_work(spec: mujoco.MjSpec, shift: np.ndarray) -> None:
+    """Move every body of the scene by ``shift`` (the floor and lights stay); a body's upright box
+    or cylinder that stood on the floor (a table leg) grows or shrinks to reach it still."""
+    lift = float(shift[2])
     for body in spec.worldbody.bodies:
         fixed = not any(j.type == mujoco.mjtJoint.mjJNT_FREE for j in body.joints)
         upright = np.allclose(body.quat, [1, 0, 0, 0])
@@ -204,7 +216,7 @@ def _lift_work(spec: mujoco.MjSpec, lift: float) -> None:
                 size[k] = half + lift / 2
                 g.size = size
                 g.pos = np.array(g.pos) + np.array([0.0, 0.0, -lift / 2])
-        body.pos = np.array(body.pos) + np.array([0.0, 0.0, lift])
+        body.pos = np.array(body.pos) + shift
 
 
 @contextlib.contextmanager
@@ -254,8 +266,10 @@ class MujocoBackend:
         self.spec = spec
         self.scene = scene
         self.model = compile_model(spec, scene)
-        #: how far the scene's work was raised for this robot (m; sim.work_lift)
-        self.work_lift = float(self.model.numeric(LIFT_NUMERIC).data[0])
+        #: how far the scene's work was moved for this robot (m, world; sim.work_shift)
+        self.work_shift = np.array(self.model.numeric(SHIFT_NUMERIC).data, dtype=float)
+        #: how far it was raised for this robot's shoulders (m; sim.work_lift)
+        self.work_lift = float(self.work_shift[2])
         self.data = mujoco.MjData(self.model)
         self.lock = threading.RLock()
         self._qadr = np.array([self.model.jnt_qposadr[self.model.joint(n).id] for n in spec.action_names])

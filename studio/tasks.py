@@ -291,6 +291,13 @@ def _check(c: dict[str, Any]) -> ClothCheck:
     return ClothCheck(**kw)
 
 
+def _moved(check: ClothCheck, shift: np.ndarray) -> ClothCheck:
+    """A cloth check whose table edge moved with the scene's work."""
+    if check.edge is None:
+        return check
+    return replace(check, edge=(check.edge[0] + float(shift[0]), check.edge[1] + float(shift[1])))
+
+
 @dataclass
 class ObjectResult:
     """One object's outcome. stages: stage -> succeeded."""
@@ -306,11 +313,15 @@ class TaskRun:
     """One episode of a task on a MuJoCo backend (call from the thread that steps it)."""
 
     def __init__(self, spec: TaskSpec, backend: MujocoBackend, objects: int | None = None) -> None:
-        # the task as placed for this robot: where objects appear rises with the scene's work
-        #: how far the scene's work was raised for this robot's shoulders (m; studio.sim.work_lift)
-        self.lift = backend.work_lift
+        # the task as placed for this robot: where objects appear moves with the scene's work
+        #: how far the scene's work was moved for this robot (m, world; studio.sim.work_shift)
+        self.shift = backend.work_shift.copy()
+        #: how far it was raised for this robot's shoulders (m; studio.sim.work_lift)
+        self.lift = float(self.shift[2])
+        dx = 0.0 if spec.cloth is not None else float(self.shift[0])  # a cloth's range is its own shift
         (x0, x1), (y0, y1), z = spec.spawn
-        spec = replace(spec, spawn=((x0, x1), (y0, y1), z + self.lift))
+        spec = replace(spec, spawn=((x0 + dx, x1 + dx), (y0, y1), z + self.lift))
+        spec = replace(spec, checks={s: _moved(c, self.shift) for s, c in spec.checks.items()})
         self.spec, self.backend = spec, backend
         self.n_objects = spec.objects(backend.spec) if objects is None else objects
         m = backend.model

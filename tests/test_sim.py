@@ -93,3 +93,27 @@ def test_drawn_only_geoms_stay_out_of_collisions(tmp_path: Path):
     drawn = model.geom("drawn").id
     assert (model.geom_contype[drawn], model.geom_conaffinity[drawn]) == (0, 0)
     assert all((model.geom_contype[i], model.geom_conaffinity[i]) == (2, 0) for i in robot if i != drawn)
+
+
+@pytest.mark.parametrize("robot", ["h1_inspire", "gr1_gripper"])
+def test_the_camera_leaves_out_what_its_eyes_cannot_see_and_draws_the_same(robot: str):
+    """Geoms outside both eyes' frusta are not drawn (a real robot's legs and back: most of its
+    triangles), and the pair is pixel for pixel what drawing everything gives; the simulator's
+    model is not changed."""
+    backend = MujocoBackend(load_robot(robot), "can_sorting")
+    m, d = backend.model, backend.data
+    mujoco.mj_forward(m, d)
+    before = m.geom_group.copy()
+    r = StereoRenderer(m, 160, 120)
+    culled = r.render(d.qpos.copy())
+    hidden = r.model.geom_group != before
+    assert hidden.sum() >= 10 and (m.geom_group == before).all()
+    legs = [
+        g
+        for g in range(m.ngeom)
+        if any(k in m.body(m.geom_bodyid[g]).name for k in ("knee", "shank")) and before[g] < 3
+    ]
+    assert legs and hidden[legs].all()
+    r._cull = lambda: None  # type: ignore[method-assign]  # draw everything
+    r.model.geom_group[:] = before
+    assert np.array_equal(r.render(d.qpos.copy()), culled)

@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import shutil
+from dataclasses import replace
 from pathlib import Path
 
 import mujoco
 import numpy as np
 import pytest
 
-from studio.robot import RobotSpec, load_robot
+from studio.robot import RobotSpec, RobotSpecError, load_robot
 from studio.sim import MujocoBackend
 from studio.tasks import TaskError, TaskRun, list_tasks, load_task
 from tests.conftest import edited_task
@@ -452,3 +454,28 @@ def test_a_tall_robot_gets_the_work_raised_to_its_shoulders():
     assert run.spec.spawn[2] == pytest.approx(task.spawn[2] + run.lift)
     for name in ("h1_standin", "gr1_gripper"):
         assert MujocoBackend(load_robot(name), task.scene).work_lift == 0.0
+
+
+def test_a_robot_that_stands_closer_gets_the_work_moved_toward_it(tmp_path):
+    """``[tasks.<task>] closer`` moves the scene's work (table, bins, where cans appear) toward
+    the robot by that much, for that task only; a value out of range is refused, naming it."""
+    task = load_task("can_sorting")
+    base = load_robot("h1_standin")
+    near = replace(base, tasks={"can_sorting": {"closer": 0.04}})
+    far_run, near_run = (TaskRun(task, MujocoBackend(r, task.scene)) for r in (base, near))
+    assert near_run.shift[0] == pytest.approx(-0.04) and far_run.shift[0] == 0.0
+    for r in (far_run, near_run):
+        mujoco.mj_forward(r.backend.model, r.backend.data)
+    for name in ("table", "bin_left", "bin_right"):
+        moved = near_run.backend.data.body(name).xpos - far_run.backend.data.body(name).xpos
+        assert moved == pytest.approx([-0.04, 0.0, 0.0], abs=1e-9)
+    (x0, x1), _, _ = near_run.spec.spawn
+    assert (x0, x1) == pytest.approx((task.spawn[0][0] - 0.04, task.spawn[0][1] - 0.04))
+    other = load_task("unloading")
+    assert MujocoBackend(near, other.scene).work_shift[0] == 0.0  # another task: where it was
+    src = (Path(base.xml_path).parent / "robot.toml").read_text()
+    folder = tmp_path / "r"
+    shutil.copytree(Path(base.xml_path).parent, folder)
+    (folder / "robot.toml").write_text(src + "\n[tasks.can_sorting]\ncloser = 0.5\n")
+    with pytest.raises(RobotSpecError, match=r"\[tasks.can_sorting\] closer must be"):
+        load_robot(str(folder))
