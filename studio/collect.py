@@ -36,6 +36,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 import numpy as np
+from tqdm import tqdm
 
 from studio.dataset import LeRobotDataset, studio_features
 from studio.errors import StudioError
@@ -143,42 +144,6 @@ def _summary(results: list[ObjectResult], stages: tuple[str, ...]) -> str:
     return " ".join(f"{s} {sum(r.stages[s] for r in results)}/{n}" for s in stages)
 
 
-def _clock(s: float) -> str:
-    s = max(0, round(s))
-    return f"{s // 3600}:{s // 60 % 60:02d}:{s % 60:02d}" if s >= 3600 else f"{s // 60}:{s % 60:02d}"
-
-
-class _Progress:
-    """A one-line progress bar on a terminal (carriage return), one line per update elsewhere."""
-
-    def __init__(self, out: TextIO | None, total: int, first: int) -> None:
-        self.out, self.total, self.first = out, total, first
-        self.t0 = time.perf_counter()
-        self.tty = bool(out is not None and out.isatty())
-
-    def update(self, done: int, note: str = "") -> None:
-        if self.out is None:
-            return
-        elapsed = time.perf_counter() - self.t0
-        ran = done - self.first
-        eta = elapsed / ran * (self.total - done) if ran > 0 else float("nan")
-        width = 24
-        fill = round(width * done / self.total)
-        bar = "#" * fill + "-" * (width - fill)
-        eta_s = _clock(eta) if ran > 0 else "?"
-        line = f"[{bar}] {done}/{self.total} episodes  elapsed {_clock(elapsed)}  ETA {eta_s}  {note}"
-        if self.tty:
-            self.out.write("\r" + line.ljust(110))
-        else:
-            self.out.write(line + "\n")
-        self.out.flush()
-
-    def close(self) -> None:
-        if self.out is not None and self.tty:
-            self.out.write("\n")
-            self.out.flush()
-
-
 def _studio_info(ds: LeRobotDataset) -> dict[str, Any]:
     meta = ds.info.get("studio")
     if not isinstance(meta, dict):
@@ -271,13 +236,20 @@ def collect(config: CollectConfig, progress: TextIO | None = sys.stderr) -> list
         end_gesture=True,
         model=backend.model,
     )
-    bar = _Progress(progress, config.episodes, first)
     if progress is not None and first:
         print(
             f"{root}: {first} episodes there, continuing with episode {first} (seed {config.seed + first})",
             file=progress,
         )
-    bar.update(first, "starting")
+    bar = tqdm(
+        total=config.episodes,
+        initial=first,
+        file=progress,
+        disable=progress is None,
+        desc="collect",
+        unit="episode",
+        dynamic_ncols=True,
+    )
     out: list[CollectedEpisode] = []
     try:
         for i in range(first, config.episodes):
@@ -288,7 +260,8 @@ def collect(config: CollectConfig, progress: TextIO | None = sys.stderr) -> list
                 raise CollectError(recorder.status.error)
             e = out[-1]
             note = f"last: seed {e.seed} {_summary(e.objects, task.stages)}, saving {recorder.status.saving}"
-            bar.update(i + 1, note)
+            bar.set_postfix_str(note, refresh=False)
+            bar.update(1)
         recorder.wait_saved(timeout=3600)
         if recorder.status.error:
             raise CollectError(recorder.status.error)

@@ -14,15 +14,16 @@ from __future__ import annotations
 
 import json
 import sys
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any, TextIO
 
-import cv2
 import numpy as np
+from tqdm import tqdm
 
 from studio.errors import StudioError
 from studio.evaluate import run_episode
+from studio.plots import save_heatmap
 from studio.robot import load_robot
 from studio.tasks import TaskSpec, load_task
 
@@ -84,20 +85,32 @@ def heatmap(
     spec = load_task(task)
     robot_spec = load_robot(robot)  # a name or a folder
     spec.check_robot(robot_spec)  # a robot whose hands the task can use
+    # the cells where the objects appear for this robot (m, world): a robot that stands nearer
+    # the work has it, the spawn area included, moved toward it
+    (x0, x1), ys, z = spec.spawn
+    dx = -robot_spec.closer(spec.name)
+    spec = replace(spec, spawn=((x0 + dx, x1 + dx), ys, z))
     name = robot_spec.name
     xe, ye = cell_edges(spec, cells)
     done = []
-    for i, t in enumerate(trials(spec, cells, per_cell, seed)):
+    bar = tqdm(
+        trials(spec, cells, per_cell, seed),
+        file=progress,
+        disable=progress is None,
+        desc="heatmap",
+        unit="trial",
+        dynamic_ncols=True,
+    )
+    for i, t in enumerate(bar):
         o = run_episode(task, robot, t.seed, layout=[(t.kind, t.x, t.y)])
         stages = o.objects[0].stages
         done.append({**asdict(t), **stages})
         if progress is not None:
-            print(
+            bar.write(
                 f"trial {i + 1}/{cells * cells * per_cell}: cell ({t.row}, {t.col}) {t.kind} at "
                 f"({100 * t.x:.1f}, {100 * t.y:.1f}) cm: "
                 + ", ".join(f"{s} {'yes' if v else 'no'}" for s, v in stages.items()),
                 file=progress,
-                flush=True,
             )
     rates = [
         [float(np.mean([d["pick"] for d in done if d["row"] == r and d["col"] == c])) for c in range(cells)]
@@ -121,8 +134,7 @@ def heatmap(
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         (out / "heatmap.json").write_text(json.dumps(result, indent=2))
-        if not cv2.imwrite(str(out / "heatmap.png"), draw(result)):
-            raise StudioError(f"could not write {out / 'heatmap.png'}")
+        save_heatmap(result, out / "heatmap.png")
     return result
 
 
@@ -140,63 +152,3 @@ def format_heatmap(result: dict[str, Any]) -> str:
         + (f", place {100 * result['place']:.0f} %)" if result["place"] is not None else ")")
     )
     return "\n".join(lines)
-
-
-def _colour(rate: float) -> tuple[int, int, int]:
-    """Red (0) through yellow (0.5) to green (1), BGR."""
-    a = min(1.0, max(0.0, rate))
-    r = 220 if a < 0.5 else round(220 * (1 - a) * 2)
-    g = round(200 * a * 2) if a < 0.5 else 200
-    return (60, g, r)
-
-
-def _text(img: np.ndarray, s: str, centre: tuple[int, int], scale: float, thick: int = 1) -> None:
-    font = cv2.FONT_HERSHEY_SIMPLEX
-    (w, h), _ = cv2.getTextSize(s, font, scale, thick)
-    cv2.putText(
-        img, s, (centre[0] - w // 2, centre[1] + h // 2), font, scale, (20, 20, 20), thick, cv2.LINE_AA
-    )
-
-
-def draw(result: dict[str, Any], cell_px: int = 110) -> np.ndarray:
-    """The heatmap as a BGR image: top view, robot forward (+x) up, its left (+y) to the left."""
-    n = result["cells"]
-    xe, ye = result["x_edges_m"], result["y_edges_m"]
-    left, top, right, bottom = 110, 70, 130, 90
-    W, H = left + n * cell_px + right, top + n * cell_px + bottom
-    img = np.full((H, W, 3), 255, np.uint8)
-    per = result["trials_per_cell"]
-    for r in range(n):
-        for c in range(n):
-            rate = result["rates"][r][c]
-            x0 = left + (n - 1 - c) * cell_px  # large y (the robot's left) on the left
-            y0 = top + (n - 1 - r) * cell_px  # large x (forward) at the top
-            cv2.rectangle(img, (x0, y0), (x0 + cell_px, y0 + cell_px), _colour(rate), -1)
-            cv2.rectangle(img, (x0, y0), (x0 + cell_px, y0 + cell_px), (90, 90, 90), 1)
-            _text(img, f"{100 * rate:.0f}%", (x0 + cell_px // 2, y0 + cell_px // 2 - 8), 0.8, 2)
-            _text(img, f"{round(rate * per)}/{per}", (x0 + cell_px // 2, y0 + cell_px // 2 + 22), 0.5)
-    # axes: x (forward) along the left side, y (left) along the bottom, in cm
-    for r in range(n + 1):
-        yy = top + (n - r) * cell_px
-        cv2.line(img, (left - 6, yy), (left, yy), (0, 0, 0), 1)
-        _text(img, f"{100 * xe[r]:.0f}", (left - 26, yy), 0.5)
-    for c in range(n + 1):
-        xx = left + (n - c) * cell_px
-        cv2.line(img, (xx, top + n * cell_px), (xx, top + n * cell_px + 6), (0, 0, 0), 1)
-        _text(img, f"{100 * ye[c]:+.0f}" if ye[c] else "0", (xx, top + n * cell_px + 20), 0.5)
-    _text(img, "y (cm, robot's left +)", (left + n * cell_px // 2, top + n * cell_px + 48), 0.55)
-    label = np.full((24, n * cell_px, 3), 255, np.uint8)
-    _text(label, "x (cm, forward from the robot)", (n * cell_px // 2, 12), 0.55)
-    img[top : top + n * cell_px, 18:42] = np.rot90(label)  # the x label reads bottom to top
-    # the robot's forward direction, beside the grid
-    ax = left + n * cell_px + 65
-    cv2.arrowedLine(
-        img, (ax, top + n * cell_px - 10), (ax, top + 30), (0, 0, 0), 2, cv2.LINE_AA, tipLength=0.08
-    )
-    _text(img, "forward", (ax, top + 12), 0.5)
-    _text(img, "robot", (ax, top + n * cell_px + 12), 0.5)
-    _text(img, "(x = 0)", (ax, top + n * cell_px + 32), 0.45)
-    title = f"{result['task']} on {result['robot']}: pick success ({per} trials a cell)"
-    _text(img, title, (W // 2, 24), 0.6, 1)
-    _text(img, f"overall pick {100 * result['pick']:.0f} %, seed {result['seed']}", (W // 2, 48), 0.5)
-    return img

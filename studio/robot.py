@@ -189,6 +189,11 @@ class RobotSpec:
             q[c.joint] = c.ratio * q[c.source] + c.offset
         return q
 
+    def closer(self, task: str) -> float:
+        """How much nearer task ``task``'s work this robot stands than the scene places it (m;
+        ``[tasks.<task>] closer``)."""
+        return float(self.tasks.get(task, {}).get("closer", 0.0))
+
     def arm(self, side: Side) -> ArmSpec:
         return self.arms[SIDES.index(side)]
 

@@ -195,8 +195,7 @@ def work_shift(robot: RobotSpec, spec: mujoco.MjSpec, task: str) -> np.ndarray:
     """How far the scene's work moves for the robot (m, world): up or down by :func:`work_lift`,
     and toward the robot by its ``[tasks.<task>] closer`` (a robot with a short reach or a stiff
     wrist stands nearer the table, as it would in a lab)."""
-    closer = float(robot.tasks.get(task, {}).get("closer", 0.0))
-    return np.array([-closer, 0.0, work_lift(robot, spec)])
+    return np.array([-robot.closer(task), 0.0, work_lift(robot, spec)])
 
 
 def _move_work(spec: mujoco.MjSpec, shift: np.ndarray) -> None:

@@ -15,7 +15,8 @@ from studio.collect import CollectConfig, CollectError, ReplayCheck, collect, ou
 from studio.dataset import DATA_PATH, LeRobotDataset
 from studio.errors import RobotSpecError
 from studio.evaluate import evaluate, run_episode
-from studio.heatmap import cell_edges, draw, heatmap, trials
+from studio.heatmap import cell_edges, heatmap, trials
+from studio.plots import heatmap_grid, save_heatmap
 from studio.tasks import ObjectResult, TaskError, load_task
 
 H1 = "h1_standin"
@@ -143,14 +144,18 @@ def test_heatmap_runs_a_trial_through_the_stack_and_draws_it(tmp_path: Path):
     import cv2
 
     img = cv2.imread(str(tmp_path / "heatmap.png"))
-    assert img is not None and img.shape == draw(hm).shape
-    # colour follows the rate: a failed cell red, a good one green (BGR)
+    assert img is not None and img.shape[0] > 300 and img.shape[1] > 300
+    # drawn as the robot sees the table: far (large x) at the top, its left (large y) on the left
     two = {**hm, "cells": 2, "rates": [[0.0, 1.0], [1.0, 0.0]], "x_edges_m": [0.38, 0.44, 0.5]}
     two["y_edges_m"] = [-0.06, 0.0, 0.06]
-    im = draw(two, cell_px=100)
+    grid = heatmap_grid(two)
     # the cell of row 0 (near), col 1 (left) is drawn bottom-left, row 0 col 0 bottom-right
-    bottom_left, bottom_right = im[70 + 150, 110 + 10], im[70 + 150, 110 + 190]
-    assert bottom_left[1] > bottom_left[2] and bottom_right[2] > bottom_right[1]
+    assert grid[1, 0] == 1.0 and grid[1, 1] == 0.0 and grid[0, 0] == 0.0
+    save_heatmap(two, tmp_path / "two.png")
+    im = cv2.imread(str(tmp_path / "two.png"))
+    reddish = (im[..., 2].astype(int) - im[..., 1] > 80).mean()
+    greenish = (im[..., 1].astype(int) - im[..., 2] > 80).mean()
+    assert reddish > 0.05 and greenish > 0.05, "failed cells red, good ones green"
 
 
 def test_eval_and_collect_take_a_robot_folder_as_its_name(one_can: Path, tmp_path: Path):

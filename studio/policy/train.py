@@ -11,20 +11,20 @@ batches, gradients are averaged by DistributedDataParallel, and rank 0 writes th
 from __future__ import annotations
 
 import csv
-import math
 import os
 import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
-import cv2
 import numpy as np
 import torch
 import torch.distributed as dist
+from tqdm import tqdm
 
+from studio.plots import save_losses
 from studio.policy.act import ACT
 from studio.policy.augment import Augment
 from studio.policy.checkpoint import read_checkpoint, save_checkpoint
@@ -79,44 +79,6 @@ def _device(name: str) -> torch.device:
     return torch.device(name)
 
 
-def plot_losses(history: list[dict[str, float]], path: Path, size: tuple[int, int] = (480, 720)) -> None:
-    """The loss curve (log scale, total and L1) as a PNG, drawn with OpenCV."""
-    H, W = size
-    img = np.full((H, W, 3), 255, np.uint8)
-    if len(history) >= 2:
-        steps = np.array([h["step"] for h in history], float)
-        pad_l, pad_r, pad_t, pad_b = 70, 20, 30, 45
-        series = {"loss": (200, 60, 30), "l1": (40, 140, 40)}
-        vals = np.concatenate([[h[k] for h in history] for k in series])
-        vals = np.log10(np.clip(vals, 1e-6, None))
-        lo, hi = float(vals.min()), float(vals.max())
-        hi = hi if hi > lo else lo + 1
-
-        def xy(s: float, v: float) -> tuple[int, int]:
-            x = pad_l + (s - steps[0]) / max(steps[-1] - steps[0], 1) * (W - pad_l - pad_r)
-            y = pad_t + (hi - math.log10(max(v, 1e-6))) / (hi - lo) * (H - pad_t - pad_b)
-            return int(x), int(y)
-
-        cv2.rectangle(img, (pad_l, pad_t), (W - pad_r, H - pad_b), (180, 180, 180), 1)
-        for e in range(math.floor(lo), math.ceil(hi) + 1):
-            if lo <= e <= hi:
-                y = xy(steps[0], 10.0**e)[1]
-                cv2.line(img, (pad_l, y), (W - pad_r, y), (225, 225, 225), 1)
-                cv2.putText(img, f"1e{e}", (8, y + 4), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (80, 80, 80), 1)
-        for k, colour in series.items():
-            pts = np.array([xy(h["step"], h[k]) for h in history], np.int32)
-            cv2.polylines(img, [pts], False, colour, 2, cv2.LINE_AA)
-        cv2.putText(
-            img, f"step {int(steps[0])}", (pad_l, H - 15), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1
-        )
-        label = f"step {int(steps[-1])}"
-        cv2.putText(img, label, (W - pad_r - 90, H - 15), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1)
-        cv2.putText(img, "loss (L1 + KL)", (pad_l + 10, 20), cv2.FONT_HERSHEY_SIMPLEX, 0.5, series["loss"], 1)
-        cv2.putText(img, "L1", (pad_l + 170, 20), cv2.FONT_HERSHEY_SIMPLEX, 0.5, series["l1"], 1)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    cv2.imwrite(str(path), img)
-
-
 def _write_history(history: list[dict[str, float]], out: Path, plot: bool = True) -> None:
     out.mkdir(parents=True, exist_ok=True)
     tmp = out / "losses.csv.partial"
@@ -126,28 +88,37 @@ def _write_history(history: list[dict[str, float]], out: Path, plot: bool = True
         w.writerows(history)
     os.replace(tmp, out / "losses.csv")  # a reader (the policy panel) never sees half a file
     if plot:
-        plot_losses(history, out / "loss.png")
+        save_losses(history, out / "loss.png")
 
 
-def _bar(p: Progress) -> None:
-    n = 30
-    done = int(n * p.step / p.steps)
-    rate = p.step / p.seconds if p.seconds > 0 else 0.0
-    eta = (p.steps - p.step) / rate if rate > 0 else 0.0
-    sys.stderr.write(
-        f"\rtrain [{'#' * done}{'.' * (n - done)}] {p.step}/{p.steps}  loss {p.loss:.4f} "
-        f"(l1 {p.l1:.4f}, kl {p.kl:.4f})  {rate:.2f} step/s  eta {eta:.0f} s "
-    )
-    sys.stderr.flush()
+class ProgressBar:
+    """Training progress on the terminal (tqdm): steps done, the last loss, steps a second and
+    the time left. Call it with each :class:`Progress`; ``close`` when training is over."""
+
+    def __init__(self) -> None:
+        self._bar: tqdm[Any] | None = None
+
+    def __call__(self, p: Progress) -> None:
+        if self._bar is None:
+            self._bar = tqdm(total=p.steps, initial=p.step, desc="train", unit="step", dynamic_ncols=True)
+        else:
+            self._bar.update(p.step - self._bar.n)
+        self._bar.set_postfix(loss=f"{p.loss:.4f}", l1=f"{p.l1:.4f}", kl=f"{p.kl:.2g}", refresh=True)
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
 
 
 def train(
     policy: PolicyConfig,
     cfg: TrainConfig,
-    on_progress: Callable[[Progress], None] | None = _bar,
+    on_progress: Callable[[Progress], None] | Literal["bar"] | None = "bar",
     log_every: int = 10,
 ) -> dict[str, Any]:
-    """Train (or resume) and return a summary (steps, final loss, checkpoint path, seconds)."""
+    """Train (or resume) and return a summary (steps, final loss, checkpoint path, seconds).
+    ``on_progress``: called with each logged step's :class:`Progress`; "bar": a progress bar on
+    the terminal (the first process of a distributed run only); None: quiet."""
     distributed = int(os.environ.get("WORLD_SIZE", "1")) > 1
     rank = 0
     device = _device(cfg.device)
@@ -158,6 +129,8 @@ def train(
             device = torch.device("cuda", local)
         dist.init_process_group("nccl" if device.type == "cuda" else "gloo")
         rank = dist.get_rank()
+    if on_progress == "bar":
+        on_progress = ProgressBar() if rank == 0 else None
     if cfg.threads:
         torch.set_num_threads(cfg.threads)
     out = cfg.out
@@ -246,8 +219,8 @@ def train(
             _write_history(history, out)
         if last:
             break
-    if on_progress is _bar and rank == 0:
-        sys.stderr.write("\n")
+    if isinstance(on_progress, ProgressBar):
+        on_progress.close()
     if distributed:
         dist.destroy_process_group()
     return {
