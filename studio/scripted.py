@@ -64,6 +64,16 @@ class Grasp:
     # the spots' spread): a short arm drops them along the near wall
     drop: tuple[float, float, float] = (0.02, 0.04, 0.22)
     spread: tuple[float, float] = (1.0, 1.0)
+    # can insertion: how far the can is lifted before it travels, and its bottom's height over
+    # the slot's floor where the hand lets it go (m)
+    lift: float = 0.14
+    release: float = 0.02
+    # can insertion: how much of the can's lean in the pinch the hand turns out before the carry
+    # (0..1: turned round the can so that it hangs upright), and whether the hand stops over the
+    # slot, and again once lowered, to see where the can's bottom is and move it (upright) over
+    # the slot's middle
+    upright: float = 0.0
+    aim: bool = False
 
     def __post_init__(self) -> None:
         if self.style not in ("side", "behind", "inside"):
@@ -72,6 +82,8 @@ class Grasp:
             raise ValueError(f"unknown grasp fingers {self.fingers!r}; fingers: curl, pinch")
         if not (0.0 <= self.closure <= 1.0):
             raise ValueError(f"grasp closure {self.closure} must be within 0..1")
+        if not (0.0 <= self.upright <= 1.0):
+            raise ValueError(f"grasp upright {self.upright} must be within 0..1")
 
     def tilted(self, R: np.ndarray, off: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """A hand orientation ``R`` (fingers along its x, level) and ``off`` (the object's centre
@@ -224,6 +236,11 @@ class PlannedOperator:
         self._rest_look = np.array([0.5, 0.0, 0.9 + self.run.lift])
         self._look = self._rest_look
 
+    @property
+    def n_parts(self) -> int:
+        """Parts of the plan for one object (``parts`` unless the grasp says otherwise)."""
+        return self.parts
+
     def _plan_part(self, t: float, part: int) -> list[_Phase]:
         """The phases of part ``part`` of the current object's plan, from time ``t``."""
         raise NotImplementedError
@@ -252,7 +269,7 @@ class PlannedOperator:
             return self._ending(t)
         if self._planned_for != self.run.current:  # a new object: plan it from its first part
             self._planned_for, self._part, self._plan = self.run.current, 0, []
-        if self._part == 0 or (self._part < self.parts and self._over(t)):
+        if self._part == 0 or (self._part < self.n_parts and self._over(t)):
             self._append(t, self._plan_part(t, self._part))
             self._part += 1
         for seg in (sg for sg in self._plan if sg.t0 <= t < sg.t1):
@@ -270,7 +287,7 @@ class PlannedOperator:
     def finished_plan(self, t: float) -> bool:
         """The current object's plan is over, every part of it (the task then judges it and
         brings the next)."""
-        return self._planned_for == self.run.current and self._part >= self.parts and self._over(t)
+        return self._planned_for == self.run.current and self._part >= self.n_parts and self._over(t)
 
     def _ending(self, t: float) -> OperatorInput:
         """Both hands open, palms up, held: the ending gesture."""
@@ -442,14 +459,30 @@ class CanInsertionOperator(PlannedOperator):
     moment; the second starts from where the can then sits in the hand, so that the can, not the
     hand, goes over its slot: the fit leaves 1 cm on each side, more than a pinch holds exactly.
     The hand on the slot's side does the work (the middle column's: the can's side).
+
+    Where the grasp says so (data: ``upright``, ``aim``), the hand first turns round the can so
+    that a can leaning in the pinch hangs upright, and the carry, the look over the slot, the
+    lowering and a second look are parts of their own, each from where the can's bottom then is:
+    an arm at the edge of its reach (the real H1's over the back row) does not go quite where it
+    is sent, and a can 1 cm off catches its bottom on a wall.
     """
 
     parts: ClassVar[int] = 2
 
     grasp: Grasp
-    lift: float = 0.14  # how far the can is lifted before it travels (m)
     over: float = 0.09  # the can's bottom above its slot's floor as it arrives (m), over the walls
-    release: float = 0.02  # the can's bottom above the floor where the hand lets go (m)
+    _height: float = field(default=0.0, kw_only=True)  # where the can's bottom is aimed, over the floor
+
+    def _steps(self) -> tuple[str, ...]:
+        """The plan's parts, in order: the pick, then carry, lower and let go at once; or, aiming,
+        each part from where the can then is."""
+        if self.grasp.aim:
+            return ("pick", "carry", "aim", "lower", "aim", "release")
+        return ("pick", "place")
+
+    @property
+    def n_parts(self) -> int:
+        return len(self._steps())
 
     def _plan_part(self, t: float, part: int) -> list[_Phase]:
         name, _ = self.run.current_object()  # type: ignore[misc]
@@ -460,6 +493,7 @@ class CanInsertionOperator(PlannedOperator):
         side = self._side
         s = 1.0 if side == 0 else -1.0
         g = self.grasp
+        C = g.closure
         off = np.array([g.offset[0], s * g.offset[1], g.offset[2]])
         # palm toward the can, fingers forward; thumb up from the outer side, down from the inner
         R, off = g.tilted(rot("x", (1.0 if g.style == "inside" else -1.0) * s * math.pi / 2), off)
@@ -472,34 +506,76 @@ class CanInsertionOperator(PlannedOperator):
                 else [0.0, math.copysign(g.approach, off[1]), 0.0]
             )
             beside = hold - out
-            lifted = hold + np.array([0.0, 0.0, self.lift])
+            lifted = hold + np.array([0.0, 0.0, g.lift])
             return _one_hand(
                 side,
                 [
                     (1.4, beside + np.array([0.0, 0.0, g.above]), R, 0.0, can),
                     (0.9, beside, R, 0.0, can),
                     (0.7, hold, R, 0.0, can),
-                    (0.8, hold, R, g.closure, can),
-                    (0.9, lifted, R, g.closure, can),
-                    (0.3, lifted, R, g.closure, can),  # still: see where the can sits in the hand
+                    (0.8, hold, R, C, can),
+                    (0.9, lifted, R, C, can),
+                    (0.3, lifted, R, C, can),  # still: see where the can sits in the hand
                 ],
             )
-        # the hand's target that puts the can's centre at p: p minus where the can sits in the hand
-        in_hand = can - self._targets[side][:3, 3]
+        step = self._steps()[part]
+        # aiming, the hand goes on from where it is (an arm at the edge of its reach lags where
+        # it was sent, and a target run on past its reach would shake the can loose); else from
+        # where it was sent (the can's place in the hand is measured from there)
+        T = self._ee(side) if g.aim else self._targets[side]
         h = self.run.half_height(name)
-        above = slot + np.array([0.0, 0.0, self.over + h]) - in_hand
-        down = slot + np.array([0.0, 0.0, self.release + h]) - in_hand
-        home = self._home[side]
+        a = self.run.axis(name)
+        bottom = can - h * a  # the middle of the can's bottom, which goes in first
+        F = self._straighten(a)
+        if step in ("carry", "place"):
+            # the hand's target that puts the can's centre at p: p minus where the can sits in the
+            # hand (turned upright with it)
+            in_hand = F @ (can - T[:3, 3])
+            RF = F @ (T[:3, :3] if g.aim else R)
+            above = slot + np.array([0.0, 0.0, self.over + h]) - in_hand
+            self._height = self.over
+            if step == "carry":  # and still: see where the can is now
+                return _one_hand(side, [(1.6, above, RF, C, slot), (0.3, above, RF, C, slot)])
+            down = slot + np.array([0.0, 0.0, g.release + h]) - in_hand
+            return _one_hand(
+                side, [(1.6, above, RF, C, slot), (0.9, down, RF, C, slot), *self._let_go(down, RF, slot)]
+            )
+        if step == "release":
+            return _one_hand(side, self._let_go(T[:3, 3], T[:3, :3], slot))
+        if step == "lower":
+            self._height = g.release
+        # the hand moves by what is left between the can's bottom and the slot's middle at the
+        # height aimed at, turning round the bottom to stand the can upright again; then still
+        miss = slot + np.array([0.0, 0.0, self._height]) - bottom
+        moved = bottom + F @ (T[:3, 3] - bottom) + miss
+        RF = F @ T[:3, :3]
         return _one_hand(
-            side,
-            [
-                (1.6, above, R, g.closure, slot),
-                (0.9, down, R, g.closure, slot),
-                (0.6, down, R, 0.0, slot),  # let go
-                (0.6, down + np.array([0.0, 0.0, 0.12]), R, 0.0, slot),  # up and out before going back
-                (1.2, home[:3, 3], home[:3, :3], 0.0, self._rest_look),
-            ],
+            side, [(0.9 if step == "lower" else 0.6, moved, RF, C, slot), (0.3, moved, RF, C, slot)]
         )
+
+    def _straighten(self, axis: np.ndarray) -> np.ndarray:
+        """The turn (3, 3) that takes ``upright`` of the way from the can's ``axis`` to the vertical
+        (the identity for a grasp that leaves the can as it hangs)."""
+        turn = np.cross(axis, np.array([0.0, 0.0, 1.0]))
+        n = float(np.linalg.norm(turn))
+        if not self.grasp.upright or n < 1e-9:
+            return np.eye(3)
+        return pin.exp3(turn / n * self.grasp.upright * math.atan2(n, float(axis[2])))
+
+    def _ee(self, side: int) -> np.ndarray:
+        """Where hand ``side``'s end-effector is now (4, 4), world, as the simulator has it."""
+        m, d = self.run.backend.model, self.run.backend.data
+        site = m.site(self.loop.spec.arms[side].ee_site).id
+        return pose(d.site_xmat[site].reshape(3, 3).copy(), d.site_xpos[site].copy())
+
+    def _let_go(self, p: np.ndarray, R: np.ndarray, slot: np.ndarray) -> list[_Step]:
+        """Open the hand at ``p``, rise out and go home."""
+        home = self._home[self._side]
+        return [
+            (0.6, p, R, 0.0, slot),  # let go
+            (0.6, p + np.array([0.0, 0.0, 0.12]), R, 0.0, slot),  # up and out before going back
+            (1.2, home[:3, 3], home[:3, :3], 0.0, self._rest_look),
+        ]
 
     def _hand_for(self, slot: np.ndarray, can: np.ndarray) -> int:
         """The hand on the slot's side; for a slot in the middle, the side whose neighbour in

@@ -173,10 +173,7 @@ def test_an_episode_ends_after_every_can(run: TaskRun):
 
 #: robot and task pairs whose scripted operator does not yet get two objects through every stage
 #: (issue 15: benchmarks/RESULTS.md has the measurements); they run, and pass loudly (XPASS)
-NOT_YET = {
-    ("h1_inspire", "can_insertion"): "the can tips 12-25 deg in the real Inspire hand's pinch and its "
-    "bottom lands on a slot wall (1 cm to spare)",
-}
+NOT_YET: dict[tuple[str, str], str] = {}
 
 
 @pytest.mark.parametrize("task", TASKS)
@@ -424,6 +421,24 @@ def test_a_tilted_grasp_turns_the_fingers_down_round_the_object():
     # the object sits where it did in the hand's frame: the hand turned round it
     np.testing.assert_allclose(R.T @ o, R0.T @ off, atol=1e-12)
     assert Grasp(offset=(0.1, 0.0, 0.0)).tilted(R0, off) == (R0, off)
+
+
+def test_an_upright_grasp_turns_the_hand_round_a_leaning_can_until_it_stands():
+    from types import SimpleNamespace
+
+    from studio.scripted import CanInsertionOperator, Grasp
+
+    axis = np.array([0.05, -0.25, 0.97])
+    axis /= np.linalg.norm(axis)  # leaning 15 degrees in the pinch
+    straighten = CanInsertionOperator._straighten
+    F = straighten(SimpleNamespace(grasp=Grasp(offset=(0.1, 0.0, 0.0), upright=1.0)), axis)
+    np.testing.assert_allclose(F @ axis, [0.0, 0.0, 1.0], atol=1e-12)
+    half = straighten(SimpleNamespace(grasp=Grasp(offset=(0.1, 0.0, 0.0), upright=0.5)), axis)
+    assert np.degrees(np.arccos((half @ axis)[2])) == pytest.approx(0.5 * np.degrees(np.arccos(axis[2])))
+    # a grasp that leaves the can as it hangs (the stand-ins') turns nothing
+    assert (straighten(SimpleNamespace(grasp=Grasp(offset=(0.1, 0.0, 0.0))), axis) == np.eye(3)).all()
+    with pytest.raises(ValueError, match=r"grasp upright 1.5 must be within 0..1"):
+        Grasp(offset=(0.1, 0.0, 0.0), upright=1.5)
 
 
 def test_a_task_out_of_reach_is_reported_before_it_runs(tmp_path: Path):
