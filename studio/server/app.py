@@ -13,9 +13,7 @@ import asyncio
 import concurrent.futures
 import contextlib
 import io
-import json
 import logging
-import math
 import os
 import secrets
 import socket
@@ -24,7 +22,7 @@ import struct
 import sys
 import threading
 import time
-from collections import Counter, deque
+from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -37,10 +35,10 @@ from studio import timing
 from studio.camera import StereoFrame
 from studio.errors import InputError, StudioError
 from studio.geometry import mesh_payload
-from studio.server import tls
+from studio.server import tls, wire
 from studio.server.control import Control
 from studio.server.tls import TLSFiles
-from studio.server.xr import MAX_MESSAGE_BYTES, XRClientStats, parse_pose
+from studio.server.xr import MAX_MESSAGE_BYTES, XRClientStats, check_sample, parse_pose
 from studio.session import Session, SessionConfig
 
 log = logging.getLogger("studio.server")
@@ -50,6 +48,7 @@ TOKEN_COOKIE = "studio_token"
 #: sequence number of the last operator pose applied before the frame was rendered (-1: none).
 FEED_HEADER = struct.Struct("<4sIHHdi")
 FEED_MAGIC = b"SF01"
+MAX_BODY_BYTES = 4 * 1024 * 1024  # a POST body
 _INJECT = b'<link rel="stylesheet" href="/ui/overlay.css"><script src="/ui/overlay.js" defer></script></head>'
 # A browser that stops reading (a sleeping laptop, a dead Wi-Fi link) fills its socket's buffers;
 # a ping it cannot answer in time drops it, and shutdown gives each socket this long to close.
@@ -138,7 +137,8 @@ class StudioServer:
         self.clients: dict[int, FeedClient] = {}
         self.xr_clients: dict[int, XRClientStats] = {}
         self._proxied: set[web.WebSocketResponse] = set()  # viser's sockets, through the proxy
-        self.xr_rejected: Counter[str] = Counter()
+        # every message a socket or endpoint rejected, by channel ("xr", "ui", "api/record", ...)
+        self.rejected = wire.Rejections()
         self._next_client = 0
         self.token: str | None = None
         self.tls: TLSFiles | None = None
@@ -298,7 +298,7 @@ class StudioServer:
 
     # -- http -----------------------------------------------------------------------------
     def make_app(self) -> web.Application:
-        app = web.Application(middlewares=[self._guard], client_max_size=4 * 1024 * 1024)
+        app = web.Application(middlewares=[self._guard], client_max_size=MAX_BODY_BYTES)
         app.router.add_get("/api/health", self._health)
         app.router.add_get("/api/state", self._state)
         app.router.add_get("/api/stats", self._stats)
@@ -387,7 +387,8 @@ class StudioServer:
         st = self.session.stats()
         st["clients"] = [c.stats() for c in self.clients.values()]
         st["xr"] = {str(k): v.as_dict() for k, v in self.xr_clients.items()}
-        st["xr_rejected"] = dict(self.xr_rejected)
+        st["rejected"] = self.rejected.as_dict()
+        st["xr_rejected"] = self.rejected.of("xr")  # the headsets', as before
         st["viser_clients"] = len(self.viser.get_clients())
         return web.json_response(st)
 
@@ -396,14 +397,18 @@ class StudioServer:
         if request.method == "GET":
             return web.json_response(self.session.recorder.status.as_dict())
         try:
-            body = await request.json()
-            if not isinstance(body, dict):
-                raise ValueError("expected a JSON object")
-            st = await asyncio.to_thread(
-                self.record, str(body.get("cmd", "status")), body.get("task"), body.get("dataset")
+            body = await self._body(request)
+            args = (
+                wire.text(body, "cmd", "status"),
+                wire.text(body, "task", None),
+                wire.text(body, "dataset", None),
             )
-        except (ValueError, StudioError) as e:
-            return web.json_response({"error": str(e)}, status=400)
+        except InputError as e:
+            return self._bad_request(request, e)
+        try:
+            st = await asyncio.to_thread(self.record, *args)
+        except (StudioError, ValueError, OSError) as e:  # the action refused, or the disk did
+            return self._bad_request(request, e, "refused")
         return web.json_response(st)
 
     async def _policy(self, request: web.Request) -> web.Response:
@@ -412,21 +417,36 @@ class StudioServer:
         if request.method == "GET":
             return web.json_response(await asyncio.to_thread(self.policy_status))
         try:
-            body = await request.json()
-            if not isinstance(body, dict):
-                raise ValueError("expected a JSON object")
-            m = body.get("m")
-            steps = body.get("steps")
-            st = await asyncio.to_thread(
-                self.policy,
-                str(body.get("cmd", "status")),
-                None if body.get("checkpoint") is None else str(body["checkpoint"]),
-                None if m is None else float(m),
-                None if steps is None else int(steps),
+            body = await self._body(request)
+            args = (
+                wire.text(body, "cmd", "status"),
+                wire.text(body, "checkpoint", None, max_len=4096),
+                wire.number(body, "m", None),
+                wire.integer(body, "steps", None, minimum=1),
             )
-        except (ValueError, TypeError, StudioError) as e:
-            return web.json_response({"error": str(e)}, status=400)
+        except InputError as e:
+            return self._bad_request(request, e)
+        try:
+            st = await asyncio.to_thread(self.policy, *args)
+        except (StudioError, ValueError, OSError) as e:  # the action refused, or the disk did
+            return self._bad_request(request, e, "refused")
         return web.json_response(st)
+
+    @staticmethod
+    async def _body(request: web.Request) -> dict[str, Any]:
+        """A POST's JSON object, through the one decoder every socket uses too."""
+        try:
+            raw = await request.read()
+        except web.HTTPRequestEntityTooLarge:
+            raise InputError(f"too_large: a body is at most {MAX_BODY_BYTES} bytes") from None
+        return wire.decode(raw)
+
+    def _bad_request(self, request: web.Request, e: Exception, why: str | None = None) -> web.Response:
+        """400 (413 for a body over the size limit) with the reason, counted under the endpoint's path."""
+        why = why or (wire.reason(e) if isinstance(e, InputError) else "refused")
+        self.rejected.add(request.path.lstrip("/"), why)
+        status = 413 if why == "too_large" else 400
+        return web.json_response({"error": str(e), "reason": why}, status=status)
 
     async def _clients(self, request: web.Request) -> web.Response:
         """Connected browsers: who controls, and what each one's 3-D view camera sees."""
@@ -537,12 +557,17 @@ class StudioServer:
         sender = asyncio.create_task(self._feed_sender(client))
         try:
             async for msg in ws:
-                if msg.type != WSMsgType.TEXT:
-                    continue
+                if msg.type == WSMsgType.ERROR:  # over the size limit, or a text frame not UTF-8
+                    self.rejected.add("ui", _socket_error(msg))
+                    break
                 try:
-                    self._on_ui_message(client, json.loads(msg.data))
-                except (ValueError, TypeError, KeyError) as e:
-                    await ws.send_json({"type": "error", "error": f"bad message: {e}"})
+                    if msg.type != WSMsgType.TEXT:
+                        raise InputError("not_text: messages are JSON text frames")
+                    self._on_ui_message(client, wire.decode(msg.data))
+                except (StudioError, ValueError) as e:  # malformed, or an action the session refused
+                    why = wire.reason(e) if isinstance(e, InputError) else "refused"
+                    self.rejected.add("ui", why)
+                    await ws.send_json({"type": "error", "reason": why, "error": str(e)})
         finally:
             sender.cancel()
             self.clients.pop(cid, None)
@@ -564,14 +589,15 @@ class StudioServer:
         status = asyncio.create_task(self._xr_status(ws, key))
         try:
             async for msg in ws:
-                if msg.type == WSMsgType.ERROR:  # e.g. a message over the size limit: aiohttp closes
-                    stats.rejected["error"] += 1
-                    self.xr_rejected["error"] += 1
+                if msg.type == WSMsgType.ERROR:  # over the size limit, or a text frame not UTF-8
+                    why: str | None = _socket_error(msg)
+                else:
+                    why = self._on_xr_message(client, stats, key, label, msg)
+                if why is not None:
+                    stats.rejected[why] += 1
+                    self.rejected.add("xr", why)
+                if msg.type == WSMsgType.ERROR:  # aiohttp closes the socket (RFC 6455 says so)
                     break
-                reason = self._on_xr_message(client, stats, key, label, msg)
-                if reason is not None:
-                    stats.rejected[reason] += 1
-                    self.xr_rejected[reason] += 1
         finally:
             sender.cancel()
             status.cancel()
@@ -589,30 +615,29 @@ class StudioServer:
         if msg.type != WSMsgType.TEXT:
             return "not_text"
         try:
-            m = json.loads(msg.data)
-        except ValueError:
-            return "json"
-        if not isinstance(m, dict):
-            return "shape"
-        kind = m.get("type")
-        if kind == "pose":
-            try:
+            m = wire.decode(msg.data)
+            kind = m.get("type")
+            if kind == "pose":
                 inp = parse_pose(m, time.perf_counter(), source=key)
-            except InputError as e:
-                return str(e).split(":", 1)[0]
-            stats.on_pose(inp)
-            if not self.control.is_holder(key):
-                return "not_in_control"
-            self.session.loop.inputs.put(inp)
-        elif kind == "ack":
-            try:
-                self._on_ui_message(client, m)
-            except (ValueError, TypeError, KeyError):
-                return "ack"
-        elif kind == "control":
-            self.control.take(key, label)
-        else:
-            return "type"
+            elif kind == "ack":
+                self._on_ack(client, m)
+                return None
+            elif kind == "control":
+                self.control.take(key, label)
+                return None
+            else:
+                return "type"
+        except InputError as e:
+            return wire.reason(e)
+        if inp.seq <= stats.last_seq:
+            return "seq"  # a replayed or reordered pose must not move the robot back
+        bad = check_sample(inp)
+        if bad is not None:
+            return bad
+        stats.on_pose(inp)
+        if not self.control.is_holder(key):
+            return "not_in_control"
+        self.session.loop.inputs.put(inp)
         return None
 
     async def _xr_status(self, ws: web.WebSocketResponse, key: str) -> None:
@@ -634,38 +659,17 @@ class StudioServer:
                 await asyncio.sleep(0.25)  # often enough to show the ending gesture's progress
 
     def _on_ui_message(self, c: FeedClient, m: dict[str, Any]) -> None:
-        kind = m["type"]
+        """One decoded /ui/ws message. Raises InputError (malformed) or StudioError (refused)."""
+        kind = wire.text(m, "type", "")
         if kind == "hello":
-            c.tab = str(m.get("tab", ""))[:64]
-            vc = m.get("client")
-            c.viser_client = int(vc) if vc is not None else None
+            c.tab = wire.text(m, "tab", "", max_len=1 << 16)[:64]
+            c.viser_client = wire.integer(m, "client", None)
         elif kind == "ack":
-            seq = int(m["seq"])
-            now = time.perf_counter()
-            if seq in c.inflight:
-                # a page decodes only its newest frame: older ones in flight were skipped there
-                c.inflight = {s for s in c.inflight if s > seq}
-                c.acked += 1
-                c.ack_times.append(now)
-                sent = c.sent_at.pop(seq, None)
-                cap = c.frame_capture.pop(seq, None)
-                proc = float(m.get("proc_ms", 0.0)) / 1e3
-                if sent is not None and cap is not None and math.isfinite(proc):
-                    rtt = now - sent
-                    c.rtt_ms.append(rtt * 1e3)
-                    # capture -> receipt: time until sent, plus half the round trip without the
-                    # client's decode and draw time
-                    c.latency_ms.append(((sent - cap) + max(0.0, rtt - proc) / 2) * 1e3)
-                p2p = m.get("pose_to_photon_ms")
-                if isinstance(p2p, (int, float)) and math.isfinite(p2p) and 0 <= p2p < 60_000:
-                    c.pose_to_photon_ms.append(float(p2p))
-                c.event.set()
+            self._on_ack(c, m)
         elif kind == "look":
+            dx, dy = wire.number(m, "dx"), wire.number(m, "dy")
             if not self._controls(c):
                 return
-            dx, dy = float(m["dx"]), float(m["dy"])
-            if not (math.isfinite(dx) and math.isfinite(dy)):
-                raise ValueError("look deltas must be finite")
             g = self.serve_config.look_gain
             yaw, pitch = self.look if self.look is not None else self._current_look()
             self.set_look(yaw - g * dx, pitch + g * dy)
@@ -673,14 +677,37 @@ class StudioServer:
             if self._controls(c):
                 self.set_look(0.0, 0.0)
         elif kind == "record":  # keyboard shortcuts on the laptop
+            cmd = wire.text(m, "cmd")
             if not self._controls(c):
-                raise ValueError("take control to record")
-            try:
-                self.record(str(m["cmd"]))
-            except StudioError as e:
-                raise ValueError(str(e)) from e
+                raise InputError("not_in_control: take control to record")
+            self.record(cmd)
         else:
-            raise ValueError(f"unknown message type {kind!r}; types: hello, ack, look, look_reset")
+            raise InputError(
+                f"type: unknown message type {kind[:64]!r}; types: hello, ack, look, look_reset, record"
+            )
+
+    def _on_ack(self, c: FeedClient, m: dict[str, Any]) -> None:
+        """A page drew (or skipped) feed frame ``seq``: the next may go out."""
+        seq = wire.integer(m, "seq")
+        proc = wire.number(m, "proc_ms", 0.0) / 1e3
+        p2p = wire.number(m, "pose_to_photon_ms", None)
+        now = time.perf_counter()
+        if seq in c.inflight:
+            # a page decodes only its newest frame: older ones in flight were skipped there
+            c.inflight = {s for s in c.inflight if s > seq}
+            c.acked += 1
+            c.ack_times.append(now)
+            sent = c.sent_at.pop(seq, None)
+            cap = c.frame_capture.pop(seq, None)
+            if sent is not None and cap is not None:
+                rtt = now - sent
+                c.rtt_ms.append(rtt * 1e3)
+                # capture -> receipt: time until sent, plus half the round trip without the
+                # client's decode and draw time
+                c.latency_ms.append(((sent - cap) + max(0.0, rtt - proc) / 2) * 1e3)
+            if p2p is not None and 0 <= p2p < 60_000:
+                c.pose_to_photon_ms.append(p2p)
+            c.event.set()
 
     def _controls(self, c: FeedClient) -> bool:
         return c.viser_client is not None and self.control.is_holder(f"ui:{c.viser_client}")
@@ -813,6 +840,12 @@ async def _pipe(src: Any, dst: Any) -> None:
             await dst.send_str(msg.data)
         else:
             break
+
+
+def _socket_error(msg: aiohttp.WSMessage) -> str:
+    """The reason of a websocket error aiohttp reports before it closes the socket."""
+    code = getattr(msg.data, "code", None)
+    return {1009: "too_large", 1007: "utf8"}.get(code, "error") if isinstance(code, int) else "error"
 
 
 def _yield_to_the_loop(niceness: int = 3) -> None:

@@ -1,7 +1,8 @@
 """The headset socket ``/xr/ws``: operator poses in, stereo frames out.
 
-Message schema, version 1 (JSON text frames from the page; every field checked, anything else
-rejected and counted by reason, never raised into the session)::
+Message schema, version 1 (JSON text frames from the page, decoded by :mod:`studio.server.wire`;
+every field checked, anything else rejected and counted by reason per message, never raised into
+the session)::
 
     {"v": 1, "type": "pose", "seq": int, "t": float,         # t: page clock, ms
      "engaged": bool,
@@ -13,6 +14,11 @@ rejected and counted by reason, never raised into the session)::
          "pinch": number | null}}}                             # a controller's trigger, 0..1
     {"v": 1, "type": "ack", "seq": int, "proc_ms": float}    # a frame was drawn
     {"v": 1, "type": "control"}                               # take control of the robot
+
+A pose is applied whole or not at all: its seq must advance past the connection's last applied
+one, and a head or a tracked hand out of range, not a rotation, or not shaped like a hand rejects
+it (:func:`check_sample`). A hand the device lost (untracked, or joints null this frame) is no
+reason: the loop holds that hand.
 
 From the server: binary frames (the same 20-byte header as the browser feed, then one JPEG of
 left | right) and ``{"type": "status", ...}`` JSON once a second.
@@ -31,8 +37,9 @@ import numpy as np
 from studio.errors import InputError
 from studio.frames import matrix_from_column_major
 from studio.hands import NUM_JOINTS
-from studio.operator import HandInput, OperatorInput
+from studio.operator import HandInput, OperatorInput, check_hand, check_pose
 from studio.robot import SIDES
+from studio.server import wire
 
 SCHEMA_VERSION = 1
 MAX_MESSAGE_BYTES = 64 * 1024
@@ -53,16 +60,15 @@ def _numbers(value: Any, n: int, what: str, allow_null: bool = False) -> np.ndar
 
 
 def parse_pose(msg: dict[str, Any], stamp: float, source: str = "xr") -> OperatorInput:
-    """A validated ``pose`` message to an :class:`OperatorInput` (WebXR conventions, metres).
+    """A validated ``pose`` message (from :func:`wire.decode`: numbers finite) to an
+    :class:`OperatorInput` (WebXR conventions, metres).
 
     Raises:
         InputError: the first problem, prefixed by a reason code ("shape:", "type:", ...).
     """
     if msg.get("v") != SCHEMA_VERSION:
         raise InputError(f"version: schema version {msg.get('v')!r}; this server speaks {SCHEMA_VERSION}")
-    seq = msg.get("seq")
-    if not isinstance(seq, int) or isinstance(seq, bool) or seq < 0:
-        raise InputError("type: seq must be a non-negative integer")
+    seq = wire.integer(msg, "seq", minimum=0)
     head = matrix_from_column_major(_numbers(msg.get("head"), 16, "head"))
     if not np.all(np.isfinite(head)):
         raise InputError("non_finite: head pose")
@@ -94,10 +100,20 @@ def parse_pose(msg: dict[str, Any], stamp: float, source: str = "xr") -> Operato
         ):
             raise InputError(f"type: hands.{side}.pinch must be a number or null")
         hands.append(HandInput(joints, radii, tracked, None if pinch is None else float(pinch)))
-    engaged = msg.get("engaged", False)
-    if not isinstance(engaged, bool):
-        raise InputError("type: engaged must be true or false")
+    engaged = wire.flag(msg, "engaged", False)
     return OperatorInput(head, (hands[0], hands[1]), stamp, seq, source, engaged)
+
+
+def check_sample(inp: OperatorInput) -> str | None:
+    """Why a parsed pose can drive nothing (``head_range``, ``right_rotation``, ...), or None."""
+    bad = check_pose(inp.head, "head")
+    if bad is not None:
+        return f"head_{bad}"
+    for side, h in zip(SIDES, inp.hands, strict=True):
+        why = None if h is None or not h.tracked else check_hand(h)
+        if why is not None and why != "non_finite":  # non_finite: joints lost this frame (null)
+            return f"{side}_{why}"
+    return None
 
 
 @dataclass
