@@ -148,6 +148,44 @@ def server() -> Iterator[Server]:
     stop_server(s)
 
 
+#: Console errors and uncaught exceptions of every page the tests open, since the test began.
+PAGE_ERRORS: list[str] = []
+
+
+def _watch(ctx):
+    """Collect every page error of a browser context (all its pages) into PAGE_ERRORS."""
+
+    def on_console(msg) -> None:
+        if msg.type == "error":
+            where = msg.location or {}
+            PAGE_ERRORS.append(
+                f"console error at {where.get('url', '?')}:{where.get('lineNumber', '?')}: {msg.text}"
+            )
+
+    def on_error(err) -> None:
+        PAGE_ERRORS.append(f"uncaught on {err.page.url if err.page else '?'}: {err.error.stack or err.error}")
+
+    ctx.on("console", on_console)
+    ctx.on("weberror", on_error)  # uncaught exceptions and unhandled rejections, every page
+    return ctx
+
+
+class _WatchedBrowser:
+    """The browser, with every context it opens watched for page errors."""
+
+    def __init__(self, browser) -> None:
+        self._browser = browser
+
+    def new_context(self, **kwargs):
+        return _watch(self._browser.new_context(**kwargs))
+
+    def new_page(self, **kwargs):
+        return self.new_context(**kwargs).new_page()
+
+    def __getattr__(self, name: str):
+        return getattr(self._browser, name)
+
+
 @pytest.fixture(scope="session")
 def browser():
     if not Path(CHROMIUM).exists():
@@ -156,8 +194,20 @@ def browser():
 
     with sync_playwright() as p:
         b = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
-        yield b
+        yield _WatchedBrowser(b)
         b.close()
+
+
+@pytest.fixture(autouse=True)
+def no_page_errors() -> Iterator[None]:
+    """Fail a test (at its teardown, once its pages are closed) if any page it opened logged a
+    console error or threw: a page that breaks must not pass because the test looked elsewhere."""
+    PAGE_ERRORS.clear()
+    yield
+    errors, PAGE_ERRORS[:] = list(PAGE_ERRORS), []
+    if errors:
+        shown = "\n".join(errors[:20]) + (f"\n... and {len(errors) - 20} more" if len(errors) > 20 else "")
+        pytest.fail(f"{len(errors)} page error(s):\n{shown}", pytrace=False)
 
 
 def open_page(browser, url: str, **context_args):

@@ -86,6 +86,12 @@ def test_page_shows_the_robot_and_a_live_feed(server, browser):
         # the feed: both halves bright and different (two eyes)
         left, right = feed_brightness(page, "left"), feed_brightness(page, "right")
         assert left > 30 and right > 30
+        # and its frame-rate line under it
+        page.wait_for_function(
+            "/^[0-9]+[.][0-9] fps$/.test(document.getElementById('sf-stats').textContent)", timeout=10000
+        )
+        fps = float(page.locator("#sf-stats").text_content().split()[0])
+        assert 0.5 < fps < 100, fps
     finally:
         ctx.close()
 

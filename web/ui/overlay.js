@@ -36,6 +36,7 @@
   setInterval(hello, 250);
 
   let lastDrawn = -1;
+  let frames = 0, lastFps = performance.now(); // frames drawn since lastFps, for the rate line
   function connect() {
     const proto = location.protocol === "https:" ? "wss" : "ws";
     ws = new WebSocket(`${proto}://${location.host}/ui/ws`);
@@ -73,7 +74,7 @@
         frames += 1;
         const now = performance.now();
         if (now - lastFps > 1000) {
-          fps = (frames * 1000) / (now - lastFps);
+          const fps = (frames * 1000) / (now - lastFps);
           frames = 0;
           lastFps = now;
           statsEl.textContent = `${fps.toFixed(1)} fps`;
