@@ -92,6 +92,7 @@ def test_rejections_count_by_channel_and_reason():
     r.add("api/record", "json")
     assert r.as_dict() == {"xr": {"depth": 2}, "api/record": {"json": 1}}
     assert r.of("ui") == {}
+    assert r.total() == 3
 
 
 def _pose(**over):

@@ -557,7 +557,8 @@ class StudioUI:
         text = (
             f"loop **{st['loop_hz']} Hz**, tick p50 {st['tick_ms_p50']} ms, p99 {st['tick_ms_p99']} ms  \n"
             f"camera {st['render_hz']} Hz; feed clients {len(self.app.clients)}, latency p50 {lat_v:.1f} ms  \n"
-            f"rejected inputs: {sum(st['rejected_inputs'].values()) if st['rejected_inputs'] else 0}"
+            f"rejected inputs: {sum(st['rejected_inputs'].values()) if st['rejected_inputs'] else 0}, "
+            f"messages: {self.app.rejected.total()}"
         )
         with self._lock:
             panels = list(self.panels.values())

@@ -181,5 +181,8 @@ class Rejections:
     def of(self, channel: str) -> dict[str, int]:
         return dict(self._counts.get(channel, {}))
 
+    def total(self) -> int:
+        return sum(c.total() for c in self._counts.values())
+
     def as_dict(self) -> dict[str, dict[str, int]]:
         return {k: dict(v) for k, v in self._counts.items()}
