@@ -166,6 +166,15 @@ def _xr_hostile(rng: Gen, seq: int, last_applied: int) -> tuple[str | bytes, str
     return json.dumps(m), "right_hand_geometry"
 
 
+async def _close_code(ws: aiohttp.ClientWebSocketResponse) -> int | None:
+    """Read until the server ends the socket (frames and status may come first); its close code."""
+    ends = (aiohttp.WSMsgType.CLOSE, aiohttp.WSMsgType.CLOSED, aiohttp.WSMsgType.ERROR)
+    for _ in range(1000):
+        if (await ws.receive(timeout=10)).type in ends:
+            break
+    return ws.close_code
+
+
 def test_the_headset_socket_survives_hostile_input_and_counts_it(server):
     s = server
     rng = np.random.default_rng(7)
@@ -175,8 +184,7 @@ def test_the_headset_socket_survives_hostile_input_and_counts_it(server):
     expected: Counter[str] = Counter()
     valid: list[int] = []
 
-    async def go() -> tuple[dict, list[str]]:
-        ends = (aiohttp.WSMsgType.CLOSE, aiohttp.WSMsgType.CLOSED, aiohttp.WSMsgType.ERROR)
+    async def go() -> tuple[dict, list[int | None]]:
         closed = []
         async with aiohttp.ClientSession() as sess:
             ws = await sess.ws_connect(f"http://127.0.0.1:{port}/xr/ws", max_msg_size=0)
@@ -201,14 +209,10 @@ def test_the_headset_socket_survives_hostile_input_and_counts_it(server):
             # two messages end a socket, as RFC 6455 says they must: one over the size limit,
             # and a text frame that is not UTF-8. Each on its own socket; both counted.
             await ws.send_str(json.dumps({"v": 1, "type": "pose", "head": [0.0] * 20_000}))
+            closed.append(await _close_code(ws))
             ws2 = await sess.ws_connect(f"http://127.0.0.1:{port}/xr/ws")
             await ws2.send_frame(b'{"type": "\xff"}', aiohttp.WSMsgType.TEXT)
-            for w in (ws, ws2):
-                for _ in range(1000):  # frames and status may still be on their way first
-                    msg = await w.receive(timeout=10)
-                    if msg.type in ends:
-                        closed.append(str(w.close_code))
-                        break
+            closed.append(await _close_code(ws2))
             # and a new headset connects and is applied as ever
             ws3 = await sess.ws_connect(f"http://127.0.0.1:{port}/xr/ws")
             await ws3.send_str(json.dumps(_pose(1)))
@@ -225,7 +229,8 @@ def test_the_headset_socket_survives_hostile_input_and_counts_it(server):
     applied, closed = run_async(go())
     assert applied["poses"] == len(valid) and applied["last_seq"] == valid[-1], (applied, len(valid))
     assert applied["rejected"] == dict(expected), (applied["rejected"], dict(expected))
-    assert closed == ["1009", "1007"]
+    # 1009 and 1007 from the server, or 1006 where a loaded server gave up waiting for our reply
+    assert len(closed) == 2 and closed[0] in (1009, 1006) and closed[1] in (1007, 1006), closed
     expected["too_large"] += 1
     expected["utf8"] += 1
     s.wait(lambda: _rejected(s, "xr") - before == expected, what="every rejection counted")

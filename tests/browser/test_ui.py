@@ -25,9 +25,10 @@ def controller(server):
 def take_control(page, timeout: float = 45.0) -> None:
     """Click "Take control" until this page says it controls the robot. The button may turn
     disabled between a check and a click (control granted meanwhile), so no single click is
-    waited on for long. The click is forced: Playwright's wait for a "stable" element takes two
-    animation frames, and a busy machine's software WebGL draws under one a second, so a 2 s
-    click never landed (a disabled button ignores a forced click, so the race stays harmless)."""
+    waited on for long. The click is dispatched in the page, not moved there with the mouse:
+    Playwright's wait for a "stable" element takes two animation frames and its mouse input waits
+    on the renderer, and a busy machine's software WebGL draws under one frame a second, so a
+    2 s click never landed (a disabled button ignores the event, so the race stays harmless)."""
     button = page.get_by_role("button", name="Take control")
     button.wait_for(timeout=30000)
     mine = page.get_by_text("You control the robot")
@@ -37,7 +38,7 @@ def take_control(page, timeout: float = 45.0) -> None:
             return
         if button.is_enabled():
             with contextlib.suppress(Exception):
-                button.click(timeout=2000, force=True)
+                button.dispatch_event("click", timeout=5000)
         with contextlib.suppress(Exception):
             mine.first.wait_for(timeout=2000)
     ARTIFACTS.mkdir(exist_ok=True)
