@@ -25,7 +25,10 @@ def controller(server):
 def take_control(page, timeout: float = 45.0) -> None:
     """Click "Take control" until this page says it controls the robot. The button may turn
     disabled between a check and a click (control granted meanwhile), so no single click is
-    waited on for long."""
+    waited on for long. The click is dispatched in the page, not moved there with the mouse:
+    Playwright's wait for a "stable" element takes two animation frames and its mouse input waits
+    on the renderer, and a busy machine's software WebGL draws under one frame a second, so a
+    2 s click never landed (a disabled button ignores the event, so the race stays harmless)."""
     button = page.get_by_role("button", name="Take control")
     button.wait_for(timeout=30000)
     mine = page.get_by_text("You control the robot")
@@ -35,7 +38,7 @@ def take_control(page, timeout: float = 45.0) -> None:
             return
         if button.is_enabled():
             with contextlib.suppress(Exception):
-                button.click(timeout=2000)
+                button.dispatch_event("click", timeout=5000)
         with contextlib.suppress(Exception):
             mine.first.wait_for(timeout=2000)
     ARTIFACTS.mkdir(exist_ok=True)
@@ -86,6 +89,13 @@ def test_page_shows_the_robot_and_a_live_feed(server, browser):
         # the feed: both halves bright and different (two eyes)
         left, right = feed_brightness(page, "left"), feed_brightness(page, "right")
         assert left > 30 and right > 30
+        # and its frame-rate line under it (one frame drawn a second after the page loaded: on a
+        # loaded machine software WebGL can hold the page's frames below 1 a second)
+        page.wait_for_function(
+            "/^[0-9]+[.][0-9] fps$/.test(document.getElementById('sf-stats').textContent)", timeout=30000
+        )
+        fps = float(page.locator("#sf-stats").text_content().split()[0])
+        assert 0 <= fps < 100, fps  # the rate over the last second or more: low on a loaded machine
     finally:
         ctx.close()
 
