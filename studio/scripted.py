@@ -157,6 +157,10 @@ class ClothGrasp:
     # first fold and the second: they hang back from the pinch and the towel slides after them as
     # they go down (m)
     overshoot: tuple[float, float] = (0.04, 0.0)
+    # how each hand moves while its fingers open to let go of a fold, the first and the second:
+    # along the way the fold went, outward (away from the towel's middle) and up (m): fingers
+    # opening on the table sweep the cloth they held
+    let_go: tuple[tuple[float, float, float], tuple[float, float, float]] = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
 
     def curl_pinch(self, closure: float) -> tuple[float, float]:
         """The synthetic hand's curl and pinch (0..1) for a hand closed this much: thumb and index."""
@@ -636,10 +640,17 @@ class FoldingOperator(PlannedOperator):
         up = np.array([0.0, 0.0, g.above])
         if step == "release":  # down to the table, let go and rise; after the second fold, go home
             down = [hands[k][0] - np.array([0.0, 0.0, g.hover - g.drop]) for k in range(2)]
+            # while the fingers open, each hand moves along the way the fold went, outward (away
+            # from the towel's middle) and up: an opening finger sweeps the cloth it lets go of
+            along, out, rise = g.let_go[int(part > self.steps.index("move"))]
+            opened = [
+                down[k] - w * along * u + (1.0 if k == 0 else -1.0) * out * v + np.array([0.0, 0.0, rise])
+                for k in range(2)
+            ]
             phases = [
                 (0.5, {k: (down[k], hands[k][1], C) for k in range(2)}, look),
-                (0.6, {k: (down[k], hands[k][1], 0.0) for k in range(2)}, look),
-                (0.6, {k: (down[k] + up, hands[k][1], 0.0) for k in range(2)}, look),
+                (0.6, {k: (opened[k], hands[k][1], 0.0) for k in range(2)}, look),
+                (0.6, {k: (opened[k] + up, hands[k][1], 0.0) for k in range(2)}, look),
             ]
             if part < len(self.steps) - 1:
                 return phases

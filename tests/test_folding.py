@@ -66,7 +66,7 @@ def test_the_task_loads_with_four_cloth_stages():
     t = load_task("folding")
     assert t.stages == ("lift", "fold", "move", "fold_again") and t.sequential
     assert t.judges == {"lift": "raised", "fold": "folded", "move": "at_edge", "fold_again": "folded"}
-    assert t.cloth is not None and t.cloth.count == (9, 10) and t.operator == "folding"
+    assert t.cloth is not None and t.cloth.count == (9, 12) and t.operator == "folding"
     assert t.checks["fold_again"].footprint[1] < t.checks["fold"].footprint[0]
 
 
@@ -74,8 +74,8 @@ def test_a_cloth_task_names_its_points(tmp_path: Path):
     edited_task(tmp_path, "folding", '"far_left", "near_left"]', '"far_left", "nowhere"]')
     with pytest.raises(TaskError, match=r"unknown cloth point 'nowhere'; cloth points: far_left"):
         load_task("t", tmp_path)
-    edited_task(tmp_path, "folding", "far_left = [8, 9]", "far_left = [9, 9]")
-    with pytest.raises(TaskError, match=r"outside the \(9, 10\) grid"):
+    edited_task(tmp_path, "folding", "far_left = [8, 11]", "far_left = [9, 11]")
+    with pytest.raises(TaskError, match=r"outside the \(9, 12\) grid"):
         load_task("t", tmp_path)
     edited_task(tmp_path, "folding", "edge = [0.30, 0.0]\n", "")
     with pytest.raises(TaskError, match=r"stage 'move' \(at_edge\) needs an edge"):
@@ -168,7 +168,7 @@ def test_each_stage_says_yes_for_its_layout_in_turn(run: TaskRun):
 def test_the_towel_mesh_is_mirror_symmetric_with_every_corner_on_a_diagonal(backend: MujocoBackend):
     """A grid whose diagonals all run one way leaves two corners as the tips of lone triangles
     (dog-ears that fold over on their own) and two on diagonals: the scene's mesh mirrors left to
-    right (but for its middle column of quads, with 10 vertices across), and each corner is in two
+    right (but for its middle column of quads, with 12 vertices across), and each corner is in two
     triangles."""
     m, c = backend.model, load_task("folding").cloth
     assert c is not None
@@ -265,9 +265,9 @@ def test_the_towel_is_seen_by_the_head_camera_and_meshed_for_the_ui(run: TaskRun
     run.reset(0)
     model, data = run.backend.model, run.backend.data
     (towel,) = flex_meshes(model)
-    assert towel.faces.shape == (144, 3) and towel.n_vertices == 90 and towel.faces.min() == 0
+    assert towel.faces.shape == (176, 3) and towel.n_vertices == 108 and towel.faces.min() == 0
     v = data.flexvert_xpos[towel.vert_adr : towel.vert_adr + towel.n_vertices]
-    assert np.allclose(v[:, 2], v[0, 2]) and 0.2 < np.ptp(v[:, 0]) < 0.3  # lying flat, 27 cm long
+    assert np.allclose(v[:, 2], v[0, 2]) and 0.27 < np.ptp(v[:, 0]) < 0.31  # flat, 28 cm deep, turned
     r = StereoRenderer(model, 160, 120)
     try:
         images = r.render(data.qpos).astype(int)
