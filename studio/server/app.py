@@ -23,6 +23,7 @@ import sys
 import threading
 import time
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -396,38 +397,47 @@ class StudioServer:
         """GET: the recorder's status. POST {"cmd": ..., "task"?: ..., "dataset"?: ...}."""
         if request.method == "GET":
             return web.json_response(self.session.recorder.status.as_dict())
-        try:
-            body = await self._body(request)
-            args = (
+        return await self._act(
+            request,
+            lambda body: (
                 wire.text(body, "cmd", "status"),
                 wire.text(body, "task", None),
                 wire.text(body, "dataset", None),
-            )
-        except InputError as e:
-            return self._bad_request(request, e)
-        try:
-            st = await asyncio.to_thread(self.record, *args)
-        except (StudioError, ValueError, OSError) as e:  # the action refused, or the disk did
-            return self._bad_request(request, e, "refused")
-        return web.json_response(st)
+            ),
+            self.record,
+        )
 
     async def _policy(self, request: web.Request) -> web.Response:
         """GET: checkpoints, rollout and training status. POST {"cmd": start|stop|reset|train|
         train_stop, "checkpoint"?: path, "m"?: float, "steps"?: int}."""
         if request.method == "GET":
             return web.json_response(await asyncio.to_thread(self.policy_status))
-        try:
-            body = await self._body(request)
-            args = (
+        return await self._act(
+            request,
+            lambda body: (
                 wire.text(body, "cmd", "status"),
                 wire.text(body, "checkpoint", None, max_len=4096),
                 wire.number(body, "m", None),
                 wire.integer(body, "steps", None, minimum=1),
-            )
+            ),
+            self.policy,
+        )
+
+    async def _act(
+        self,
+        request: web.Request,
+        read: Callable[[dict[str, Any]], tuple[Any, ...]],
+        action: Callable[..., dict[str, Any]],
+    ) -> web.Response:
+        """A POST that acts: its body through the one decoder, ``read`` into the action's
+        arguments (400 on bad input), then ``action`` off the event loop (400 "refused" when it
+        refuses or the disk does), answered with its status."""
+        try:
+            args = read(await self._body(request))
         except InputError as e:
             return self._bad_request(request, e)
         try:
-            st = await asyncio.to_thread(self.policy, *args)
+            st = await asyncio.to_thread(action, *args)
         except (StudioError, ValueError, OSError) as e:  # the action refused, or the disk did
             return self._bad_request(request, e, "refused")
         return web.json_response(st)
