@@ -64,6 +64,9 @@ def save_heatmap(result: dict[str, Any], path: Path) -> None:
             extent=(ye[-1], ye[0], xe[0], xe[-1]),
             aspect="equal",
         )
+        # the cells' borders, so that cells of the same rate still read as cells
+        ax.hlines(xe[1:-1], ye[-1], ye[0], colors="white", linewidths=1.5)
+        ax.vlines(ye[1:-1], xe[0], xe[-1], colors="white", linewidths=1.5)
         for i in range(n):
             for j in range(n):
                 cy = (ye[n - j] + ye[n - 1 - j]) / 2  # column j from the left: large y first
