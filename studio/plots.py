@@ -87,8 +87,11 @@ def save_heatmap(result: dict[str, Any], path: Path) -> None:
         ax.set_yticks(xe)
         ax.set_xlabel("y (cm, the robot's left +)")
         ax.set_ylabel("x (cm, forward from the robot)")
+        place = f", place {100 * result['place']:.0f} %" if result.get("place") is not None else ""
         ax.set_title(
-            f"{result['task']} on {result['robot']}: pick success ({per} trials a cell)", fontsize=11
+            f"{result['task']} on {result['robot']}: pick success ({per} trials a cell)\n"
+            f"overall pick {100 * result['pick']:.0f} %{place}, seed {result['seed']}",
+            fontsize=11,
         )
         path.parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(path)

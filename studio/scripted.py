@@ -64,9 +64,6 @@ class Grasp:
     # the spots' spread): a short arm drops them along the near wall
     drop: tuple[float, float, float] = (0.02, 0.04, 0.22)
     spread: tuple[float, float] = (1.0, 1.0)
-    # how long the hand takes to carry a can from where it lifted it to over the bin (s): an arm
-    # swung fast across the body shakes a can out of a hand that holds it by the fingers
-    carry: float = 1.6
     # can insertion: how far the can is lifted before it travels, and its bottom's height over
     # the slot's floor where the hand lets it go (m)
     lift: float = 0.14
@@ -353,7 +350,7 @@ class CanSortingOperator(PlannedOperator):
             (0.7, hold, R, 0.0, can),
             (0.8, hold, R, g.closure, can),
             (0.9, lift, R, g.closure, can),
-            (g.carry, over_bin, R, g.closure, bin_c),
+            (1.6, over_bin, R, g.closure, bin_c),
             (0.7, over_bin, R, 0.0, bin_c),
             (0.6, over_bin + np.array([0.0, 0.0, 0.12]), R, 0.0, bin_c),  # up and out before going back
             # back at that height, clear of cans left high in the bin, then down to the rest pose
