@@ -137,6 +137,7 @@ def eval(
     heatmap: bool = False,
     cells: int = 4,
     trials: int = 5,
+    objects: int | None = None,
 ) -> None:
     """Run seeded episodes of a task and print the success rate per sub-stage (the paper's table);
     writes OUT/results.json and OUT/results.csv. With --heatmap: pick success over where the
@@ -153,6 +154,8 @@ def eval(
         heatmap: one-object trials over a grid of cells of the spawn area, instead of episodes.
         cells: the heatmap grid is cells x cells.
         trials: heatmap trials a cell, each at a random point of its cell.
+        objects: objects per episode (default: the task's number for the robot; fewer make a
+            quicker check of a policy, whose every step renders both eyes).
     """
     from studio.evaluate import evaluate, format_table
 
@@ -168,7 +171,9 @@ def eval(
         print(format_heatmap(hm))
         print(f"wrote {out / 'heatmap.png'} and {out / 'heatmap.json'}")
         return
-    result = evaluate(task, robot, episodes, seed, out, operator=operator, device=device)
+    if objects is not None and objects < 1:
+        raise StudioError(f"objects {objects}: at least one per episode")
+    result = evaluate(task, robot, episodes, seed, out, operator=operator, device=device, objects=objects)
     print(format_table(result))
     print(f"wrote {out / 'results.json'} and {out / 'results.csv'}")
 

@@ -117,6 +117,15 @@ def test_cli_collect_names_the_error(capsys: pytest.CaptureFixture[str], tmp_pat
     assert "unknown task 'no_such_task'" in capsys.readouterr().err
 
 
+def test_cli_eval_runs_episodes_of_fewer_objects(tmp_path: Path):
+    """``studio eval --objects 1``: each episode brings on one can, not the task's number."""
+    out = tmp_path / "eval"
+    assert main(["eval", "--robot", H1, "--episodes", "1", "--objects", "1", "--out", str(out)]) == 0
+    result = json.loads((out / "results.json").read_text())
+    assert result["objects"] == 1 and len(result["per_episode"][0]["objects"]) == 1
+    assert main(["eval", "--robot", H1, "--objects", "0", "--out", str(out)]) == 2
+
+
 def test_heatmap_trials_fall_inside_their_cells_and_repeat_for_a_seed():
     spec = load_task("can_sorting")
     xe, ye = cell_edges(spec, 4)
