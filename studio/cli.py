@@ -198,6 +198,7 @@ def train(
     threads: int = 0,
     minutes: float | None = None,
     stride: int = 1,
+    lr_schedule: Literal["constant", "cosine"] = "constant",
 ) -> None:
     """Train an ACT policy on a recorded dataset; checkpoints, losses.csv and loss.png go to OUT.
 
@@ -224,12 +225,19 @@ def train(
         minutes: stop (and save) after this much training time, even before --steps.
         stride: recorded frames between the policy's steps: 3 on a 60 fps dataset trains a 20 Hz
             policy whose chunk spans three times the motion.
+        lr_schedule: "constant" (the paper's) or "cosine": the learning rates fall to 0 at
+            --steps (a run stopped sooner by --minutes ends above 0).
     """
     from studio.policy.config import PolicyConfig
     from studio.policy.train import TrainConfig
     from studio.policy.train import train as run_train
 
-    changes: dict[str, object] = {"cameras": cameras, "augment": augment, "freeze_backbone": freeze_backbone}
+    changes: dict[str, object] = {
+        "cameras": cameras,
+        "augment": augment,
+        "freeze_backbone": freeze_backbone,
+        "lr_schedule": lr_schedule,
+    }
     for k, v in (
         ("backbone", backbone),
         ("backbone_weights", backbone_weights),

@@ -304,6 +304,29 @@ def test_training_resumes_where_it_stopped_and_refuses_to_overwrite(
     assert payload["step"] == 8 and payload["optimizer"] is not None
 
 
+def test_a_cosine_schedule_lowers_the_learning_rate_to_zero_at_the_last_step(
+    episode_dataset: Path, tmp_path: Path
+) -> None:
+    from studio.policy.train import lr_factor
+
+    assert lr_factor("constant", 7, 10) == 1.0
+    assert lr_factor("cosine", 0, 10) == 1.0 and abs(lr_factor("cosine", 5, 10) - 0.5) < 1e-12
+    assert lr_factor("cosine", 10, 10) == 0.0
+    config = PolicyConfig.tiny(chunk=5, batch=4, lr_schedule="cosine", lr=1e-3, lr_backbone=2e-4)
+    out = tmp_path / "run"
+    train(config, TrainConfig(episode_dataset, out, steps=2, save_every=2), on_progress=None)
+    _, payload = load_policy(out)
+    assert payload["config"]["lr_schedule"] == "cosine"
+    lrs = [g["lr"] for g in payload["optimizer"]["param_groups"]]
+    assert np.allclose(lrs, [0.5e-3, 1e-4])  # the last step (1 of 0..1) ran at half the rate
+    train(config, TrainConfig(episode_dataset, out, steps=4, resume=True), on_progress=None)
+    _, payload = load_policy(out)
+    lrs = [g["lr"] for g in payload["optimizer"]["param_groups"]]
+    assert np.allclose(lrs, [lr_factor("cosine", 3, 4) * v for v in (1e-3, 2e-4)])
+    with pytest.raises(PolicyError, match="unknown lr_schedule"):
+        PolicyConfig.tiny(lr_schedule="step")
+
+
 def test_checkpoints_reload_to_identical_outputs(tmp_path: Path) -> None:
     config = PolicyConfig.tiny()
     model = ACT(config, 28).eval()

@@ -15,6 +15,8 @@ from studio.errors import StudioError
 
 Backbone = Literal["dinov2_vits14", "resnet18", "tiny_cnn"]
 Cameras = Literal["stereo", "left"]
+LrSchedule = Literal["constant", "cosine"]
+LR_SCHEDULES: tuple[str, ...] = ("constant", "cosine")
 BACKBONES: tuple[str, ...] = ("dinov2_vits14", "resnet18", "tiny_cnn")
 CAMERAS: tuple[str, ...] = ("stereo", "left")
 
@@ -37,7 +39,9 @@ class PolicyConfig:
     hidden, ff, heads, enc_layers, dec_layers, dropout: the transformer (the CVAE encoder uses
         ``enc_layers`` too, as ACT does). latent: CVAE latent size. chunk: actions predicted per
         step. kl_weight: the KL term's weight.
-    lr, lr_backbone, weight_decay, batch: AdamW and the batch size. augment: the paper's image
+    lr, lr_backbone, weight_decay, batch: AdamW and the batch size. lr_schedule: ``constant``
+    (the paper's), or ``cosine``: both learning rates fall along a half cosine to 0 at the
+    training run's last step (its ``steps``; a run stopped earlier by time ends above 0). augment: the paper's image
     augmentations during training. temporal_m: temporal aggregation's m in w_i = exp(-m i).
     """
 
@@ -59,12 +63,17 @@ class PolicyConfig:
     lr_backbone: float = 5e-6
     weight_decay: float = 1e-4
     batch: int = 45
+    lr_schedule: LrSchedule = "constant"
     augment: bool = True
     temporal_m: float = 0.01
 
     def __post_init__(self) -> None:
         if self.backbone not in BACKBONES:
             raise PolicyError(f"unknown backbone {self.backbone!r}; backbones: {', '.join(BACKBONES)}")
+        if self.lr_schedule not in LR_SCHEDULES:
+            raise PolicyError(
+                f"unknown lr_schedule {self.lr_schedule!r}; schedules: {', '.join(LR_SCHEDULES)}"
+            )
         if self.cameras not in CAMERAS:
             raise PolicyError(f"unknown cameras {self.cameras!r}; cameras: {', '.join(CAMERAS)}")
         h, w = self.image_hw

@@ -11,6 +11,7 @@ batches, gradients are averaged by DistributedDataParallel, and rank 0 writes th
 from __future__ import annotations
 
 import csv
+import math
 import os
 import sys
 import time
@@ -69,6 +70,16 @@ class Progress:
     l1: float
     kl: float
     seconds: float
+
+
+def lr_factor(schedule: str, step: int, steps: int) -> float:
+    """The learning rates' multiplier for optimiser step ``step`` (0-based) of ``steps``:
+    1 throughout for ``constant``; ``cosine`` falls from 1 (step 0) to 0 (step ``steps``)."""
+    if schedule == "constant":
+        return 1.0
+    if schedule == "cosine":
+        return 0.5 * (1.0 + math.cos(math.pi * min(max(step, 0), steps) / steps))
+    raise PolicyError(f"unknown lr_schedule {schedule!r}")
 
 
 def _device(name: str) -> torch.device:
@@ -198,7 +209,11 @@ def train(
     first = step
     model.train()
     deadline = None if cfg.minutes is None else time.perf_counter() + 60.0 * cfg.minutes
+    base_lrs = [policy.lr, policy.lr_backbone][: len(optim.param_groups)]  # the config's, not a decayed one
     while step < cfg.steps:
+        f = lr_factor(policy.lr_schedule, step, cfg.steps)
+        for g, lr in zip(optim.param_groups, base_lrs, strict=True):
+            g["lr"] = lr * f
         b = data.batch(rng.integers(0, len(data), size=policy.batch))
         images = aug(b["images"], gen) if aug is not None else b["images"]
         loss, parts = _loss(net, model, b, images, device)
