@@ -138,6 +138,7 @@ def eval(
     cells: int = 4,
     trials: int = 5,
     objects: int | None = None,
+    temporal_m: float | None = None,
 ) -> None:
     """Run seeded episodes of a task and print the success rate per sub-stage (the paper's table);
     writes OUT/results.json and OUT/results.csv. With --heatmap: pick success over where the
@@ -156,6 +157,8 @@ def eval(
         trials: heatmap trials a cell, each at a random point of its cell.
         objects: objects per episode (default: the task's number for the robot; fewer make a
             quicker check of a policy, whose every step renders both eyes).
+        temporal_m: a policy's temporal aggregation decay m in w_i = exp(-m i), i = 0 the
+            oldest prediction (default: the checkpoint's; larger trusts newer chunks more).
     """
     from studio.evaluate import evaluate, format_table
 
@@ -173,7 +176,19 @@ def eval(
         return
     if objects is not None and objects < 1:
         raise StudioError(f"objects {objects}: at least one per episode")
-    result = evaluate(task, robot, episodes, seed, out, operator=operator, device=device, objects=objects)
+    if temporal_m is not None and (operator == "scripted" or temporal_m < 0):
+        raise StudioError("--temporal-m is a policy's (a checkpoint operator), and at least 0")
+    result = evaluate(
+        task,
+        robot,
+        episodes,
+        seed,
+        out,
+        operator=operator,
+        device=device,
+        objects=objects,
+        temporal_m=temporal_m,
+    )
     print(format_table(result))
     print(f"wrote {out / 'results.json'} and {out / 'results.csv'}")
 

@@ -150,10 +150,12 @@ def evaluate(
     device: str = "cpu",
     objects: int | None = None,
     max_seconds: float | None = None,
+    temporal_m: float | None = None,
 ) -> dict[str, Any]:
     """Run ``episodes`` seeded episodes with ``operator`` ("scripted" or a policy checkpoint);
     write results.json and results.csv to ``out``. ``objects``, ``max_seconds``: shorter
-    episodes than the task's. ``robot``: a name or a folder (results name the robot)."""
+    episodes than the task's. ``robot``: a name or a folder (results name the robot).
+    ``temporal_m``: a policy's temporal aggregation decay (None: the checkpoint's)."""
     stages = load_task(task).stages
     name = load_robot(robot).name
     runner = None
@@ -165,7 +167,7 @@ def evaluate(
         # one intra-op thread: a batch-1 step of a small policy gains nothing from more, and
         # evaluations run side by side would spin on each other's cores
         torch.set_num_threads(1)
-        runner = PolicyRunner(operator, device)
+        runner = PolicyRunner(operator, device, m=temporal_m)
     outcomes = []
     for i in range(episodes):
         if runner is None:
@@ -189,6 +191,7 @@ def evaluate(
         "seed": seed,
         "objects": len(objs),
         "rates": rates,
+        **({"temporal_m": runner.aggregator.m} if runner is not None else {}),
         "per_episode": [
             {"seed": o.seed, "seconds": round(o.seconds, 1), "objects": [r.__dict__ for r in o.objects]}
             for o in outcomes

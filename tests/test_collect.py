@@ -124,6 +124,7 @@ def test_cli_eval_runs_episodes_of_fewer_objects(tmp_path: Path):
     result = json.loads((out / "results.json").read_text())
     assert result["objects"] == 1 and len(result["per_episode"][0]["objects"]) == 1
     assert main(["eval", "--robot", H1, "--objects", "0", "--out", str(out)]) == 2
+    assert main(["eval", "--robot", H1, "--temporal-m", "0.1", "--out", str(out)]) == 2, "a policy's"
 
 
 def test_heatmap_trials_fall_inside_their_cells_and_repeat_for_a_seed():

@@ -403,8 +403,10 @@ def test_studio_eval_runs_a_policy_checkpoint(episode_dataset: Path, tmp_path: P
         operator=str(out / "last.pt"),
         objects=1,
         max_seconds=2.0,
+        temporal_m=0.5,
     )
     assert result["operator"].endswith("last.pt") and set(result["rates"]) == {"pick", "place"}
+    assert result["temporal_m"] == 0.5
     assert (tmp_path / "eval" / "results.json").exists()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
