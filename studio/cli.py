@@ -158,7 +158,8 @@ def eval(
         objects: objects per episode (default: the task's number for the robot; fewer make a
             quicker check of a policy, whose every step renders both eyes).
         temporal_m: a policy's temporal aggregation decay m in w_i = exp(-m i), i = 0 the
-            oldest prediction (default: the checkpoint's; larger trusts newer chunks more).
+            oldest prediction (default: the checkpoint's; 0 averages evenly, larger weighs
+            the older predictions more).
     """
     from studio.evaluate import evaluate, format_table
 

@@ -2,8 +2,9 @@
 
 At every policy step t the policy predicts a chunk for steps t .. t+k-1. The action executed at
 step t is the weighted mean of every prediction made for t so far, the oldest first, with
-weights w_i = exp(-m i) (i = 0 for the oldest): a larger m trusts new observations more, m = 0
-averages evenly. As in ACT, the weights are normalised to sum to one.
+weights w_i = exp(-m i) (i = 0 for the oldest): a larger m weighs the older predictions more
+(as in ACT, where a smaller m incorporates new observations faster), m = 0 averages evenly. As
+in ACT, the weights are normalised to sum to one.
 """
 
 from __future__ import annotations
