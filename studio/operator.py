@@ -149,6 +149,7 @@ class ScriptedOperator:
     look: float = 0.25
     pitch: float = 0.5  # looking down at the table, as the robot's neck does at home
     seq: int = 0
+    sim_time: bool = False  # stamp samples with the stream's time t, not the wall clock
 
     @classmethod
     def for_loop(cls, loop: TeleopLoop, **kw: Any) -> ScriptedOperator:
@@ -184,6 +185,5 @@ class ScriptedOperator:
         hands = tuple(
             hand_input(s, wrists[k], float(curls[k]), float(curls[k]) * 0.3) for k, s in enumerate(SIDES)
         )
-        return OperatorInput(
-            robot_to_xr(head), (hands[0], hands[1]), time.perf_counter(), self.seq, "scripted"
-        )
+        stamp = t if self.sim_time else time.perf_counter()
+        return OperatorInput(robot_to_xr(head), (hands[0], hands[1]), stamp, self.seq, "scripted")

@@ -12,7 +12,7 @@ import threading
 import time
 from collections import Counter, deque
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
@@ -26,22 +26,21 @@ from studio.neck import NeckMapper
 from studio.operator import InputSlot, OperatorInput, check_hand, check_pose
 from studio.retarget import HandRetargeter
 from studio.robot import SIDES, RobotSpec
-from studio.safety import SafetyFilter
+from studio.safety import GuardConfig, SafetyFilter, TargetGuard
 from studio.sim import RobotBackend
 
 
 @dataclass(frozen=True)
 class LoopConfig:
     """rate: control rate (Hz). stale_after: input older than this holds the robot (s).
-    max_jump: a wrist moving farther than this in one sample is rejected (m) until it has stayed
-    consistent for ``jump_accept`` samples. max_catch_up: ticks the loop replays after a hiccup
-    before it drops them instead. settle_ticks: after this many ticks with unchanged targets
-    (and the arms on them) the IK is not run again until a target moves."""
+    guard: the target limits of the safety model (:mod:`studio.safety`). max_catch_up: ticks
+    the loop replays after a hiccup before it drops them instead. settle_ticks: after this many
+    ticks with unchanged targets (and the arms on them) the IK is not run again until a target
+    moves."""
 
     rate: float = 60.0
     stale_after: float = 0.5
-    max_jump: float = 0.25
-    jump_accept: int = 15
+    guard: GuardConfig = field(default_factory=GuardConfig)
     max_catch_up: int = 6
     settle_ticks: int = 120
 
@@ -137,6 +136,7 @@ class TeleopLoop:
         self.retargeters = [HandRetargeter(spec, s) for s in SIDES]
         self.neck = NeckMapper(spec)
         self.safety = SafetyFilter(spec)
+        self.guards = [TargetGuard(self.config.guard, spec.shoulders[k], spec.reach[k]) for k in range(2)]
         self._arm_idx = [spec.indices(f"{s}_arm") for s in SIDES]
         self._hand_idx = [spec.indices(f"{s}_hand") for s in SIDES]
         self._neck_idx = spec.indices("neck")
@@ -172,18 +172,20 @@ class TeleopLoop:
         arms = np.concatenate([q[i] for i in self._arm_idx])
         self.ik.reset(arms)
         self._targets = self.ik.forward()
+        self._goals = self._targets.copy()
         for r, idx in zip(self.retargeters, self._hand_idx, strict=True):
             r.reset(q[idx])
         self._hand_q = [q[i].copy() for i in self._hand_idx]
         self._neck_q = q[self._neck_idx].copy()
-        self._last_wrist: list[np.ndarray | None] = [None, None]
-        self._jump_streak = [0, 0]
+        for g in self.guards:
+            g.reanchor()
+        self._fed: OperatorInput | None = None  # the last sample the guards took
+        self._source: str | None = None
+        self._seq = -1
         self._command = q.copy()
         self.tracking_error = np.zeros(2)
         self._solved_targets = self._targets.copy()
         self._still_ticks = 0
-        self._reanchor = [True, True]
-        self._anchor_shift = np.zeros((2, 3))
         # Headset-free commands (browser gizmos, grip control, drag-to-look): applied while no
         # live operator input drives the robot.
         self._grip: list[float | None] = [None, None]
@@ -200,15 +202,25 @@ class TeleopLoop:
 
     @property
     def targets(self) -> np.ndarray:
-        """Current end-effector targets (2, 4, 4), robot world."""
+        """The end-effector targets the IK tracks (2, 4, 4), robot world: they follow
+        :attr:`goals` within the safety model's speed limits."""
         return self._targets.copy()
 
+    @property
+    def goals(self) -> np.ndarray:
+        """Where the targets are going (2, 4, 4), robot world: the last operator sample's or
+        gizmo's ask, within reach."""
+        return self._goals.copy()
+
     def set_targets(self, T_world_ee: np.ndarray) -> None:
-        """Set the end-effector targets directly (browser gizmos); they stay until changed."""
+        """Set the end-effector goals directly (browser gizmos); they stay until changed, and the
+        targets move to them within the speed limits."""
         T = np.asarray(T_world_ee, dtype=float)
-        for k in range(2):
+        for k, g in enumerate(self.guards):
             if check_pose(T[k], "target") is None:
-                self._targets[k] = T[k]
+                goal = T[k].copy()
+                goal[:3, 3] = g.clamp(goal[:3, 3])
+                self._goals[k] = goal
             else:
                 self.rejected["target"] += 1
 
@@ -289,48 +301,26 @@ class TeleopLoop:
             if bad is not None:
                 self.rejected[f"head_{bad}"] += 1
                 reason = "head"
+        if reason is None and inp is not None and inp is not self._fed:
+            if inp.source != self._source:
+                self._reanchor_all()  # another operator (a handover, a reconnect) takes up from the arms
+                self._source, self._seq = inp.source, -1
+            if inp.seq <= self._seq:  # a sample must come after the last one taken
+                self.rejected["seq"] += 1
+                reason = "seq"
         driven = False
         if reason is not None or inp is None:
             held.append(reason or "no_input")
-            self._reanchor[:] = [True, True]  # the operator may move meanwhile: re-anchor on resuming
+            if reason != "seq":
+                self._reanchor_all()  # the operator may move meanwhile: re-anchor on resuming
             self._apply_manual()
             driven = self._action is not None
+        elif inp is not self._fed:  # a new sample (the loop may tick faster than samples come)
+            self._fed, self._seq = inp, inp.seq
+            self._follow(inp, held)
         else:
-            T_head = xr_to_robot(inp.head)
-            self._neck_q = self.neck(T_head[:3, :3])
-            for k, side in enumerate(SIDES):
-                hand = inp.hands[k]
-                why = "lost" if hand is None else check_hand(hand)
-                if why is not None or hand is None:
-                    self.rejected[f"{side}_{why}"] += 1
-                    held.append(f"{side}_hand")
-                    self._reanchor[k] = True
-                    continue
-                Tj = xr_to_robot(hand.joints)
-                p = Tj[0, :3, 3]
-                last = self._last_wrist[k]
-                if last is not None and np.linalg.norm(p - last) > self.config.max_jump:
-                    self._jump_streak[k] += 1
-                    if self._jump_streak[k] < self.config.jump_accept:
-                        self.rejected[f"{side}_jump"] += 1
-                        held.append(f"{side}_hand")
-                        continue
-                self._jump_streak[k] = 0
-                self._last_wrist[k] = p
-                T = wrist_target(T_head, Tj[0], self._p_anchor[k], self._offset[k])
-                if self._reanchor[k]:
-                    # Resuming (engage, a hand found again, a reconnect): keep the end-effector
-                    # where it is and follow the operator's motion from here, without a jump.
-                    self._anchor_shift[k] = self._targets[k][:3, 3] - T[:3, 3]
-                    self._reanchor[k] = False
-                T[:3, 3] += self._anchor_shift[k]
-                self._targets[k] = T
-                if hand.pinch is not None:
-                    self._hand_q[k] = self._pinch_to_hand(k, hand.pinch)
-                else:
-                    kp = keypoints_in_wrist(Tj[:, :3, 3], Tj[0])
-                    self._hand_q[k] = self.retargeters[k](kp).q
-            self.applied_seq = inp.seq
+            held.extend(self.last_held)  # the same sample again: as it was taken
+        self._step_targets()
         # Targets that have not moved for a while, reached: nothing to solve (an idle studio
         # then costs little more than its physics).
         if driven:
@@ -354,12 +344,58 @@ class TeleopLoop:
         self._action_ticked = False
         return self._send(cmd, t0, inp, held)
 
+    def _reanchor_all(self) -> None:
+        for g in self.guards:
+            g.reanchor()
+        self._fed = None
+
+    def _follow(self, inp: OperatorInput, held: list[str]) -> None:
+        """Take one new, valid operator sample: the neck, and per hand its goal (through the
+        guard) and fingers."""
+        T_head = xr_to_robot(inp.head)
+        self._neck_q = self.neck(T_head[:3, :3])
+        arms = self.ik.forward(np.concatenate([self._command[i] for i in self._arm_idx]))
+        for k, side in enumerate(SIDES):
+            hand = inp.hands[k]
+            why = "lost" if hand is None else check_hand(hand)
+            if why is not None or hand is None:
+                self.rejected[f"{side}_{why}"] += 1
+                held.append(f"{side}_hand")
+                self.guards[k].reanchor()
+                continue
+            Tj = xr_to_robot(hand.joints)
+            guard = self.guards[k]
+            before = guard.counts.copy()
+            T_asked = wrist_target(T_head, Tj[0], self._p_anchor[k], self._offset[k])
+            goal = guard.follow(T_asked, arms[k], inp.stamp, inp.seq)
+            for why, n in (guard.counts - before).items():
+                self.rejected[f"{side}_{why}"] += n
+            if goal is None:  # a jump, held until the samples after it agree
+                held.append(f"{side}_hand")
+                continue
+            if guard.anchored:  # take up from where the arm is held: it does not move
+                self._targets[k][:3, 3] = arms[k][:3, 3]
+            self._goals[k] = goal
+            if hand.pinch is not None:
+                self._hand_q[k] = self._pinch_to_hand(k, hand.pinch)
+            else:
+                kp = keypoints_in_wrist(Tj[:, :3, 3], Tj[0])
+                self._hand_q[k] = self.retargeters[k](kp).q
+        self.applied_seq = inp.seq
+
+    def _step_targets(self) -> None:
+        """The targets one tick nearer their goals, within the speed limits."""
+        for k, g in enumerate(self.guards):
+            if not np.array_equal(self._targets[k], self._goals[k]):
+                self._targets[k] = g.step(self._targets[k], self._goals[k], self.dt)
+
     def _send_action(self, t0: float, inp: OperatorInput | None, held: list[str]) -> TickInfo:
         """A tick driven by :meth:`set_action`: the IK, hands and neck follow the action."""
         assert self._action is not None
         a = self._action
         self.ik.reset(np.concatenate([a[i] for i in self._arm_idx]))
         self._targets = self.ik.forward()
+        self._goals = self._targets.copy()
         self._solved_targets = self._targets.copy()
         self._still_ticks = 0
         self.tracking_error = np.zeros(2)
@@ -407,6 +443,8 @@ class TeleopLoop:
         next_t = time.perf_counter()
         while not self._stop.is_set():
             if self._should_rest():
+                if not self.resting:
+                    self.tick_times.clear()  # the rate is of ticking: a rest is not a slow tick
                 self.resting = True
                 self._stop.wait(0.1)
                 next_t = time.perf_counter()

@@ -29,8 +29,9 @@ def test_the_loop_rests_when_idle_and_holds_before_it_rests():
         ticks = loop.ticks
         time.sleep(0.5)
         assert loop.ticks == ticks  # resting: no ticks, no physics
-        loop.inputs.put(op(0.0))  # someone is back
-        assert wait_until(lambda: loop.ticks > ticks + 10)
+        loop.inputs.put(op(0.0))  # someone is back, and streams
+        assert wait_until(lambda: loop.inputs.put(op(0.0)) or loop.ticks > ticks + 30)
         assert not loop.resting
+        assert loop.rate() > 45  # the rate of ticking since it woke, not diluted by the rest
     finally:
         loop.stop()

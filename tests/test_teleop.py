@@ -14,7 +14,7 @@ DT = 1 / 60
 
 def make(spec: RobotSpec):
     loop = TeleopLoop(spec, MujocoBackend(spec, None))
-    op = ScriptedOperator.for_loop(loop)
+    op = ScriptedOperator.for_loop(loop, sim_time=True)
     return loop, op
 
 
@@ -40,7 +40,7 @@ def test_scripted_operator_drives_the_loop_for_ten_seconds(spec: RobotSpec):
     errors, sim_errors = [], []
     cmds = []
     for i in range(600):
-        info = loop.tick(op(i * DT))
+        info = loop.tick(op(i * DT), now=i * DT)
         cmds.append(info.command)
         errors.append(info.tracking_error)
         ee = np.stack([loop.backend.data.site(a.ee_site).xpos for a in spec.arms])
@@ -139,17 +139,23 @@ def test_bad_hand_input_holds_that_side_and_counts_it(spec: RobotSpec, name, fn,
     within_limits(spec, cmds[1:], cmds[0])
 
 
-def test_persistent_jump_is_accepted_but_moves_within_velocity_limits(spec: RobotSpec):
+def test_a_jump_that_persists_is_taken_up_from_where_the_arm_is(spec: RobotSpec):
+    """A tracker that re-localised 0.3 m up: held until its samples agree, then followed from
+    where the arm is; the arm never goes the 0.3 m."""
     loop, op = make(spec)
     run(loop, [op(i * DT) for i in range(30)])
     start = loop.safety.last
+    before = loop.targets[1, :3, 3]
     moved = [
         _corrupt_hand(op((30 + i) * DT), 1, lambda h: _with_joints(h, h.joints + _shift(0.3)))
         for i in range(120)
     ]
     cmds = run(loop, moved)
     within_limits(spec, cmds, start)
-    assert loop.rejected["right_jump"] == loop.config.jump_accept - 1
+    assert loop.rejected["right_jump"] == loop.config.guard.jump_accept - 1
+    assert loop.rejected["right_jump_taken"] == 1
+    # the operator's circle goes on (6 cm), the 0.3 m does not
+    assert np.linalg.norm(loop.targets[1, :3, 3] - before) < 0.15
 
 
 def _shift(dz: float) -> np.ndarray:

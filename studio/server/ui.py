@@ -457,7 +457,7 @@ class StudioUI:
             ev.target.position, ev.target.wxyz = T[:3, 3], quat_wxyz_from_matrix(T[:3, :3])
             return
         self._gizmo_active[side] = time.perf_counter()
-        T = loop.targets
+        T = loop.goals  # the other arm keeps going where it was going
         T[k, :3, :3] = matrix_from_quat_wxyz(np.asarray(ev.target.wxyz))
         T[k, :3, 3] = np.asarray(ev.target.position)
         with loop.lock:

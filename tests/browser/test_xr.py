@@ -232,10 +232,10 @@ def test_a_dropped_socket_holds_the_robot_and_the_page_resumes_without_a_jump(se
     )
     after = server.get("api/state")
     for side in ("left", "right"):
-        jump = np.linalg.norm(
-            np.subtract(after["targets"][side]["position"], before["targets"][side]["position"])
-        )
-        assert jump < 0.01, (side, jump)
+        # the arms stayed, and the target was taken up from where the arm is (the safety model)
+        ee = np.subtract(after["end_effectors"][side]["position"], before["end_effectors"][side]["position"])
+        anchor = np.subtract(after["targets"][side]["position"], before["end_effectors"][side]["position"])
+        assert np.linalg.norm(ee) < 0.01 and np.linalg.norm(anchor) < 0.01, (side, ee, anchor)
 
 
 def test_a_pinch_closes_the_gr1_gripper(browser):
