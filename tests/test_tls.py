@@ -295,6 +295,36 @@ def test_tokens() -> None:
     token = tokens.pop()
     assert tls.token_matches(token, token)
     assert not tls.token_matches(token[:-1], token) and not tls.token_matches(None, token)
+    for odd in ("é" * 43, "\ud800", "\x00", ""):  # non-ASCII, a lone surrogate: no match, no error
+        assert not tls.token_matches(odd, token)
+
+
+def test_the_ca_vouches_only_for_this_machine_and_private_addresses(files: tls.TLSFiles) -> None:
+    nc = load(files.ca_cert).extensions.get_extension_for_class(x509.NameConstraints)
+    assert nc.critical and nc.value.excluded_subtrees is None
+    permitted = nc.value.permitted_subtrees
+    nets = [g.value for g in permitted if isinstance(g, x509.IPAddress)]
+    dns = {g.value for g in permitted if isinstance(g, x509.DNSName)}
+    assert dns == {"localhost", "studio-box", "studio-box.local"}
+    for ip in ("127.0.0.1", "192.168.1.20", "192.168.77.3", "10.1.2.3", "172.20.0.1", "::1", "fd00::2"):
+        assert any(ipaddress.ip_address(ip) in n for n in nets), ip
+    for ip in ("8.8.8.8", "1.1.1.1", "2001:4860::8888"):
+        assert not any(ipaddress.ip_address(ip) in n for n in nets), ip
+    assert files.constrained and files.uncovered == ()
+
+
+def test_a_public_address_at_creation_is_covered_exactly(tmp_path: Path) -> None:
+    files = tls.ensure_certificates(["203.0.113.7", "studio-box"], tmp_path)
+    nc = load(files.ca_cert).extensions.get_extension_for_class(x509.NameConstraints).value
+    assert ipaddress.ip_network("203.0.113.7/32") in [g.value for g in nc.permitted_subtrees]
+    assert "203.0.113.7" in files.names
+
+
+def test_names_the_ca_does_not_cover_are_left_out_and_reported(files: tls.TLSFiles, tmp_path: Path) -> None:
+    moved = tls.ensure_certificates(["192.168.5.5", "203.0.113.9", "other-box", "studio-box"], tmp_path)
+    ips, dns = sans(load(moved.cert))
+    assert ips == {"192.168.5.5", "127.0.0.1"} and dns == {"studio-box", "localhost"}
+    assert set(moved.uncovered) == {"203.0.113.9", "other-box"}
 
 
 def test_qr_image_is_black_and_white_with_quiet_zone() -> None:

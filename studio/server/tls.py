@@ -66,6 +66,19 @@ CA_MIME = "application/x-x509-ca-cert"
 TOKEN_BYTES = 32
 """Random bytes in a pairing token (256 bits)."""
 
+CA_NETWORKS = (
+    "127.0.0.0/8",
+    "10.0.0.0/8",
+    "172.16.0.0/12",
+    "192.168.0.0/16",
+    "100.64.0.0/10",
+    "::1/128",
+    "fc00::/7",
+)
+"""Addresses the local CA may vouch for besides the ones it was made for: loopback, the private
+ranges, shared address space (Tailscale) and IPv6 unique-local. A laptop's LAN address changes with
+the network, and the CA must stay good for it; no public site can be impersonated with it."""
+
 _SIOCGIFADDR = 0x8915  # Linux <linux/sockios.h>
 _IFA_F_TEMPORARY = 0x01  # IPv6 privacy address (rotates; kept out of the certificate)
 _IFA_F_DEPRECATED = 0x20
@@ -87,6 +100,9 @@ class TLSFiles:
         cert: the server certificate (PEM), signed by the CA.
         key: the server private key (PEM, mode 0600).
         names: the server certificate's subject alternative names, IPs first, sorted.
+        uncovered: names asked for that the CA's name constraints leave out (not in the
+            certificate: a CA made elsewhere, or before a new hostname or public address).
+        constrained: whether the CA has name constraints (one made before they existed has not).
     """
 
     ca_cert: Path
@@ -94,6 +110,8 @@ class TLSFiles:
     cert: Path
     key: Path
     names: tuple[str, ...] = ()
+    uncovered: tuple[str, ...] = ()
+    constrained: bool = True
 
 
 # --------------------------------------------------------------------------------------------------
@@ -358,7 +376,46 @@ def _same_public_key(cert: x509.Certificate, key: ec.EllipticCurvePrivateKey) ->
     return cert.public_key().public_bytes(*fmt) == key.public_key().public_bytes(*fmt)
 
 
-def _new_ca(hostname: str, now: dt.datetime) -> tuple[x509.Certificate, ec.EllipticCurvePrivateKey]:
+def _name_constraints(sans: Sequence[x509.IPAddress | x509.DNSName]) -> x509.NameConstraints:
+    """What the CA may sign for: `CA_NETWORKS`, the addresses and the DNS names it was made for."""
+    nets: set[ipaddress.IPv4Network | ipaddress.IPv6Network] = {ipaddress.ip_network(n) for n in CA_NETWORKS}
+    dns = set()
+    for entry in sans:
+        if isinstance(entry, x509.IPAddress):
+            ip = entry.value
+            assert isinstance(ip, (ipaddress.IPv4Address, ipaddress.IPv6Address))
+            if not any(ip in net for net in nets):
+                nets.add(ipaddress.ip_network(ip))
+        else:
+            dns.add(entry.value)
+    ordered = sorted(nets, key=lambda n: (n.version, int(n.network_address), n.prefixlen))
+    permitted: list[x509.GeneralName] = [x509.IPAddress(n) for n in ordered]
+    permitted += [x509.DNSName(d) for d in sorted(dns)]
+    return x509.NameConstraints(permitted_subtrees=permitted, excluded_subtrees=None)
+
+
+def _constraints(ca: x509.Certificate) -> x509.NameConstraints | None:
+    try:
+        return ca.extensions.get_extension_for_class(x509.NameConstraints).value
+    except x509.ExtensionNotFound:
+        return None
+
+
+def _permitted(entry: x509.IPAddress | x509.DNSName, nc: x509.NameConstraints | None) -> bool:
+    """Whether a CA with name constraints ``nc`` may sign for ``entry`` (RFC 5280, 4.2.1.10)."""
+    if nc is None or nc.permitted_subtrees is None:
+        return True
+    if isinstance(entry, x509.IPAddress):
+        nets = [g.value for g in nc.permitted_subtrees if isinstance(g, x509.IPAddress)]
+        return any(entry.value in net for net in nets)  # type: ignore[operator]
+    names = [str(g.value) for g in nc.permitted_subtrees if isinstance(g, x509.DNSName)]
+    name = str(entry.value)
+    return any(name == d or name.endswith("." + d) for d in names)
+
+
+def _new_ca(
+    hostname: str, now: dt.datetime, sans: Sequence[x509.IPAddress | x509.DNSName]
+) -> tuple[x509.Certificate, ec.EllipticCurvePrivateKey]:
     key = ec.generate_private_key(ec.SECP256R1())
     name = x509.Name(
         [
@@ -376,6 +433,8 @@ def _new_ca(hostname: str, now: dt.datetime) -> tuple[x509.Certificate, ec.Ellip
         .not_valid_before(now - CLOCK_SKEW)
         .not_valid_after(now - CLOCK_SKEW + CA_VALIDITY)
         .add_extension(x509.BasicConstraints(ca=True, path_length=0), critical=True)
+        # a stolen or misused CA key signs for this machine's names and private addresses only
+        .add_extension(_name_constraints(sans), critical=True)
         .add_extension(
             x509.KeyUsage(
                 digital_signature=False,
@@ -466,11 +525,15 @@ def _server_reusable(
 
 
 def _load_or_create_ca(
-    ca_cert: Path, ca_key: Path, hostname: str, now: dt.datetime
+    ca_cert: Path,
+    ca_key: Path,
+    hostname: str,
+    now: dt.datetime,
+    sans: Sequence[x509.IPAddress | x509.DNSName],
 ) -> tuple[x509.Certificate, ec.EllipticCurvePrivateKey]:
     have_cert, have_key = ca_cert.exists(), ca_key.exists()
     if not have_cert and not have_key:
-        cert, key = _new_ca(hostname, now)
+        cert, key = _new_ca(hostname, now, sans)
         _write(ca_key, _key_pem(key), 0o600)
         _write(ca_cert, cert.public_bytes(serialization.Encoding.PEM), 0o644)
         return cert, key
@@ -497,7 +560,8 @@ def ensure_certificates(names: Sequence[str], directory: Path | None = None) -> 
     """Create the local CA if missing, and (re)issue the server certificate when needed.
 
     The CA (ECDSA P-256, 10-year validity) is created only when neither ``ca.crt`` nor ``ca.key``
-    exists, and is never replaced afterwards. The server certificate (ECDSA P-256, serverAuth,
+    exists, and is never replaced afterwards; it is name-constrained to `CA_NETWORKS` and to the
+    addresses and DNS names of ``names`` at that time. The server certificate (ECDSA P-256, serverAuth,
     at most 397 days) is reissued when it is missing or unreadable, not signed by the CA, does not
     match its key, its subject alternative names differ from ``names`` + ``localhost`` +
     ``127.0.0.1``, or it expires within 30 days. Otherwise the files are left untouched. Private keys
@@ -509,26 +573,31 @@ def ensure_certificates(names: Sequence[str], directory: Path | None = None) -> 
         directory: the configuration folder; files go to ``directory/tls``. Default `config_dir()`.
 
     Returns:
-        The paths, and the SANs of the server certificate.
+        The paths, the SANs of the server certificate, and the names the CA does not cover (left
+        out of the certificate).
 
     Raises:
         TLSError: a name is neither an IP address nor a valid DNS name, or the existing CA is
             half-missing, unreadable or expiring (the message says how to start over).
     """
-    sans = _wanted_sans(names)
+    wanted = _wanted_sans(names)
     folder = (config_dir() if directory is None else Path(directory)) / "tls"
     folder.mkdir(parents=True, exist_ok=True, mode=0o700)
-    files = TLSFiles(
-        ca_cert=folder / "ca.crt",
-        ca_key=folder / "ca.key",
-        cert=folder / "server.crt",
-        key=folder / "server.key",
-        names=tuple(_san_text(s) for s in sans),
-    )
     hostname = _hostname()
     with _locked(folder):
         now = _now()
-        ca, ca_key = _load_or_create_ca(files.ca_cert, files.ca_key, hostname, now)
+        ca, ca_key = _load_or_create_ca(folder / "ca.crt", folder / "ca.key", hostname, now, wanted)
+        nc = _constraints(ca)
+        sans = [s for s in wanted if _permitted(s, nc)]
+        files = TLSFiles(
+            ca_cert=folder / "ca.crt",
+            ca_key=folder / "ca.key",
+            cert=folder / "server.crt",
+            key=folder / "server.key",
+            names=tuple(_san_text(s) for s in sans),
+            uncovered=tuple(_san_text(s) for s in wanted if s not in sans),
+            constrained=nc is not None,
+        )
         if not _server_reusable(files.cert, files.key, ca, sans, now):
             cert, key = _new_server(sans, ca, ca_key, hostname, now)
             _write(files.key, _key_pem(key), 0o600)
@@ -578,7 +647,7 @@ def ssl_context(files: TLSFiles) -> ssl.SSLContext:
 
 
 def new_token() -> str:
-    """A fresh one-time pairing token.
+    """A fresh random token (a pairing code, a session secret).
 
     Returns:
         URL-safe base64 text (43 characters) of 256 random bits.
@@ -598,7 +667,9 @@ def token_matches(given: str | None, expected: str) -> bool:
     """
     if given is None or not expected:
         return False
-    return hmac.compare_digest(given.encode(), expected.encode())
+    # as bytes: compare_digest refuses non-ASCII str, and a lone surrogate (from a URL's
+    # percent-escapes) cannot even be encoded strictly
+    return hmac.compare_digest(given.encode("utf-8", "surrogatepass"), expected.encode())
 
 
 def _qr(text: str, border: int) -> Any:  # qrcode ships no type hints
