@@ -40,9 +40,10 @@ def serve(
     Args:
         robot: built-in robot name or a folder with robot.xml + robot.toml.
         scene: scene name or path.
-        host: address to bind (127.0.0.1 by default; --lan binds all interfaces).
+        host: address to bind (127.0.0.1 by default; --lan binds all interfaces). An address
+            beyond loopback needs --lan: plain HTTP without a token is refused.
         port: the public port.
-        lan: serve HTTPS on the LAN with a generated local CA and a one-time token (headsets).
+        lan: serve HTTPS on the LAN with a generated local CA and one-time pairing URLs (headsets).
         width: camera width per eye (px).
         height: camera height per eye (px).
         render_rate: camera rate (Hz).

@@ -1,10 +1,12 @@
 """The front server: one public port for the viser UI, the headset page and the JSON API.
 
-viser has no HTTPS, no extra routes and no login, so this aiohttp server owns the port (and TLS,
-the token and the Origin check in LAN mode), serves ``web/``, answers ``/api/...``, streams the
-stereo feed on ``/ui/ws`` with ack-based flow control, and proxies everything else (websocket
-included) to viser bound to 127.0.0.1 on an internal port. Into viser's page it injects the
-overlay script that shows the feed and turns drags on it into neck motion.
+viser has no HTTPS, no extra routes and no login, so this aiohttp server owns the port (and TLS
+and the pairing in LAN mode; the Host and Origin checks of :mod:`studio.server.origin` in every
+mode), serves ``web/``, answers ``/api/...``, streams the stereo feed on ``/ui/ws`` with ack-based
+flow control, and proxies everything else (websocket included) to viser on an internal port
+(:mod:`studio.server.viser_port`). Into viser's page it injects the overlay script that shows the
+feed and turns drags on it into neck motion. Every action passes :class:`~studio.server.control.
+Control`'s gate.
 """
 
 from __future__ import annotations
@@ -12,10 +14,8 @@ from __future__ import annotations
 import asyncio
 import concurrent.futures
 import contextlib
-import io
 import logging
 import os
-import secrets
 import socket
 import ssl
 import struct
@@ -37,14 +37,20 @@ from studio.camera import StereoFrame
 from studio.errors import InputError, StudioError
 from studio.geometry import mesh_payload
 from studio.server import tls, wire
-from studio.server.control import Control
+from studio.server.commands import ControlCommand, PolicyCommand, RecordCommand, parse
+from studio.server.control import Action, Actor, Control, Refused
+from studio.server.origin import OwnNames, bind_host
+from studio.server.pairing import Pairing
 from studio.server.tls import TLSFiles
+from studio.server.viser_port import PROXY_HEADER, start_viser
 from studio.server.xr import MAX_MESSAGE_BYTES, XRClientStats, check_sample, parse_pose
 from studio.session import Session, SessionConfig
 
 log = logging.getLogger("studio.server")
 WEB_DIR = Path(__file__).resolve().parent.parent.parent / "web"
 TOKEN_COOKIE = "studio_token"
+#: The header an API client proves who it is with (the credential POST /api/control gave it).
+CREDENTIAL_HEADER = "X-Studio-Credential"
 #: Feed frame header: magic, seq, eye width, eye height, capture time (server clock, s), and the
 #: sequence number of the last operator pose applied before the frame was rendered (-1: none).
 FEED_HEADER = struct.Struct("<4sIHHdi")
@@ -63,6 +69,7 @@ _HOP = {
     "content-length",
     "content-encoding",
     "host",
+    PROXY_HEADER.lower(),  # only the proxy sets it
 }
 
 
@@ -75,7 +82,7 @@ class FeedClient:
 
     ws: web.WebSocketResponse
     tab: str = ""
-    viser_client: int | None = None
+    actor: Actor | None = None  # the viser client this page proved it is (its credential)
     event: asyncio.Event = field(default_factory=asyncio.Event)
     inflight: set[int] = field(default_factory=set)
     window: int = 2
@@ -97,7 +104,7 @@ class FeedClient:
         rtt = np.asarray(self.rtt_ms) if self.rtt_ms else None
         return {
             "tab": self.tab,
-            "viser_client": self.viser_client,
+            "viser_client": self.actor.number if self.actor is not None else None,
             "fps": round(fps, 2),
             "sent": self.sent,
             "acked": self.acked,
@@ -114,8 +121,8 @@ class FeedClient:
 
 @dataclass(frozen=True)
 class ServeConfig:
-    """host/port: the public address. lan: HTTPS on all interfaces with a token. look_gain:
-    neck radians per dragged pixel."""
+    """host/port: the public address (loopback unless ``lan``). lan: HTTPS on all interfaces with
+    one-time pairing codes. look_gain: neck radians per dragged pixel."""
 
     host: str = "127.0.0.1"
     port: int = 8012
@@ -141,7 +148,8 @@ class StudioServer:
         # every message a socket or endpoint rejected, by channel ("xr", "ui", "api/record", ...)
         self.rejected = wire.Rejections()
         self._next_client = 0
-        self.token: str | None = None
+        self.pairing: Pairing | None = None  # LAN mode's codes and sessions
+        self.names = OwnNames.of(serve.host)  # the Host and Origin requests may name
         self.tls: TLSFiles | None = None
         self.ssl_context: ssl.SSLContext | None = None
         self.url = ""
@@ -153,8 +161,6 @@ class StudioServer:
 
     # -- lifecycle ------------------------------------------------------------------------
     def start_backend(self) -> None:
-        import viser
-
         from studio.server.ui import StudioUI
 
         # Sessions (their loop and camera threads) start from this worker, created before this
@@ -164,20 +170,18 @@ class StudioServer:
         self._starter.submit(self.session.start).result()
         self._attach(self.session)
         _yield_to_the_loop()
-        # viser prints its own (internal) address unconditionally: users must open ours instead
-
-        with contextlib.redirect_stdout(io.StringIO()):
-            self.viser = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+        self.viser, self._proxy_secret = start_viser(lambda: self.rejected.add("viser_port", "not_the_proxy"))
         self.viser_port = self.viser.get_port()
         self.ui = StudioUI(self.viser, self)
         self.ui.build_scene(self.session)
         if self.serve_config.replay is not None:
             self.ui.replay_loaded(self.session.replay_open(self.serve_config.replay))
 
-    def switch(self, robot: str | None = None, scene: str | None = None) -> None:
+    def switch(self, actor: Actor | None, robot: str | None = None, scene: str | None = None) -> None:
         """Stop the current session and start one with another robot and/or scene."""
         from dataclasses import replace
 
+        self.control.allow(actor, Action.SWITCH)
         with self._session_lock:
             cfg = replace(
                 self.session_config,
@@ -214,10 +218,18 @@ class StudioServer:
         return [str(p) for p in list_checkpoints(self.serve_config.policies)]
 
     def policy(
-        self, cmd: str, checkpoint: str | None = None, m: float | None = None, steps: int | None = None
+        self,
+        actor: Actor | None,
+        cmd: PolicyCommand,
+        checkpoint: str | None = None,
+        m: float | None = None,
+        steps: int | None = None,
     ) -> dict[str, Any]:
-        """Policy panel and API: status | start | stop | reset | train | train_stop."""
-        if cmd == "start":
+        """Policy panel and API: status (anyone), start | stop | reset | train | train_stop (control)."""
+        if cmd is not PolicyCommand.STATUS:
+            training = cmd in (PolicyCommand.TRAIN, PolicyCommand.TRAIN_STOP)
+            self.control.allow(actor, Action.TRAIN if training else Action.POLICY)
+        if cmd is PolicyCommand.START:
             if checkpoint is None and self.rollout is None:
                 raise StudioError("choose a checkpoint to start")
             if checkpoint is not None and (
@@ -230,13 +242,13 @@ class StudioServer:
                 self._drop_rollout()
                 self.rollout = Rollout(self.session, checkpoint, m=m)
             self.rollout.start()
-        elif cmd == "stop":
+        elif cmd is PolicyCommand.STOP:
             if self.rollout is not None:
                 self.rollout.stop()
-        elif cmd == "reset":
+        elif cmd is PolicyCommand.RESET:
             if self.rollout is not None:
                 self.rollout.reset()
-        elif cmd == "train":
+        elif cmd is PolicyCommand.TRAIN:
             from studio.policy.train import TrainingJob
 
             if self.training is not None and self.training.running:
@@ -244,13 +256,8 @@ class StudioServer:
             dataset = self.session.recorder.root
             out = self.serve_config.policies / f"{dataset.name}-{time.strftime('%Y%m%d-%H%M%S')}"
             self.training = TrainingJob(dataset, out, int(steps or 2000))
-        elif cmd == "train_stop":
-            if self.training is not None:
-                self.training.stop()
-        elif cmd != "status":
-            raise StudioError(
-                f"unknown policy command {cmd!r}; commands: status, start, stop, reset, train, train_stop"
-            )
+        elif cmd is PolicyCommand.TRAIN_STOP and self.training is not None:
+            self.training.stop()
         return self.policy_status()
 
     def policy_status(self) -> dict[str, Any]:
@@ -269,32 +276,35 @@ class StudioServer:
             and not (self.rollout is not None and self.rollout.state != "stopped")
         )
 
-    def record(self, cmd: str, task: str | None = None, dataset: str | None = None) -> dict[str, Any]:
-        """Record panel, keyboard and API: start | stop | discard | rerecord; returns the status."""
+    def record(
+        self, actor: Actor | None, cmd: RecordCommand, task: str | None = None, dataset: str | None = None
+    ) -> dict[str, Any]:
+        """Record panel, keyboard and API: status (anyone), start | stop | discard | rerecord |
+        toggle, a task or a dataset (control); returns the status."""
+        if cmd is not RecordCommand.STATUS or task is not None:
+            self.control.allow(actor, Action.RECORD)
+        if dataset is not None:
+            self.control.allow(actor, Action.DATASET)
         s = self.session
         rec = s.recorder
         if task is not None:
             rec.set_task(str(task)[:200])
         if dataset is not None:
             rec.set_dataset(str(dataset))
-        if cmd == "start":
+        if cmd is RecordCommand.START:
             s.record_start()
-        elif cmd == "stop":
+        elif cmd is RecordCommand.STOP:
             rec.stop()
-        elif cmd == "discard":
+        elif cmd is RecordCommand.DISCARD:
             rec.discard()
-        elif cmd == "rerecord":
+        elif cmd is RecordCommand.RERECORD:
             rec.discard()
             s.record_start()
-        elif cmd == "toggle":
+        elif cmd is RecordCommand.TOGGLE:
             if rec.status.state == "recording":
                 rec.stop()
             else:
                 s.record_start()
-        elif cmd != "status":
-            raise StudioError(
-                f"unknown record command {cmd!r}; commands: start, stop, discard, rerecord, toggle"
-            )
         return rec.status.as_dict()
 
     # -- http -----------------------------------------------------------------------------
@@ -309,6 +319,8 @@ class StudioServer:
         app.router.add_post("/api/record", self._record)
         app.router.add_get("/api/policy", self._policy)
         app.router.add_post("/api/policy", self._policy)
+        app.router.add_get("/api/control", self._control)
+        app.router.add_post("/api/control", self._control)
         app.router.add_get("/ca.crt", self._ca)
         app.router.add_get("/ui/ws", self._ui_ws)
         app.router.add_get("/xr/ws", self._xr_ws)
@@ -334,32 +346,44 @@ class StudioServer:
 
     @web.middleware
     async def _guard(self, request: web.Request, handler: Any) -> web.StreamResponse:
-        if request.headers.get("Upgrade", "").lower() == "websocket":
-            origin = request.headers.get("Origin")
-            if origin is not None and origin != f"{request.scheme}://{request.host}":
-                log.warning("refused websocket from origin %s", origin)
-                raise web.HTTPForbidden(text=f"websocket origin {origin} is not this server")
-        if self.token is not None and request.path != "/ca.crt":
+        """Host and Origin first (every mode), then LAN mode's pairing code or session cookie."""
+        why = self.names.refuse(request.method, request.scheme, request.headers)
+        if why == "host":
+            log.warning("refused a request for host %r", request.headers.get("Host", "")[:200])
+            return self._refused("guard", why, "studio: the Host is not a name of this server", 403)
+        if why == "origin":
+            origin = request.headers.get("Origin", "")[:200]
+            log.warning("refused a %s from origin %s", request.method, origin)
+            return self._refused("guard", why, f"studio: {origin} is not this server's page", 403)
+        if self.pairing is not None and request.path != "/ca.crt":
             given = request.query.get("token")
-            if given is not None and secrets.compare_digest(given, self.token):
-                # trade the one-time URL token for a cookie and drop it from the address bar
+            session = self.pairing.redeem(given) if given is not None else None
+            if session is not None:
+                # trade the one-time code for a cookie and drop it from the address bar
                 target = request.rel_url.without_query_params("token")
                 resp = web.HTTPFound(str(target))
                 resp.set_cookie(
                     TOKEN_COOKIE,
-                    self.token,
+                    session,
                     httponly=True,
                     secure=True,
                     samesite="Strict",
                     max_age=30 * 24 * 3600,
                 )
                 raise resp
-            cookie = request.cookies.get(TOKEN_COOKIE, "")
-            if not secrets.compare_digest(cookie, self.token):
-                raise web.HTTPUnauthorized(
-                    text="studio: open the URL with its token (printed by `studio serve --lan`)"
+            if not self.pairing.signed_in(request.cookies.get(TOKEN_COOKIE)):
+                return self._refused(
+                    "guard",
+                    "token",
+                    "studio: open a pairing URL printed by `studio serve --lan` (each works once)",
+                    401,
                 )
         return await handler(request)
+
+    def _refused(self, channel: str, why: str, message: str, status: int = 403) -> web.Response:
+        """A refusal (403, or 401 for no sign-in) with its reason, counted under ``channel``."""
+        self.rejected.add(channel, why)
+        return web.json_response({"error": message, "reason": why}, status=status)
 
     async def _xr_redirect(self, request: web.Request) -> web.StreamResponse:
         raise web.HTTPFound("/xr/")
@@ -378,10 +402,46 @@ class StudioServer:
             }
         )
 
+    async def _control(self, request: web.Request) -> web.Response:
+        """GET: who controls. POST {"cmd": "take" | "release" | "hand_over", "to"?: key}: take
+        (without a credential, as a new API client: the answer holds its ``credential`` for the
+        X-Studio-Credential header), give up, or hand control to another client."""
+        if request.method == "GET":
+            return web.json_response({"control": self._holder()})
+
+        def read(body: dict[str, Any]) -> tuple[ControlCommand, str | None]:
+            cmd = parse(ControlCommand, wire.text(body, "cmd"))
+            to = wire.text(body, "to", None, max_len=64)
+            if cmd is ControlCommand.HAND_OVER and to is None:
+                raise InputError("type: to (the key of the client to hand control to) is required")
+            return cmd, to
+
+        return await self._act(request, read, self.control_command)
+
+    def control_command(self, actor: Actor | None, cmd: ControlCommand, to: str | None) -> dict[str, Any]:
+        """Take, release or hand over control; a take without a credential is a new API client."""
+        out: dict[str, Any] = {}
+        if cmd is ControlCommand.TAKE:
+            if actor is None:
+                actor = self.control.issue("api", "API client {n}")
+            self.control.take(actor)
+            out = {"key": actor.key, "credential": actor.credential}
+        elif cmd is ControlCommand.RELEASE:
+            self.control.allow(actor, Action.RELEASE)
+            assert actor is not None
+            self.control.release(actor)
+        else:
+            assert to is not None
+            self.control.hand_over(actor, to)
+        return {**out, "control": self._holder()}
+
+    def _holder(self) -> dict[str, str] | None:
+        h = self.control.holder
+        return None if h is None else {"key": h.key, "label": h.label}
+
     async def _state(self, request: web.Request) -> web.Response:
         st = self.session.state()
-        h = self.control.holder
-        st["control"] = None if h is None else {"key": h.key, "label": h.label}
+        st["control"] = self._holder()
         return web.json_response(st)
 
     async def _stats(self, request: web.Request) -> web.Response:
@@ -390,6 +450,7 @@ class StudioServer:
         st["xr"] = {str(k): v.as_dict() for k, v in self.xr_clients.items()}
         st["rejected"] = self.rejected.as_dict()
         st["xr_rejected"] = self.rejected.of("xr")  # the headsets', as before
+        st["refused"] = self.control.refused.as_dict()  # actions the gate refused, by action
         st["viser_clients"] = len(self.viser.get_clients())
         return web.json_response(st)
 
@@ -400,7 +461,7 @@ class StudioServer:
         return await self._act(
             request,
             lambda body: (
-                wire.text(body, "cmd", "status"),
+                parse(RecordCommand, wire.text(body, "cmd", "status")),
                 wire.text(body, "task", None),
                 wire.text(body, "dataset", None),
             ),
@@ -415,7 +476,7 @@ class StudioServer:
         return await self._act(
             request,
             lambda body: (
-                wire.text(body, "cmd", "status"),
+                parse(PolicyCommand, wire.text(body, "cmd", "status")),
                 wire.text(body, "checkpoint", None, max_len=4096),
                 wire.number(body, "m", None),
                 wire.integer(body, "steps", None, minimum=1),
@@ -430,14 +491,18 @@ class StudioServer:
         action: Callable[..., dict[str, Any]],
     ) -> web.Response:
         """A POST that acts: its body through the one decoder, ``read`` into the action's
-        arguments (400 on bad input), then ``action`` off the event loop (400 "refused" when it
-        refuses or the disk does), answered with its status."""
+        arguments (400 on bad input), then ``action(actor, *args)`` off the event loop, the actor
+        being whose credential the request carries: 403 when the gate refuses, 400 "refused" when
+        the action refuses or the disk does; answered with its status."""
         try:
             args = read(await self._body(request))
         except InputError as e:
             return self._bad_request(request, e)
+        actor = self.control.actor(request.headers.get(CREDENTIAL_HEADER))
         try:
-            st = await asyncio.to_thread(action, *args)
+            st = await asyncio.to_thread(action, actor, *args)
+        except Refused as e:
+            return self._refused(request.path.lstrip("/"), e.reason, str(e))
         except (StudioError, ValueError, OSError) as e:  # the action refused, or the disk did
             return self._bad_request(request, e, "refused")
         return web.json_response(st)
@@ -461,12 +526,13 @@ class StudioServer:
     async def _clients(self, request: web.Request) -> web.Response:
         """Connected browsers: who controls, and what each one's 3-D view camera sees."""
         out = []
+        holder = self._holder()
         for cid, c in self.viser.get_clients().items():
             cam = c.camera
             out.append(
                 {
                     "client": cid,
-                    "controls": self.control.is_holder(f"ui:{cid}"),
+                    "controls": holder is not None and holder["key"] == f"ui:{cid}",
                     "camera": {
                         "position": cam.position.tolist(),
                         "wxyz": cam.wxyz.tolist(),
@@ -478,10 +544,7 @@ class StudioServer:
                     },
                 }
             )
-        h = self.control.holder
-        return web.json_response(
-            {"clients": out, "control": None if h is None else {"key": h.key, "label": h.label}}
-        )
+        return web.json_response({"clients": out, "control": holder})
 
     async def _meshes(self, request: web.Request) -> web.Response:
         """Body meshes (body frame) and current poses, for pages that draw the robot themselves."""
@@ -525,7 +588,11 @@ class StudioServer:
         self._proxied.add(ws)
         try:
             async with self._http.ws_connect(
-                url, protocols=protocols, max_msg_size=64 * 1024 * 1024, compress=0
+                url,
+                protocols=protocols,
+                max_msg_size=64 * 1024 * 1024,
+                compress=0,
+                headers={PROXY_HEADER: self._proxy_secret},  # viser's port takes only these
             ) as upstream:
                 task = asyncio.create_task(_pipe(upstream, ws))
                 try:
@@ -574,6 +641,9 @@ class StudioServer:
                     if msg.type != WSMsgType.TEXT:
                         raise InputError("not_text: messages are JSON text frames")
                     self._on_ui_message(client, wire.decode(msg.data))
+                except Refused as e:  # the gate: a watcher's action
+                    self.rejected.add("ui", e.reason)
+                    await ws.send_json({"type": "error", "reason": e.reason, "error": str(e)})
                 except (StudioError, ValueError) as e:  # malformed, or an action the session refused
                     why = wire.reason(e) if isinstance(e, InputError) else "refused"
                     self.rejected.add("ui", why)
@@ -589,20 +659,20 @@ class StudioServer:
         await ws.prepare(request)
         xid = self._next_client
         self._next_client += 1
-        key, label = f"xr:{xid}", f"headset {xid}"
-        client = FeedClient(ws, tab=key)
+        actor = self.control.issue("xr", "headset {n}", xid)  # the socket is its proof
+        client = FeedClient(ws, tab=actor.key, actor=actor)
         stats = XRClientStats()
         self.clients[xid] = client
         self.xr_clients[xid] = stats
-        self.control.claim_if_free(key, label)
+        self.control.claim_if_free(actor)
         sender = asyncio.create_task(self._feed_sender(client))
-        status = asyncio.create_task(self._xr_status(ws, key))
+        status = asyncio.create_task(self._xr_status(ws, actor))
         try:
             async for msg in ws:
                 if msg.type == WSMsgType.ERROR:  # over the size limit, or a text frame not UTF-8
                     why: str | None = _socket_error(msg)
                 else:
-                    why = self._on_xr_message(client, stats, key, label, msg)
+                    why = self._on_xr_message(client, stats, actor, msg)
                 if why is not None:
                     stats.rejected[why] += 1
                     self.rejected.add("xr", why)
@@ -613,13 +683,13 @@ class StudioServer:
             status.cancel()
             self.clients.pop(xid, None)
             self.xr_clients.pop(xid, None)
-            if self.control.is_holder(key):
+            if self.control.is_holder(actor):
                 self.session.loop.inputs.clear()  # hold now, not after the staleness timeout
-            self.control.release(key)
+            self.control.forget(actor)
         return ws
 
     def _on_xr_message(
-        self, client: FeedClient, stats: XRClientStats, key: str, label: str, msg: aiohttp.WSMessage
+        self, client: FeedClient, stats: XRClientStats, actor: Actor, msg: aiohttp.WSMessage
     ) -> str | None:
         """Handle one message; returns the reason it was rejected, or None."""
         if msg.type != WSMsgType.TEXT:
@@ -628,12 +698,12 @@ class StudioServer:
             m = wire.decode(msg.data)
             kind = m.get("type")
             if kind == "pose":
-                inp = parse_pose(m, time.perf_counter(), source=key)
+                inp = parse_pose(m, time.perf_counter(), source=actor.key)
             elif kind == "ack":
                 self._on_ack(client, m)
                 return None
             elif kind == "control":
-                self.control.take(key, label)
+                self.control.take(actor)
                 return None
             else:
                 return "type"
@@ -645,12 +715,12 @@ class StudioServer:
         if bad is not None:
             return bad
         stats.on_pose(inp)
-        if not self.control.is_holder(key):
+        if not self.control.may(actor, Action.DRIVE):
             return "not_in_control"
         self.session.loop.inputs.put(inp)
         return None
 
-    async def _xr_status(self, ws: web.WebSocketResponse, key: str) -> None:
+    async def _xr_status(self, ws: web.WebSocketResponse, actor: Actor) -> None:
         with contextlib.suppress(ConnectionResetError, asyncio.CancelledError):
             while not ws.closed:
                 h = self.control.holder
@@ -658,7 +728,7 @@ class StudioServer:
                 await ws.send_json(
                     {
                         "type": "status",
-                        "controls": self.control.is_holder(key),
+                        "controls": self.control.is_holder(actor),
                         "controller": None if h is None else h.label,
                         "robot": self.session.spec.name,
                         "held": list(loop.last_held),
@@ -671,26 +741,20 @@ class StudioServer:
     def _on_ui_message(self, c: FeedClient, m: dict[str, Any]) -> None:
         """One decoded /ui/ws message. Raises InputError (malformed) or StudioError (refused)."""
         kind = wire.text(m, "type", "")
-        if kind == "hello":
+        if kind == "hello":  # which viser client this page is: proved by the credential its panel shows
             c.tab = wire.text(m, "tab", "", max_len=1 << 16)[:64]
-            c.viser_client = wire.integer(m, "client", None)
+            c.actor = self.control.actor(wire.text(m, "credential", None, max_len=256))
         elif kind == "ack":
             self._on_ack(c, m)
         elif kind == "look":
             dx, dy = wire.number(m, "dx"), wire.number(m, "dy")
-            if not self._controls(c):
-                return
             g = self.serve_config.look_gain
             yaw, pitch = self.look if self.look is not None else self._current_look()
-            self.set_look(yaw - g * dx, pitch + g * dy)
+            self.set_look(c.actor, yaw - g * dx, pitch + g * dy)
         elif kind == "look_reset":
-            if self._controls(c):
-                self.set_look(0.0, 0.0)
+            self.set_look(c.actor, 0.0, 0.0)
         elif kind == "record":  # keyboard shortcuts on the laptop
-            cmd = wire.text(m, "cmd")
-            if not self._controls(c):
-                raise InputError("not_in_control: take control to record")
-            self.record(cmd)
+            self.record(c.actor, parse(RecordCommand, wire.text(m, "cmd")))
         else:
             raise InputError(
                 f"type: unknown message type {kind[:64]!r}; types: hello, ack, look, look_reset, record"
@@ -719,17 +783,15 @@ class StudioServer:
                 c.pose_to_photon_ms.append(p2p)
             c.event.set()
 
-    def _controls(self, c: FeedClient) -> bool:
-        return c.viser_client is not None and self.control.is_holder(f"ui:{c.viser_client}")
-
     def _current_look(self) -> tuple[float, float]:
         """Where the neck points now (yaw, pitch), so the first drag starts from there."""
         loop = self.session.loop
         yaw, pitch, _ = loop.neck.look(loop.neck_angles())
         return yaw, pitch
 
-    def set_look(self, yaw: float, pitch: float) -> None:
+    def set_look(self, actor: Actor | None, yaw: float, pitch: float) -> None:
         """Drag-to-look: head yaw (left positive) and pitch (down positive), rad, within the neck's reach."""
+        self.control.allow(actor, Action.LOOK)
         loop = self.session.loop
         # keep the accumulated angles inside what the neck can do, so dragging back responds at once
         yaw, pitch, _ = loop.neck.look(loop.set_look(yaw, pitch))
@@ -769,12 +831,24 @@ class StudioServer:
             pass
 
     # -- run ------------------------------------------------------------------------------
-    def prepare_tls(self) -> None:
-
-        names = [*tls.lan_addresses(), _hostname()]
-        self.tls = tls.ensure_certificates(names, self.serve_config.config_dir)
+    def prepare_tls(self, host: str) -> None:
+        """LAN mode: the certificate, the pairing codes, and the names the certificate holds as
+        the names requests may use."""
+        self.tls = tls.ensure_certificates(tls.default_names(), self.serve_config.config_dir)
         self.ssl_context = tls.ssl_context(self.tls)
-        self.token = tls.new_token()
+        self.pairing = Pairing()
+        self.pairing.on_redeem(lambda _: self._paired())
+        self.names = OwnNames.of(host, self.tls.names)
+
+    def _paired(self) -> None:
+        """A device spent a pairing code: show where the next one signs in."""
+        assert self.pairing is not None
+        code = self.pairing.code()  # good for one device, on either page
+        print(
+            f"studio: a device signed in. Next device: {self.url}?token={code} "
+            f"(a headset: {self.url}xr/?token={code})",
+            flush=True,
+        )
 
     def run(self) -> None:
         """Start everything, print where to connect, serve until interrupted."""
@@ -783,10 +857,10 @@ class StudioServer:
         # often so a 1 ms tick never waits a whole default 5 ms switch interval behind them.
         sys.setswitchinterval(0.0005)
         cfg = self.serve_config
-        host = "0.0.0.0" if cfg.lan and cfg.host == "127.0.0.1" else cfg.host
+        host = bind_host(cfg.host, cfg.lan)
         _check_port(host, cfg.port)  # fail before starting the simulator and the renderer
         if cfg.lan:
-            self.prepare_tls()
+            self.prepare_tls(host)
         self.start_backend()
         scheme = "https" if self.ssl_context else "http"
         shown = _lan_host() if cfg.lan else ("localhost" if host in ("127.0.0.1", "0.0.0.0") else host)
@@ -815,15 +889,29 @@ class StudioServer:
             f"studio: {s.spec.name} in {s.config.scene}, control {s.config.rate:g} Hz, "
             f"camera {s.config.width}x{s.config.height} per eye at {s.config.render_rate:g} Hz"
         ]
-        if self.token is not None and self.tls is not None:
-            url = f"{self.url}?token={self.token}"
+        if self.pairing is not None and self.tls is not None:
+            headset = f"{self.url}xr/?token={self.pairing.code()}"
             lines += [
-                f"open (this machine or the LAN): {url}",
-                f"headset page: {self.url}xr/?token={self.token}",
-                tls.qr_ascii(url),
+                f"open (this machine or the LAN): {self.url}?token={self.pairing.code()}",
+                f"headset page: {headset}",
+                "each URL signs in one device, once; the next ones are printed here as devices "
+                "sign in, and the UI's Headset panel shows one",
+                tls.qr_ascii(headset),
                 f"local CA (install and trust it on the headset): {self.tls.ca_cert}",
                 tls.trust_instructions(self.url, self.tls.ca_cert, self.serve_config.port),
             ]
+            if not self.tls.constrained:
+                lines.append(
+                    f"warning: the local CA {self.tls.ca_cert} has no name constraints (it was made "
+                    "by an older studio), so it could vouch for any site; delete "
+                    f"{self.tls.ca_cert.parent} to make a constrained one, then trust it again"
+                )
+            if self.tls.uncovered:
+                lines.append(
+                    f"warning: the local CA does not cover {', '.join(self.tls.uncovered)} (made for "
+                    f"other names), so the certificate leaves them out; delete {self.tls.ca_cert.parent} "
+                    "to make a CA for this machine's names, then trust it again"
+                )
         else:
             lines.append(f"open: {self.url}")
             if (WEB_DIR / "xr" / "index.html").exists():
@@ -879,16 +967,13 @@ def _check_port(host: str, port: int) -> None:
             raise StudioError(f"cannot serve on {host}:{port}: {e.strerror} (try --port)") from e
 
 
-def _hostname() -> str:
-    return socket.gethostname()
-
-
 def _lan_host() -> str:
     addrs = tls.lan_addresses()
-    return addrs[0] if addrs else _hostname()
+    return addrs[0] if addrs else socket.gethostname()
 
 
 def serve(session_config: SessionConfig, serve_config: ServeConfig) -> None:
+    bind_host(serve_config.host, serve_config.lan)  # refuse before loading anything
     try:
         StudioServer(session_config, serve_config).run()
     except OSError as e:

@@ -1,11 +1,66 @@
-"""Control arbitration: one client drives the robot at a time, everyone else watches."""
+"""Who may act: one client drives the robot at a time, everyone else watches.
+
+This is the one gate every state-changing action passes (a neck drag, a gizmo, a grip, a record or
+policy command, a dataset, robot or scene change, a poses stream, taking or handing over control),
+whichever socket or endpoint it came in on:
+
+- Identities are issued here, never taken from a client: an :class:`Actor` per viser client
+  (``ui:<viser's id>``), per headset socket (``xr:<n>``) and per API client (``api:<n>``), each with
+  a secret ``credential``. A connection the server itself tells apart (viser's socket, a headset's
+  socket) is its own proof; a second channel (the feed socket ``/ui/ws``, an HTTP request) proves
+  whose it is with the credential, which only that client was shown.
+- :meth:`Control.allow` lets the holder of control do anything and anyone known take control;
+  anything else raises :class:`Refused` (counted by action and reason), so a watcher reads but
+  never acts.
+"""
 
 from __future__ import annotations
 
+import secrets
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from enum import StrEnum
+
+from studio.errors import StudioError
+from studio.server import tls, wire
+
+#: API clients remembered at most (the oldest one not in control is forgotten first).
+MAX_API_ACTORS = 16
+
+
+class Action(StrEnum):
+    """What an actor asks to do. Every action needs control but :attr:`TAKE`."""
+
+    TAKE = "take"  # take control (from whoever holds it)
+    HAND_OVER = "hand_over"  # give control to another actor
+    RELEASE = "release"  # give control up
+    DRIVE = "drive"  # headset poses
+    LOOK = "look"  # drag-to-look, look straight ahead
+    ARMS = "arms"  # the wrist gizmos
+    GRIP = "grip"
+    RECORD = "record"  # start, stop, discard, re-record; the task name
+    DATASET = "dataset"  # where episodes go
+    REPLAY = "replay"
+    POLICY = "policy"  # start, stop, reset a rollout
+    TRAIN = "train"  # start or stop training
+    SWITCH = "switch"  # another robot or scene
+
+
+@dataclass(frozen=True)
+class Actor:
+    """An identity the server issued. ``key`` ("ui:3", "xr:1", "api:2") is public (``/api/state``
+    shows the holder's); ``credential`` is a secret only this client was given."""
+
+    kind: str
+    number: int
+    label: str
+    credential: str = field(repr=False, compare=False)
+
+    @property
+    def key(self) -> str:
+        return f"{self.kind}:{self.number}"
 
 
 @dataclass(frozen=True)
@@ -17,46 +72,132 @@ class Holder:
     since: float
 
 
+class Refused(StudioError):
+    """An action the gate does not allow; ``reason`` is its code (``not_in_control``, ...)."""
+
+    def __init__(self, reason: str, message: str) -> None:
+        super().__init__(f"{reason}: {message}")
+        self.reason = reason
+
+
 class Control:
-    """Thread-safe holder of control with change listeners."""
+    """Thread-safe: the issued actors, who holds control, the refusals, change listeners."""
 
     def __init__(self) -> None:
         self._lock = threading.Lock()
         self._holder: Holder | None = None
+        self._actors: dict[str, Actor] = {}
+        self._numbers: dict[str, int] = {}
         self._listeners: list[Callable[[Holder | None], None]] = []
+        self.refused = wire.Rejections()  # by action and reason, for /api/stats
 
+    # -- identities -----------------------------------------------------------------------
+    def issue(self, kind: str, label: str, number: int | None = None) -> Actor:
+        """A new identity. ``number`` is a server-side id (viser's client id); by default the next
+        of ``kind``. The label may hold ``{n}`` for the number."""
+        with self._lock:
+            if number is None:
+                number = self._numbers.get(kind, 0)
+            self._numbers[kind] = max(self._numbers.get(kind, 0), number + 1)
+            actor = Actor(kind, number, label.format(n=number), secrets.token_urlsafe(24))
+            self._actors[actor.key] = actor
+            if kind == "api":
+                self._forget_old_api_actors()
+            return actor
+
+    def _forget_old_api_actors(self) -> None:
+        api = [a for a in self._actors.values() if a.kind == "api"]
+        holder = self._holder.key if self._holder is not None else None
+        for a in api[: max(0, len(api) - MAX_API_ACTORS)]:
+            if a.key != holder:
+                del self._actors[a.key]
+
+    def actor(self, credential: str | None) -> Actor | None:
+        """The actor a credential proves, or None (compared in constant time, as bytes)."""
+        if not credential:
+            return None
+        with self._lock:
+            actors = list(self._actors.values())
+        found = None
+        for a in actors:  # every one compared, so the time tells nothing
+            if tls.token_matches(credential, a.credential):
+                found = a
+        return found
+
+    def forget(self, actor: Actor) -> None:
+        """The actor's connection is gone: its credential stops working, and it lets go of control."""
+        with self._lock:
+            self._actors.pop(actor.key, None)
+        self.release(actor)
+
+    # -- the gate -------------------------------------------------------------------------
+    def allow(self, actor: Actor | None, action: Action) -> None:
+        """Raise :class:`Refused` unless ``actor`` may do ``action`` now (and count the refusal)."""
+        with self._lock:
+            known = actor is not None and self._actors.get(actor.key) is actor
+            holder = self._holder
+        if actor is not None and not known:  # a client gone, or an identity not from here
+            self._refuse(action, "unknown_actor", f"{action} needs a client the server knows")
+        if actor is not None and (action is Action.TAKE or (holder is not None and holder.key == actor.key)):
+            return
+        who = "nobody controls the robot" if holder is None else f"{holder.label} controls the robot"
+        self._refuse(action, "not_in_control", f"{action} needs control; {who} (take control first)")
+
+    def may(self, actor: Actor | None, action: Action) -> bool:
+        try:
+            self.allow(actor, action)
+        except Refused:
+            return False
+        return True
+
+    def _refuse(self, action: Action, reason: str, message: str) -> None:
+        self.refused.add(str(action), reason)
+        raise Refused(reason, message)
+
+    # -- control --------------------------------------------------------------------------
     @property
     def holder(self) -> Holder | None:
         with self._lock:
             return self._holder
 
-    def is_holder(self, key: str) -> bool:
+    def is_holder(self, actor: Actor | None) -> bool:
         with self._lock:
-            return self._holder is not None and self._holder.key == key
+            return actor is not None and self._holder is not None and self._holder.key == actor.key
 
-    def take(self, key: str, label: str) -> None:
-        """Give control to ``key`` (taking it from whoever had it)."""
+    def take(self, actor: Actor | None) -> None:
+        """Give control to ``actor`` (taking it from whoever had it)."""
+        self.allow(actor, Action.TAKE)
+        assert actor is not None
         with self._lock:
-            self._holder = Holder(key, label, time.time())
+            self._holder = Holder(actor.key, actor.label, time.time())
         self._notify()
 
-    def claim_if_free(self, key: str, label: str) -> bool:
-        """Take control only if nobody holds it; returns whether ``key`` holds it now."""
+    def hand_over(self, actor: Actor | None, to: str) -> None:
+        """The holder gives control to the actor whose key is ``to``."""
+        self.allow(actor, Action.HAND_OVER)
         with self._lock:
-            if self._holder is None:
-                self._holder = Holder(key, label, time.time())
-                changed = True
-            else:
-                changed = False
-            held = self._holder.key == key
+            other = self._actors.get(to)
+        if other is None:
+            raise Refused("unknown_actor", f"no client {to[:64]!r} to hand control to")
+        with self._lock:
+            self._holder = Holder(other.key, other.label, time.time())
+        self._notify()
+
+    def claim_if_free(self, actor: Actor) -> bool:
+        """Take control only if nobody holds it; returns whether ``actor`` holds it now."""
+        with self._lock:
+            changed = self._holder is None and self._actors.get(actor.key) is actor
+            if changed:
+                self._holder = Holder(actor.key, actor.label, time.time())
+            held = self._holder is not None and self._holder.key == actor.key
         if changed:
             self._notify()
         return held
 
-    def release(self, key: str) -> None:
-        """Drop control if ``key`` holds it (a client leaving)."""
+    def release(self, actor: Actor) -> None:
+        """Drop control if ``actor`` holds it (a client leaving, or giving up)."""
         with self._lock:
-            if self._holder is None or self._holder.key != key:
+            if self._holder is None or self._holder.key != actor.key:
                 return
             self._holder = None
         self._notify()

@@ -1,8 +1,9 @@
 """The viser UI: the robot and scene drawn live, wrist gizmos, grip and control panels, status.
 
 The 3-D scene is shared by every browser; the panels are per client (each sees whether it
-controls or watches). A client that does not control cannot move anything: its gizmo drags are
-undone and its buttons are refused with a notification.
+controls or watches). Each viser client gets an identity from the gate (:mod:`studio.server.
+control`), and everything it does passes the gate: a client that does not control cannot move
+anything, its gizmo drags are undone and its buttons are refused with a notification.
 """
 
 from __future__ import annotations
@@ -22,7 +23,8 @@ from studio.errors import StudioError
 from studio.frames import matrix_from_quat_wxyz, quat_wxyz_from_matrix
 from studio.robot import SIDES, list_robots
 from studio.server import tls
-from studio.server.control import Holder
+from studio.server.commands import PolicyCommand, RecordCommand
+from studio.server.control import Action, Actor, Holder, Refused
 from studio.session import Session
 from studio.sim import list_scenes
 
@@ -37,12 +39,15 @@ HISTORY = 120
 class _ClientPanel:
     """One browser's panels."""
 
-    def __init__(self, ui: StudioUI, client: viser.ClientHandle) -> None:
-        self.ui, self.client = ui, client
-        key = ui.key(client.client_id)
+    def __init__(self, ui: StudioUI, client: viser.ClientHandle, actor: Actor) -> None:
+        self.ui, self.client, self.actor = ui, client, actor
         gui = client.gui
-        # A marker the injected overlay script reads to tie its feed socket to this viser client.
-        gui.add_html(f'<span id="studio-client" data-client="{client.client_id}"></span>')
+        # A marker the injected overlay script reads to tie its feed socket to this viser client:
+        # the credential proves it (only this client is shown it), the number is for people.
+        gui.add_html(
+            f'<span id="studio-client" data-client="{client.client_id}" '
+            f'data-credential="{actor.credential}"></span>'
+        )
         with gui.add_folder("Control"):
             self.who = gui.add_markdown("")
             self.take = gui.add_button("Take control", icon=viser.Icon.HAND_STOP)
@@ -123,19 +128,22 @@ class _ClientPanel:
                 ),
                 aspect=2.0,
             )
-        if ui.app.token is not None:
+        self.pair: tuple[Any, Any] | None = None
+        if ui.app.pairing is not None:
             with gui.add_folder("Headset (LAN)", expand_by_default=False):
-                url = f"{ui.app.url}xr/?token={ui.app.token}"
-                gui.add_markdown(f"Scan with the headset, or open `{url}`")
-                gui.add_image(tls.qr_image(url), format="png")
+                url = ui.pairing_url()
+                self.pair = (
+                    gui.add_markdown(_pair_text(url)),
+                    gui.add_image(tls.qr_image(url), format="png"),
+                )
 
         @self.take.on_click
         def _(_: Any) -> None:
-            ui.app.control.take(key, f"browser {client.client_id}")
+            self._guarded(lambda: ui.app.control.take(actor))
 
         @self.reset_look.on_click
         def _(_: Any) -> None:
-            self._guarded(lambda: ui.app.set_look(0.0, 0.0))
+            self._guarded(lambda: ui.app.set_look(actor, 0.0, 0.0))
 
         for side, slider in self.grips.items():
             slider.on_update(lambda ev, side=side: self._grip(side, ev))
@@ -149,14 +157,22 @@ class _ClientPanel:
         self.scene.on_update(lambda _: self._switch(scene=self.scene.value))
         self.refresh(ui.app.control.holder)
 
-    def _guarded(self, fn: Any) -> bool:
-        if not self.ui.app.control.is_holder(self.ui.key(self.client.client_id)):
+    def show_pairing(self, url: str) -> None:
+        if self.pair is not None:
+            self.pair[0].content = _pair_text(url)
+            self.pair[1].image = tls.qr_image(url)
+
+    def _guarded(self, fn: Any, action: Action | None = None) -> bool:
+        """Run ``fn`` if the gate lets this client do ``action`` (or what ``fn`` asks the gate)."""
+        try:
+            if action is not None:
+                self.ui.app.control.allow(self.actor, action)
+            fn()
+        except Refused:
             self.client.add_notification(
                 "Watching", "Take control first.", auto_close_seconds=3.0, color="yellow"
             )
             return False
-        try:
-            fn()
         except (StudioError, ValueError) as e:
             self.client.add_notification("Error", str(e), color="red", auto_close_seconds=8.0)
             return False
@@ -166,18 +182,22 @@ class _ClientPanel:
         if ev.client is None:  # our own programmatic update
             return
         value = float(self.grips[side].value)
-        if not self._guarded(lambda: self.ui.app.session.loop.set_grip(side, value)):
+        if not self._guarded(lambda: self.ui.app.session.loop.set_grip(side, value), Action.GRIP):
             current = self.ui.app.session.loop.grip(side)
             self.grips[side].value = 0.0 if current is None else current
 
     def _record(self, ev: Any) -> None:
-        cmd = {"Start": "start", "Stop": "stop", "Discard": "discard", "Re-record": "rerecord"}[
-            ev.target.value
-        ]
+        cmd = {
+            "Start": RecordCommand.START,
+            "Stop": RecordCommand.STOP,
+            "Discard": RecordCommand.DISCARD,
+            "Re-record": RecordCommand.RERECORD,
+        }[ev.target.value]
         task, dataset = self.rec_task.value, self.rec_dataset.value
         rec = self.ui.app.session.recorder.status
         self._guarded(
             lambda: self.ui.app.record(
+                self.actor,
                 cmd,
                 task=task if task != rec.task else None,
                 dataset=dataset if dataset != rec.dataset else None,
@@ -200,19 +220,21 @@ class _ClientPanel:
                 s.replay_close()
                 self.ui.replay_loaded(None)
 
-        self._guarded(run)
+        self._guarded(run, Action.REPLAY)
 
     def _policy(self, what: str) -> None:
         app = self.ui.app
         ckpt = None if self.pol_ckpt.value == "(none)" else str(self.pol_ckpt.value)
         cmd = {
-            "Start policy": "start",
-            "Stop policy": "stop",
-            "Reset scene": "reset",
-            "Train": "train",
-            "Stop training": "train_stop",
+            "Start policy": PolicyCommand.START,
+            "Stop policy": PolicyCommand.STOP,
+            "Reset scene": PolicyCommand.RESET,
+            "Train": PolicyCommand.TRAIN,
+            "Stop training": PolicyCommand.TRAIN_STOP,
         }[what]
-        self._guarded(lambda: app.policy(cmd, ckpt, float(self.pol_m.value), int(self.pol_steps.value)))
+        self._guarded(
+            lambda: app.policy(self.actor, cmd, ckpt, float(self.pol_m.value), int(self.pol_steps.value))
+        )
         self.show_policy(app.policy_status())
 
     def show_checkpoints(self) -> None:
@@ -267,7 +289,7 @@ class _ClientPanel:
             return
         index = int(self.rep_frame.value)
         if index != s.replayer.index:
-            self._guarded(lambda: s.replay_seek(min(index, len(s.replayer or []) - 1)))
+            self._guarded(lambda: s.replay_seek(min(index, len(s.replayer or []) - 1)), Action.REPLAY)
 
     def show_replay(self) -> None:
         """Follow the replay: frame slider and the recorded image beside the live feed."""
@@ -306,7 +328,7 @@ class _ClientPanel:
             return
         if robot is not None:
             robot = self._robot_source.get(robot, robot)
-        if not self._guarded(lambda: None):
+        if not self._guarded(lambda: None, Action.SWITCH):
             self._show(s)
             return
         note = self.client.add_notification(
@@ -316,7 +338,7 @@ class _ClientPanel:
             with_close_button=False,
         )
         try:
-            self.ui.app.switch(robot=robot, scene=scene)
+            self.ui.app.switch(self.actor, robot=robot, scene=scene)
         except StudioError as e:
             self.client.add_notification("Could not switch", str(e), color="red", auto_close_seconds=10.0)
             self._show(s)
@@ -329,7 +351,7 @@ class _ClientPanel:
         self.scene.value = str(s.config.scene)  # type: ignore[misc]
 
     def refresh(self, holder: Holder | None) -> None:
-        key = self.ui.key(self.client.client_id)
+        key = self.actor.key
         if holder is None:
             self.who.content = "**Nobody controls the robot.**"
         elif holder.key == key:
@@ -341,12 +363,20 @@ class _ClientPanel:
             slider.disabled = holder is None or holder.key != key
 
 
+def _pair_text(url: str) -> str:
+    return f"Scan with the headset, or open `{url}` (signs in one device, once)"
+
+
 class StudioUI:
     """Builds the shared scene, the per-client panels, and keeps both live."""
 
     def __init__(self, server: viser.ViserServer, app: StudioServer) -> None:
         self.server, self.app = server, app
         self.panels: dict[int, _ClientPanel] = {}
+        self.actors: dict[int, Actor] = {}  # viser client id -> the identity the gate issued
+        self._pair_code: str | None = None
+        if app.pairing is not None:
+            app.pairing.on_redeem(self._paired)
         self._lock = threading.RLock()
         self._handles: list[Any] = []
         self._gizmo_active: dict[str, float] = {}
@@ -361,22 +391,43 @@ class StudioUI:
         self._stop = threading.Event()
         threading.Thread(target=self._update_loop, name="viser-update", daemon=True).start()
 
-    @staticmethod
-    def key(client_id: int) -> str:
-        return f"ui:{client_id}"
-
     # -- clients ---------------------------------------------------------------------------
     def _connect(self, client: viser.ClientHandle) -> None:
         client.camera.position = (1.9, -1.4, 1.9)
         client.camera.look_at = (0.35, 0.0, 1.05)
-        self.app.control.claim_if_free(self.key(client.client_id), f"browser {client.client_id}")
+        actor = self.app.control.issue("ui", "browser {n}", client.client_id)
+        self.app.control.claim_if_free(actor)
         with self._lock:
-            self.panels[client.client_id] = _ClientPanel(self, client)
+            self.actors[client.client_id] = actor
+            self.panels[client.client_id] = _ClientPanel(self, client, actor)
 
     def _disconnect(self, client: viser.ClientHandle) -> None:
         with self._lock:
             self.panels.pop(client.client_id, None)
-        self.app.control.release(self.key(client.client_id))
+            actor = self.actors.pop(client.client_id, None)
+        if actor is not None:
+            self.app.control.forget(actor)
+
+    def pairing_url(self) -> str:
+        """The headset page's URL with the pairing code every panel shows (one at a time)."""
+        assert self.app.pairing is not None
+        with self._lock:
+            if self._pair_code is None:
+                self._pair_code = self.app.pairing.code()
+            return f"{self.app.url}xr/?token={self._pair_code}"
+
+    def _paired(self, code: str) -> None:
+        """A code was spent: if it was the panels' one, they show a fresh one."""
+        with self._lock:
+            if code != self._pair_code:
+                return
+            self._pair_code = None
+        url = self.pairing_url()
+        with self._lock:
+            panels = list(self.panels.values())
+        for p in panels:
+            with contextlib.suppress(Exception):
+                p.show_pairing(url)
 
     def _control_changed(self, holder: Holder | None) -> None:
         with self._lock:
@@ -448,7 +499,7 @@ class StudioUI:
             return
         loop = self.app.session.loop
         k = SIDES.index(side)
-        if not self.app.control.is_holder(self.key(ev.client.client_id)):
+        if not self.app.control.may(self.actors.get(ev.client.client_id), Action.ARMS):
             if ev.phase == "start":
                 ev.client.add_notification(
                     "Watching", "Take control to move the arms.", auto_close_seconds=3.0, color="yellow"

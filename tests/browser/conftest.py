@@ -59,6 +59,19 @@ class Server:
         with urllib.request.urlopen(self.url + path, timeout=10) as r:
             return json.loads(r.read())
 
+    def post(self, path: str, body: dict, credential: str | None = None) -> dict:
+        """POST JSON, as the API client ``credential`` proves (see :meth:`take_control`)."""
+        headers = {"Content-Type": "application/json"}
+        if credential is not None:
+            headers["X-Studio-Credential"] = credential
+        req = urllib.request.Request(self.url + path, json.dumps(body).encode(), headers, method="POST")
+        with urllib.request.urlopen(req, timeout=30) as r:
+            return json.loads(r.read())
+
+    def take_control(self) -> str:
+        """Take control as a new API client; returns its credential."""
+        return self.post("api/control", {"cmd": "take"})["credential"]
+
     def wait(self, predicate, timeout: float = 20.0, what: str = "condition"):
         t_end = time.time() + timeout
         last = None

@@ -248,7 +248,7 @@ def _ui_hostile(rng: Gen) -> tuple[str | bytes, str]:
     kind = int(rng.integers(0, 6))
     bases = [
         {"type": "ack", "seq": 1, "proc_ms": 2.0},
-        {"type": "hello", "tab": "t", "client": None},
+        {"type": "hello", "tab": "t", "credential": None},
         {"type": "look", "dx": 1.0, "dy": -1.0},
     ]
     if kind <= 2:
@@ -261,7 +261,7 @@ def _ui_hostile(rng: Gen) -> tuple[str | bytes, str]:
             {"type": "ack", "seq": "1"},
             {"type": "ack"},
             {"type": "ack", "seq": 1, "proc_ms": "2"},
-            {"type": "hello", "client": "x"},
+            {"type": "hello", "credential": 5},
             {"type": "hello", "tab": 5},
             {"type": "look", "dx": "left", "dy": 0},
             {"type": "look", "dx": 1},
@@ -288,7 +288,7 @@ def test_the_feed_socket_survives_hostile_input_answers_and_counts_it(server):
             ws = await sess.ws_connect(f"http://127.0.0.1:{port}/ui/ws", max_msg_size=0)
             for i in range(1, N_UI + 1):
                 if i % VALID_EVERY == 0:  # valid: no answer, but applied (the tab shows in the stats)
-                    await ws.send_str(json.dumps({"type": "hello", "tab": f"fuzz-{i}", "client": None}))
+                    await ws.send_str(json.dumps({"type": "hello", "tab": f"fuzz-{i}", "credential": None}))
                     continue
                 msg, why = _ui_hostile(rng)
                 expected[why] += 1
@@ -343,7 +343,7 @@ def _http_hostile(rng: Gen, path: str) -> tuple[bytes, str]:
     if kind == 4:
         bad = _TYPE_ERRORS[path]
         return json.dumps({**base, **bad[int(rng.integers(0, len(bad)))]}).encode(), "type"
-    return json.dumps({"cmd": str(rng.choice(["drop_tables", "", "START"]))}).encode(), "refused"
+    return json.dumps({"cmd": str(rng.choice(["drop_tables", "", "START"]))}).encode(), "command"
 
 
 @pytest.mark.parametrize("path", ["api/record", "api/policy"])

@@ -84,3 +84,48 @@ def test_https_token_and_origin(lan):
             assert e.value.status == 403
 
     run_async(go())
+
+
+def test_pairing_urls_work_once_and_odd_tokens_or_cookies_are_refused(lan):
+    s, token, port, ca = lan
+    base = f"https://127.0.0.1:{port}"
+    ctx = _ssl(ca)
+
+    async def status(sess: aiohttp.ClientSession, path: str, **kw) -> int:
+        async with sess.get(base + path, ssl=ctx, allow_redirects=False, **kw) as r:
+            await r.read()
+            return r.status
+
+    def newest_code() -> str:
+        lines = [line for line in s.output if "a device signed in" in line]
+        return re.search(r"\?token=([A-Za-z0-9_\-]+)", lines[-1]).group(1)
+
+    async def go() -> None:
+        await _wait_up(base + "/api/health", ctx)
+        async with aiohttp.ClientSession() as plain:
+            await status(plain, f"/api/health?token={token}")  # spend it (if the test above did not)
+        async with aiohttp.ClientSession() as plain:
+            assert await status(plain, f"/api/health?token={token}") == 401  # one-time: spent
+            for odd in ("%C3%A9" * 43, "%ED%A0%80", "%00", "%FF"):  # non-ASCII, a lone surrogate, bytes
+                assert await status(plain, "/api/health?token=" + odd) == 401, odd
+            for cookie in ("studio_token=\u00e9\u00e9", "studio_token=" + token, "studio_token="):
+                assert await status(plain, "/api/health", headers={"Cookie": cookie}) == 401, cookie
+        code = newest_code()  # printed when the last device signed in
+        jar = aiohttp.CookieJar(unsafe=True)
+        async with aiohttp.ClientSession(cookie_jar=jar) as sess:
+            assert await status(sess, f"/xr/?token={code}") == 302
+            assert await status(sess, "/api/health") == 200
+            # signed in, from a rebinding name, or a page of another site: still refused
+            assert await status(sess, "/api/health", headers={"Host": f"evil.example:{port}"}) == 403
+            async with sess.post(
+                base + "/api/record",
+                data=b'{"cmd": "start"}',
+                ssl=ctx,
+                headers={"Origin": "https://evil.example"},
+            ) as r:
+                assert r.status == 403 and (await r.json())["reason"] == "origin"
+        async with aiohttp.ClientSession() as other:
+            assert await status(other, f"/xr/?token={code}") == 401  # that code is spent too
+        assert "Traceback" not in "".join(s.output)
+
+    run_async(go())

@@ -179,22 +179,16 @@ def test_outside_vr_the_page_shows_the_live_feed(server, browser):
         ctx.close()
 
 
-def _post(server, path: str, body: dict) -> dict:
-    import json
-    import urllib.request
-
-    req = urllib.request.Request(server.url + path, data=json.dumps(body).encode(), method="POST")
-    with urllib.request.urlopen(req, timeout=30) as r:
-        return json.loads(r.read())
-
-
 def test_the_status_strip_shows_connection_rates_and_recording(server, headset):
     import time
 
     import cv2
 
     headset.wait_for_function("window.studioXR.hudText.includes('ENGAGED')", timeout=20000)
-    _post(server, "api/record", {"cmd": "start"})
+    # recording from a script: it takes control (a watcher may not record), and hands it back after
+    operator = server.get("api/state")["control"]["key"]
+    me = server.take_control()
+    server.post("api/record", {"cmd": "start"}, me)
     try:
         headset.wait_for_function("window.studioXR.hudText.includes('REC')", timeout=20000)
         text = headset.evaluate("window.studioXR.hudText")
@@ -211,7 +205,8 @@ def test_the_status_strip_shows_connection_rates_and_recording(server, headset):
         lower = slice(h // 2, h)
         assert red[lower, : w // 2].sum() > 20 and red[lower, w // 2 :].sum() > 20
     finally:
-        _post(server, "api/record", {"cmd": "stop"})
+        server.post("api/record", {"cmd": "stop"}, me)
+        server.post("api/control", {"cmd": "hand_over", "to": operator}, me)
     headset.wait_for_function("window.studioXR.hudText.includes('1 episodes saved')", timeout=60000)
 
 

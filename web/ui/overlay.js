@@ -19,7 +19,7 @@
   const stateEl = panel.querySelector("#sf-state");
   const statsEl = panel.querySelector("#sf-stats");
   let ws = null;
-  let viserClient = null;
+  let credential = null; // the server's proof that this page is its viser client (from the panel)
 
   function send(obj) {
     if (ws && ws.readyState === WebSocket.OPEN) ws.send(JSON.stringify(obj));
@@ -27,10 +27,10 @@
 
   function hello() {
     const el = document.getElementById("studio-client");
-    const id = el ? Number(el.dataset.client) : null;
-    if (id !== viserClient) {
-      viserClient = id;
-      send({ type: "hello", tab, client: id });
+    const given = el ? el.dataset.credential || null : null;
+    if (given !== credential) {
+      credential = given;
+      send({ type: "hello", tab, credential });
     }
   }
   setInterval(hello, 250);
@@ -43,7 +43,7 @@
     ws.binaryType = "arraybuffer";
     ws.onopen = () => {
       stateEl.textContent = "live";
-      viserClient = undefined; // force a hello on the new socket
+      credential = undefined; // force a hello on the new socket
       lastDrawn = -1; // a new server counts from zero
       hello();
     };
