@@ -41,6 +41,12 @@ async def _wait_up(url: str, ctx: ssl.SSLContext) -> None:
     raise AssertionError(f"{url} never answered")
 
 
+def _newest_code(s) -> str:
+    """The pairing code the server printed when the last device signed in."""
+    lines = [line for line in s.output if "a device signed in" in line]
+    return re.search(r"\?token=([A-Za-z0-9_\-]+)", lines[-1]).group(1)
+
+
 def test_https_token_and_origin(lan):
     _s, token, port, ca = lan
     base = f"https://127.0.0.1:{port}"
@@ -96,10 +102,6 @@ def test_pairing_urls_work_once_and_odd_tokens_or_cookies_are_refused(lan):
             await r.read()
             return r.status
 
-    def newest_code() -> str:
-        lines = [line for line in s.output if "a device signed in" in line]
-        return re.search(r"\?token=([A-Za-z0-9_\-]+)", lines[-1]).group(1)
-
     async def go() -> None:
         await _wait_up(base + "/api/health", ctx)
         async with aiohttp.ClientSession() as plain:
@@ -110,7 +112,7 @@ def test_pairing_urls_work_once_and_odd_tokens_or_cookies_are_refused(lan):
                 assert await status(plain, "/api/health?token=" + odd) == 401, odd
             for cookie in ("studio_token=\u00e9\u00e9", "studio_token=" + token, "studio_token="):
                 assert await status(plain, "/api/health", headers={"Cookie": cookie}) == 401, cookie
-        code = newest_code()  # printed when the last device signed in
+        code = _newest_code(s)  # printed when the last device signed in
         jar = aiohttp.CookieJar(unsafe=True)
         async with aiohttp.ClientSession(cookie_jar=jar) as sess:
             assert await status(sess, f"/xr/?token={code}") == 302
@@ -129,3 +131,34 @@ def test_pairing_urls_work_once_and_odd_tokens_or_cookies_are_refused(lan):
         assert "Traceback" not in "".join(s.output)
 
     run_async(go())
+
+
+def test_the_headset_panel_shows_a_fresh_code_once_its_code_is_spent(lan, browser):
+    s, _token, port, ca = lan
+    base = f"https://127.0.0.1:{port}"
+    run_async(_wait_up(base + "/api/health", _ssl(ca)))
+    if not any("a device signed in" in line for line in s.output):  # run alone: sign a device in
+        run_async(_sign_in(base + f"/?token={_token}", _ssl(ca)))
+    ctx = browser.new_context(viewport={"width": 1280, "height": 800}, ignore_https_errors=True)
+    try:
+        page = ctx.new_page()
+        page.goto(f"{base}/?token={_newest_code(s)}")
+        page.wait_for_function("document.getElementById('studio-client') !== null", timeout=60000)
+        page.get_by_text("Headset (LAN)").first.click()
+        shown = page.get_by_text("signs in one device, once").first
+        shown.wait_for(timeout=20000)
+        code = re.search(r"\?token=([A-Za-z0-9_\-]+)", shown.inner_text()).group(1)
+        run_async(_sign_in(base + f"/xr/?token={code}", _ssl(ca)))  # the headset scans it
+        page.wait_for_function(
+            "(c) => [...document.querySelectorAll('*')].some((e) => e.childElementCount === 0 && "
+            "e.textContent.includes('?token=') && !e.textContent.includes(c))",
+            arg=code,
+            timeout=20000,
+        )
+    finally:
+        ctx.close()
+
+
+async def _sign_in(url: str, ctx: ssl.SSLContext) -> None:
+    async with aiohttp.ClientSession() as sess, sess.get(url, ssl=ctx, allow_redirects=False) as r:
+        assert r.status == 302, r.status
