@@ -123,3 +123,53 @@ def test_a_hand_the_device_lost_is_no_reason_to_reject_the_pose():
     msg["hands"]["right"]["tracked"] = False
     msg["hands"]["right"]["joints"][12:15] = [0.0, 50.0, 0.0]  # untracked: whatever it says
     assert check_sample(parse_pose(msg, 0.0)) is None
+
+
+def test_the_pages_read_the_wire_formats_from_the_server_and_hard_code_none():
+    """The feed header and pose schema are defined once (studio/server/wire.py); the pages get
+    them from /wire.js. A header packed by the server reads back at the offsets the pages use."""
+    import json
+    import re
+    import struct
+    from pathlib import Path
+
+    from studio.hands import JOINT_NAMES
+
+    js = wire.js_constants()
+    w = json.loads(re.search(r"window\.STUDIO_WIRE = (\{.*\});", js).group(1))
+    assert w["schema"] == wire.POSE_SCHEMA and w["joints"] == list(JOINT_NAMES)
+    assert w["feed"]["size"] == wire.FEED_HEADER.size
+    header = wire.FEED_HEADER.pack(wire.FEED_MAGIC, 7, 640, 480, 12.5, -1)
+    fmt = dict(wire.FEED_FIELDS)
+    got = {k: struct.unpack_from("<" + fmt[k], header, w["feed"][k])[0] for k in fmt}
+    assert got == {
+        "magic": wire.FEED_MAGIC,
+        "seq": 7,
+        "width": 640,
+        "height": 480,
+        "capture": 12.5,
+        "pose_seq": -1,
+    }
+    web = Path(__file__).resolve().parent.parent / "web"
+    for page in (web / "xr" / "xr.js", web / "ui" / "overlay.js"):
+        src = page.read_text()
+        assert "STUDIO_WIRE" in src, page
+        # no byte offsets, header sizes, schema versions or fields of view written into a page
+        assert not re.search(r"get(Uint|Int|Float)\d+\(\d", src), page
+        assert not re.search(r"HEADER = \d|SCHEMA = \d|FOV_[XY] =", src), page
+    assert '<script src="/wire.js">' in (web / "xr" / "index.html").read_text()
+
+
+def test_a_failing_ui_update_is_logged_and_counted_not_swallowed(caplog):
+    import logging
+
+    from studio.server.ui import _Errors
+
+    errors = _Errors(every=60.0)
+    with caplog.at_level(logging.WARNING, logger="studio.server.ui"):
+        for _ in range(3):
+            with errors("update_scene"):
+                raise RuntimeError("a panel went away")
+    assert errors.counts["update_scene"] == 3
+    logged = [r for r in caplog.records if "update_scene" in r.getMessage()]
+    assert len(logged) == 1 and logged[0].exc_info is not None  # once, with its traceback

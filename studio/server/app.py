@@ -18,7 +18,6 @@ import logging
 import os
 import socket
 import ssl
-import struct
 import sys
 import threading
 import time
@@ -51,12 +50,11 @@ WEB_DIR = Path(__file__).resolve().parent.parent.parent / "web"
 TOKEN_COOKIE = "studio_token"
 #: The header an API client proves who it is with (the credential POST /api/control gave it).
 CREDENTIAL_HEADER = "X-Studio-Credential"
-#: Feed frame header: magic, seq, eye width, eye height, capture time (server clock, s), and the
-#: sequence number of the last operator pose applied before the frame was rendered (-1: none).
-FEED_HEADER = struct.Struct("<4sIHHdi")
-FEED_MAGIC = b"SF01"
 MAX_BODY_BYTES = 4 * 1024 * 1024  # a POST body
-_INJECT = b'<link rel="stylesheet" href="/ui/overlay.css"><script src="/ui/overlay.js" defer></script></head>'
+_INJECT = (
+    b'<link rel="stylesheet" href="/ui/overlay.css"><script src="/wire.js"></script>'
+    b'<script src="/ui/overlay.js" defer></script></head>'
+)
 # A browser that stops reading (a sleeping laptop, a dead Wi-Fi link) fills its socket's buffers;
 # a ping it cannot answer in time drops it, and shutdown gives each socket this long to close.
 HEARTBEAT_S = 10.0
@@ -322,6 +320,7 @@ class StudioServer:
         app.router.add_get("/api/control", self._control)
         app.router.add_post("/api/control", self._control)
         app.router.add_get("/ca.crt", self._ca)
+        app.router.add_get("/wire.js", self._wire_js)
         app.router.add_get("/ui/ws", self._ui_ws)
         app.router.add_get("/xr/ws", self._xr_ws)
         if (WEB_DIR / "xr" / "index.html").exists():  # the headset page
@@ -452,6 +451,7 @@ class StudioServer:
         st["xr_rejected"] = self.rejected.of("xr")  # the headsets', as before
         st["refused"] = self.control.refused.as_dict()  # actions the gate refused, by action
         st["viser_clients"] = len(self.viser.get_clients())
+        st["ui_errors"] = dict(self.ui.errors.counts) if self.ui is not None else {}  # logged too
         return web.json_response(st)
 
     async def _record(self, request: web.Request) -> web.Response:
@@ -557,6 +557,12 @@ class StudioServer:
         if self.tls is None:
             raise web.HTTPNotFound(text="no local CA: the studio runs without --lan")
         return web.FileResponse(self.tls.ca_cert, headers={"Content-Type": "application/x-x509-ca-cert"})
+
+    async def _wire_js(self, request: web.Request) -> web.Response:
+        """The wire formats for the pages (studio.server.wire.js_constants)."""
+        return web.Response(
+            text=wire.js_constants(), content_type="text/javascript", headers={"Cache-Control": "no-cache"}
+        )
 
     # -- proxy to viser -------------------------------------------------------------------
     async def _proxy(self, request: web.Request) -> web.StreamResponse:
@@ -725,6 +731,7 @@ class StudioServer:
             while not ws.closed:
                 h = self.control.holder
                 loop = self.session.loop
+                cam = self.session.spec.camera
                 await ws.send_json(
                     {
                         "type": "status",
@@ -734,6 +741,7 @@ class StudioServer:
                         "held": list(loop.last_held),
                         "loop_hz": round(loop.rate(), 1),
                         "recording": self.session.recorder.status.as_dict(),
+                        "fov": [cam.fovx_deg, cam.fovy_deg],  # one eye's image (deg): the quad's size
                     }
                 )
                 await asyncio.sleep(0.25)  # often enough to show the ending gesture's progress
@@ -808,8 +816,8 @@ class StudioServer:
                 if len(c.inflight) >= c.window:
                     c.dropped += 1 if f.seq > c.last_sent_seq + 1 else 0
                     continue  # wait for an ack: the newest frame goes out then
-                header = FEED_HEADER.pack(
-                    FEED_MAGIC,
+                header = wire.FEED_HEADER.pack(
+                    wire.FEED_MAGIC,
                     f.seq & 0xFFFFFFFF,
                     f.images.shape[2],
                     f.images.shape[1],

@@ -9,9 +9,11 @@ anything, its gizmo drags are undone and its buttons are refused with a notifica
 from __future__ import annotations
 
 import contextlib
+import logging
 import threading
 import time
-from collections import deque
+from collections import Counter, deque
+from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -31,9 +33,35 @@ from studio.sim import list_scenes
 if TYPE_CHECKING:
     from studio.server.app import StudioServer
 
+log = logging.getLogger(__name__)
 UPDATE_HZ = 30.0
 STATUS_HZ = 2.0
 HISTORY = 120
+
+
+class _Errors:
+    """The UI's updates go on when one fails (a browser that left mid-update, a panel gone), but
+    no error passes silently: each kind is logged with its traceback the first time, then once
+    every ``every`` seconds with how many there were; counts are kept per place."""
+
+    def __init__(self, every: float = 30.0) -> None:
+        self.every = every
+        self.counts: Counter[str] = Counter()
+        self._logged: dict[tuple[str, str], float] = {}
+
+    @contextlib.contextmanager
+    def __call__(self, where: str) -> Iterator[None]:
+        try:
+            yield
+        except Exception as e:
+            self.counts[where] += 1
+            key, now = (where, type(e).__name__), time.monotonic()
+            last = self._logged.get(key)
+            if last is None or now - last > self.every:
+                self._logged[key] = now
+                log.warning(
+                    "UI update %r failed (%d so far)", where, self.counts[where], exc_info=last is None
+                )
 
 
 class _ClientPanel:
@@ -374,6 +402,7 @@ class StudioUI:
         self.server, self.app = server, app
         self.panels: dict[int, _ClientPanel] = {}
         self.actors: dict[int, Actor] = {}  # viser client id -> the identity the gate issued
+        self.errors = _Errors()  # what failed in the updates, logged and counted
         self._pair_code: str | None = None
         if app.pairing is not None:
             app.pairing.on_redeem(self._paired)
@@ -426,14 +455,14 @@ class StudioUI:
         with self._lock:
             panels = list(self.panels.values())
         for p in panels:
-            with contextlib.suppress(Exception):
+            with self.errors("show_pairing"):
                 p.show_pairing(url)
 
     def _control_changed(self, holder: Holder | None) -> None:
         with self._lock:
             panels = list(self.panels.values())
         for p in panels:
-            with contextlib.suppress(Exception):
+            with self.errors("refresh"):
                 p.refresh(holder)
 
     # -- scene -----------------------------------------------------------------------------
@@ -441,7 +470,7 @@ class StudioUI:
         """(Re)create the robot, scene objects, wrist gizmos and camera frustum for a session."""
         with self._lock:
             for h in self._handles:
-                with contextlib.suppress(Exception):
+                with self.errors("remove"):
                     h.remove()
             self._handles.clear()
             self.session = session
@@ -522,13 +551,13 @@ class StudioUI:
             if not self.panels:  # nobody looks at the 3-D view
                 self._stop.wait(0.2)
                 continue
-            with contextlib.suppress(Exception):
+            with self.errors("update_scene"):
                 self._update_scene()
-            with contextlib.suppress(Exception):
+            with self.errors("update_replay"):
                 self._update_replay()
             if t0 >= next_status:
                 next_status = t0 + 1.0 / STATUS_HZ
-                with contextlib.suppress(Exception):
+                with self.errors("update_status"):
                     self._update_status()
             self._stop.wait(max(0.0, period - (time.perf_counter() - t0)))
 
@@ -564,7 +593,7 @@ class StudioUI:
         with self._lock:
             panels = list(self.panels.values())
         for p in panels:
-            with contextlib.suppress(Exception):
+            with self.errors("replay_loaded"):
                 p.rep_shown = -1
                 if rep is not None:
                     p.rep_frame.max = max(1, len(rep) - 1)
@@ -590,12 +619,12 @@ class StudioUI:
         with self._lock:
             panels = list(self.panels.values())
         for p in panels:
-            with contextlib.suppress(Exception):
+            with self.errors("show_recorder"):
                 p.show_recorder(rst, msgs)
         if self.app.rollout is not None or self.app.training is not None:
             pst = self.app.policy_status()
             for p in panels:
-                with contextlib.suppress(Exception):
+                with self.errors("show_policy"):
                     p.show_policy(pst)
         st = self.app.session.stats()
         lat = [c.stats()["latency_ms_p50"] for c in self.app.clients.values()]
@@ -614,7 +643,7 @@ class StudioUI:
         with self._lock:
             panels = list(self.panels.values())
         for p in panels:
-            with contextlib.suppress(Exception):
+            with self.errors("status"):
                 p.status.content = text
                 p.plot.data = data
 

@@ -20,8 +20,8 @@ one, and a head or a tracked hand out of range, not a rotation, or not shaped li
 it (:func:`check_sample`). A hand the device lost (untracked, or joints null this frame) is no
 reason: the loop holds that hand.
 
-From the server: binary frames (the same 20-byte header as the browser feed, then one JPEG of
-left | right) and ``{"type": "status", ...}`` JSON once a second.
+From the server: binary frames (the feed's header, :data:`studio.server.wire.FEED_HEADER`, as the
+browser feed's, then one JPEG of left | right) and ``{"type": "status", ...}`` JSON once a second.
 """
 
 from __future__ import annotations
@@ -41,7 +41,7 @@ from studio.operator import HandInput, OperatorInput, check_hand, check_pose
 from studio.robot import SIDES
 from studio.server import wire
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = wire.POSE_SCHEMA
 MAX_MESSAGE_BYTES = 64 * 1024
 
 

@@ -4,7 +4,7 @@
 // time: the next is sent only after this page acknowledges the last, so latency never builds up.
 (() => {
   "use strict";
-  const HEADER = 24; // magic(4) seq(u32) width(u16) height(u16) capture time(f64) pose seq(i32)
+  const FEED = window.STUDIO_WIRE.feed; // the feed header's layout (/wire.js, from studio/server/wire.py)
   const tab = sessionStorage.getItem("studio-tab") || Math.random().toString(36).slice(2);
   sessionStorage.setItem("studio-tab", tab);
 
@@ -55,8 +55,8 @@
       if (typeof ev.data === "string") return;
       const t0 = performance.now();
       const view = new DataView(ev.data);
-      const seq = view.getUint32(4, true);
-      const blob = new Blob([new Uint8Array(ev.data, HEADER)], { type: "image/jpeg" });
+      const seq = view.getUint32(FEED.seq, true);
+      const blob = new Blob([new Uint8Array(ev.data, FEED.size)], { type: "image/jpeg" });
       createImageBitmap(blob).then((bmp) => {
         if (seq < lastDrawn) { // two frames may decode at once: never draw an older one last
           bmp.close();

@@ -2,16 +2,10 @@
 // Plain WebGL2, no build step. Each eye draws one head-locked quad with its half of the newest
 // frame (left | right); one texture is reused; only the newest frame is decoded; every drawn
 // frame is acknowledged, and the server sends the next one only then.
-const SCHEMA = 1;
-const HEADER = 24; // magic(4) seq(u32) eye width(u16) eye height(u16) capture(f64) pose seq(i32)
-const JOINTS = [
-  "wrist", "thumb-metacarpal", "thumb-phalanx-proximal", "thumb-phalanx-distal", "thumb-tip",
-  ...["index", "middle", "ring", "pinky"].flatMap((f) =>
-    ["metacarpal", "phalanx-proximal", "phalanx-intermediate", "phalanx-distal", "tip"].map((b) => `${f}-finger-${b}`)),
-];
+const WIRE = window.STUDIO_WIRE; // the server's formats (/wire.js, from studio/server/wire.py)
+const SCHEMA = WIRE.schema, FEED = WIRE.feed, JOINTS = WIRE.joints;
 const QUAD_DISTANCE = 1.5; // metres in front of each eye
 const ENGAGE_PINCH = 0.025, ENGAGE_HOLD_MS = 600; // both hands pinched this close, this long
-const FOV_Y = 39.8 * Math.PI / 180, FOV_X = 63.4 * Math.PI / 180; // the robot camera's (robot.toml)
 const HUD_W = 1024, HUD_H = 160; // the status strip under the feed (canvas pixels)
 
 const enterBtn = document.getElementById("enter");
@@ -31,7 +25,7 @@ function connect() {
   ws.onmessage = (ev) => {
     if (typeof ev.data === "string") {
       const m = JSON.parse(ev.data);
-      if (m.type === "status") Object.assign(state, { controls: m.controls, controller: m.controller, held: m.held, recording: m.recording || null }), updateHud();
+      if (m.type === "status") Object.assign(state, { controls: m.controls, controller: m.controller, held: m.held, recording: m.recording || null, fov: m.fov }), updateHud();
       return;
     }
     state.pendingFrame = ev.data; // keep only the newest
@@ -51,9 +45,9 @@ function decodeNewest() {
   state.decoding = true;
   const t0 = performance.now();
   const view = new DataView(buf);
-  const seq = view.getUint32(4, true), eyeW = view.getUint16(8, true), eyeH = view.getUint16(10, true);
-  const poseSeq = view.getInt32(20, true);
-  createImageBitmap(new Blob([new Uint8Array(buf, HEADER)], { type: "image/jpeg" })).then((bmp) => {
+  const seq = view.getUint32(FEED.seq, true), eyeW = view.getUint16(FEED.width, true), eyeH = view.getUint16(FEED.height, true);
+  const poseSeq = view.getInt32(FEED.pose_seq, true);
+  createImageBitmap(new Blob([new Uint8Array(buf, FEED.size)], { type: "image/jpeg" })).then((bmp) => {
     gl.bindTexture(gl.TEXTURE_2D, tex);
     gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA, gl.RGBA, gl.UNSIGNED_BYTE, bmp);
     bmp.close();
@@ -147,9 +141,9 @@ function updateHud() {
   gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA, gl.RGBA, gl.UNSIGNED_BYTE, hud.canvas);
 }
 function drawHud(projection) {
-  if (!hud.text) return;
+  if (!hud.text || !state.fov) return;
   // under the feed, at the same distance, tilted nowhere: a glance down reads it
-  const fh = QUAD_DISTANCE * Math.tan(FOV_Y / 2), w = QUAD_DISTANCE * Math.tan(FOV_X / 2) * 0.8;
+  const [fh, fw] = quadSize(), w = fw * 0.8;
   const h = w * HUD_H / HUD_W, y = -fh - h - 0.03;
   const model = new Float32Array([w, 0, 0, 0, 0, h, 0, 0, 0, 0, 1, 0, 0, y, -QUAD_DISTANCE, 1]);
   gl.useProgram(hud.prog);
@@ -182,10 +176,17 @@ function mul(a, b) { // column-major 4x4
   return o;
 }
 
+// Half height and half width (m) of a quad QUAD_DISTANCE away that fills the robot camera's field
+// of view (one eye's image; the server's status says it, for the robot it drives now).
+function quadSize() {
+  const rad = Math.PI / 180;
+  return [QUAD_DISTANCE * Math.tan(state.fov[1] * rad / 2), QUAD_DISTANCE * Math.tan(state.fov[0] * rad / 2)];
+}
+
 function drawEye(projection, eyeIndex) {
-  if (!texReady) return;
+  if (!texReady || !state.fov) return;
   // a head-locked quad QUAD_DISTANCE in front of the eye, as large as the camera's field of view
-  const h = QUAD_DISTANCE * Math.tan(FOV_Y / 2), w = QUAD_DISTANCE * Math.tan(FOV_X / 2);
+  const [h, w] = quadSize();
   const model = new Float32Array([w, 0, 0, 0, 0, h, 0, 0, 0, 0, 1, 0, 0, 0, -QUAD_DISTANCE, 1]);
   drawHalf(mul(projection, model), eyeIndex);
 }
