@@ -9,17 +9,19 @@ import ipaddress
 import socket
 import ssl
 import stat
+import sys
 import threading
 from collections.abc import Iterator
 from pathlib import Path
 
+import ifaddr
 import numpy as np
 import pytest
 from cryptography import x509
 from cryptography.x509.oid import ExtendedKeyUsageOID
 
 from studio.errors import StudioError
-from studio.server import tls
+from studio.server import network, onboarding, tls
 
 NAMES = ["192.168.1.20", "10.0.0.7", "studio-box", "studio-box.local"]
 
@@ -148,7 +150,8 @@ def test_config_dir(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     assert tls.config_dir() == tmp_path / "xdg" / "studio"
     monkeypatch.delenv("XDG_CONFIG_HOME")
     monkeypatch.setenv("HOME", str(tmp_path / "user"))
-    assert tls.config_dir() == tmp_path / "user" / ".config" / "studio"
+    if sys.platform.startswith("linux"):
+        assert tls.config_dir() == tmp_path / "user" / ".config" / "studio"
 
 
 def test_default_directory_is_config_dir(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
@@ -252,37 +255,44 @@ def test_ssl_context_reports_unloadable_files(files: tls.TLSFiles, tmp_path: Pat
 
 def test_lan_addresses_are_clean_and_sorted() -> None:
     for ipv6 in (False, True):
-        found = tls.lan_addresses(ipv6=ipv6)
+        found = network.lan_addresses(ipv6=ipv6)
         parsed = [ipaddress.ip_address(a) for a in found]
         assert len(set(found)) == len(found)
         assert parsed == sorted(parsed, key=lambda ip: (ip.version, int(ip)))
         assert not any(ip.is_loopback or ip.is_link_local for ip in parsed)
         assert ipv6 or all(ip.version == 4 for ip in parsed)
-    assert tls.lan_addresses() == tls.lan_addresses()
+    assert network.lan_addresses() == network.lan_addresses()
 
 
 def test_address_cleaning(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     raw = ["10.0.0.2", "127.0.0.1", "192.168.1.5", "10.0.0.2", "169.254.3.3", "0.0.0.0", "bogus"]
     raw += ["::1", "fe80::1%eth0", "2001:db8::5", "::ffff:10.0.0.9"]
-    assert tls._clean(raw, ipv6=True) == ["10.0.0.2", "10.0.0.9", "192.168.1.5", "2001:db8::5"]
-    assert tls._clean(raw, ipv6=False) == ["10.0.0.2", "10.0.0.9", "192.168.1.5"]
-    proc = tmp_path / "if_inet6"
-    proc.write_text(
-        "fd000000000000000000000000000002 04 40 00 80     eth0\n"
-        "20010db8000000000000000000000009 04 40 00 01     eth0\n"  # temporary: skipped
-        "fe8000000000000000fc00fffe000001 04 40 20 80     eth0\n"
-        "garbage\n"
-    )
-    assert tls._clean(tls._ipv6_from_proc(proc), ipv6=True) == ["fd00::2"]
-    assert tls._ipv6_from_proc(tmp_path / "absent") == []
-    monkeypatch.setattr(tls, "_ipv4_from_interfaces", lambda: [])
-    monkeypatch.setattr(tls, "_from_hostname", lambda: ["192.168.7.7", "127.0.1.1"])
-    assert tls.lan_addresses() == ["192.168.7.7"]  # hostname fallback only when interfaces give none
+    assert network._clean(raw, ipv6=True) == ["10.0.0.2", "10.0.0.9", "192.168.1.5", "2001:db8::5"]
+    assert network._clean(raw, ipv6=False) == ["10.0.0.2", "10.0.0.9", "192.168.1.5"]
+    # the interfaces as ifaddr gives them (IPv4 as text, IPv6 as (address, flowinfo, scope))
+    adapters = [
+        ifaddr.Adapter("lo", "lo", [ifaddr.IP("127.0.0.1", 8, "lo"), ifaddr.IP(("::1", 0, 0), 128, "lo")]),
+        ifaddr.Adapter(
+            "eth0",
+            "eth0",
+            [
+                ifaddr.IP("192.168.1.9", 24, "eth0"),
+                ifaddr.IP(("fd00::2", 0, 0), 64, "eth0"),
+                ifaddr.IP(("fe80::1", 0, 2), 64, "eth0"),
+            ],
+        ),
+    ]
+    monkeypatch.setattr(network.ifaddr, "get_adapters", lambda: adapters)
+    assert network.lan_addresses() == ["192.168.1.9"]
+    assert network.lan_addresses(ipv6=True) == ["192.168.1.9", "fd00::2"]
+    monkeypatch.setattr(network.ifaddr, "get_adapters", lambda: adapters[:1])
+    monkeypatch.setattr(network, "_from_hostname", lambda: ["192.168.7.7", "127.0.1.1"])
+    assert network.lan_addresses() == ["192.168.7.7"]  # hostname fallback only when interfaces give none
 
 
 def test_default_names_make_a_valid_certificate(tmp_path: Path) -> None:
-    names = tls.default_names()
-    assert names and names[: len(tls.lan_addresses())] == tls.lan_addresses()
+    names = network.default_names()
+    assert names and names[: len(network.lan_addresses())] == network.lan_addresses()
     tls.ensure_certificates(names, tmp_path)
 
 
@@ -329,7 +339,7 @@ def test_names_the_ca_does_not_cover_are_left_out_and_reported(files: tls.TLSFil
 
 def test_qr_image_is_black_and_white_with_quiet_zone() -> None:
     url = "https://192.168.1.20:8443/xr/?token=" + tls.new_token()
-    image = tls.qr_image(url, scale=4)
+    image = onboarding.qr_image(url, scale=4)
     assert image.dtype == np.uint8 and image.ndim == 3 and image.shape[2] == 3
     height, width, _ = image.shape
     assert height == width and height % 4 == 0 and height >= 29 * 4
@@ -339,9 +349,9 @@ def test_qr_image_is_black_and_white_with_quiet_zone() -> None:
     assert 0.2 < dark < 0.6
     assert (image[: 4 * 4] == 255).all() and (image[:, -4 * 4 :] == 255).all()  # 4 modules of white
     modules = height // 4
-    assert tls.qr_image(url, scale=1).shape == (modules, modules, 3)
+    assert onboarding.qr_image(url, scale=1).shape == (modules, modules, 3)
     with pytest.raises(tls.TLSError):
-        tls.qr_image(url, scale=0)
+        onboarding.qr_image(url, scale=0)
 
 
 def test_qr_image_decodes_back() -> None:
@@ -349,22 +359,22 @@ def test_qr_image_decodes_back() -> None:
     # a fixed token: OpenCV's detector misreads about 4 % of random codes, which is its limit,
     # not the image's (phones read them), and a test must not flake on it
     url = "https://192.168.1.20:8443/xr/?token=Xq3vH0w2m9pL7cT1bN5eR8yK4uJ6aD0sF2gZ1hV3jW4"
-    text, _, _ = cv2.QRCodeDetector().detectAndDecode(tls.qr_image(url))
+    text, _, _ = cv2.QRCodeDetector().detectAndDecode(onboarding.qr_image(url))
     assert text == url
 
 
 def test_qr_ascii() -> None:
-    art = tls.qr_ascii("https://192.168.1.20:8443/xr/?token=abc")
+    art = onboarding.qr_ascii("https://192.168.1.20:8443/xr/?token=abc")
     lines = art.splitlines()
     assert len(lines) > 10 and all(len(line) == len(lines[0]) for line in lines)
     assert len(lines) < len(lines[0])  # two modules per row: compact
     assert set(art) <= set("█▀▄ \xa0\n")  # qrcode draws light cells as no-break spaces
     with pytest.raises(tls.TLSError):
-        tls.qr_ascii("")
+        onboarding.qr_ascii("")
 
 
 def test_trust_instructions(files: tls.TLSFiles) -> None:
-    text = tls.trust_instructions("https://192.168.1.20:8443/xr/?token=t0k", files.ca_cert, 8443)
+    text = onboarding.trust_instructions("https://192.168.1.20:8443/xr/?token=t0k", files.ca_cert, 8443)
     assert "https://192.168.1.20:8443/ca.crt" in text
     assert "VPN & Device Management" in text and "Certificate Trust Settings" in text
     assert "https://192.168.1.20:8443/xr/?token=t0k" in text
@@ -372,6 +382,6 @@ def test_trust_instructions(files: tls.TLSFiles) -> None:
     assert "http://localhost:8443/xr/?token=t0k" in text
     assert str(files.ca_cert) in text
     assert tls.certificate_fingerprint(files.ca_cert) in text
-    other = tls.trust_instructions("https://[fd00::2]:9000/", files.ca_cert, 9000, http_port=8080)
+    other = onboarding.trust_instructions("https://[fd00::2]:9000/", files.ca_cert, 9000, http_port=8080)
     assert "https://[fd00::2]:9000/ca.crt" in other
     assert "adb reverse tcp:8080 tcp:8080" in other and "http://localhost:8080/xr/" in other

@@ -35,7 +35,7 @@ from studio import timing
 from studio.camera import StereoFrame
 from studio.errors import InputError, StudioError
 from studio.geometry import mesh_payload
-from studio.server import tls, wire
+from studio.server import network, onboarding, tls, wire
 from studio.server.commands import ControlCommand, PolicyCommand, RecordCommand, parse
 from studio.server.control import Action, Actor, Control, Refused
 from studio.server.origin import OwnNames, bind_host
@@ -842,7 +842,7 @@ class StudioServer:
     def prepare_tls(self, host: str) -> None:
         """LAN mode: the certificate, the pairing codes, and the names the certificate holds as
         the names requests may use."""
-        self.tls = tls.ensure_certificates(tls.default_names(), self.serve_config.config_dir)
+        self.tls = tls.ensure_certificates(network.default_names(), self.serve_config.config_dir)
         self.ssl_context = tls.ssl_context(self.tls)
         self.pairing = Pairing()
         self.pairing.on_redeem(lambda _: self._paired())
@@ -904,9 +904,9 @@ class StudioServer:
                 f"headset page: {headset}",
                 "each URL signs in one device, once; the next ones are printed here as devices "
                 "sign in, and the UI's Headset panel shows one",
-                tls.qr_ascii(headset),
+                onboarding.qr_ascii(headset),
                 f"local CA (install and trust it on the headset): {self.tls.ca_cert}",
-                tls.trust_instructions(self.url, self.tls.ca_cert, self.serve_config.port),
+                onboarding.trust_instructions(self.url, self.tls.ca_cert, self.serve_config.port),
             ]
             if not self.tls.constrained:
                 lines.append(
@@ -976,7 +976,7 @@ def _check_port(host: str, port: int) -> None:
 
 
 def _lan_host() -> str:
-    addrs = tls.lan_addresses()
+    addrs = network.lan_addresses()
     return addrs[0] if addrs else socket.gethostname()
 
 

@@ -1,4 +1,4 @@
-"""HTTPS for LAN mode: a local CA, a server certificate for this machine, a pairing token, QR codes.
+"""HTTPS for LAN mode: a local CA, a server certificate for this machine, pairing tokens.
 
 WebXR only runs in a secure context, so ``studio serve --lan`` serves HTTPS. The studio creates, once,
 a small local certificate authority (CA) under ``config_dir()/tls``; the user installs and trusts its
@@ -12,7 +12,8 @@ Files under ``<directory>/tls`` (all PEM):
 - ``ca.key``: the CA private key (mode 0600; never leaves this machine);
 - ``server.crt`` / ``server.key``: the server certificate and its private key (key mode 0600).
 
-Nothing here sends network packets: addresses are read from the local interfaces.
+This machine's names come from :mod:`studio.server.network`; the QR codes and the steps to trust
+the CA on each headset from :mod:`studio.server.onboarding`.
 """
 
 from __future__ import annotations
@@ -20,22 +21,16 @@ from __future__ import annotations
 import contextlib
 import datetime as dt
 import hmac
-import io
 import ipaddress
 import os
-import re
 import secrets
 import socket
 import ssl
-import struct
-import sys
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
-from urllib.parse import urlsplit, urlunsplit
 
-import numpy as np
+import platformdirs
 from cryptography import x509
 from cryptography.exceptions import InvalidSignature
 from cryptography.hazmat.primitives import hashes, serialization
@@ -43,6 +38,7 @@ from cryptography.hazmat.primitives.asymmetric import ec
 from cryptography.x509.oid import ExtendedKeyUsageOID, NameOID
 
 from studio.errors import StudioError
+from studio.server import network
 
 CA_VALIDITY = dt.timedelta(days=3650)
 """Validity of the local CA certificate (10 years)."""
@@ -78,12 +74,6 @@ CA_NETWORKS = (
 """Addresses the local CA may vouch for besides the ones it was made for: loopback, the private
 ranges, shared address space (Tailscale) and IPv6 unique-local. A laptop's LAN address changes with
 the network, and the CA must stay good for it; no public site can be impersonated with it."""
-
-_SIOCGIFADDR = 0x8915  # Linux <linux/sockios.h>
-_IFA_F_TEMPORARY = 0x01  # IPv6 privacy address (rotates; kept out of the certificate)
-_IFA_F_DEPRECATED = 0x20
-_IFA_F_TENTATIVE = 0x40
-_DNS_LABEL = re.compile(r"^(?!-)[a-z0-9-]{1,63}(?<!-)$")
 
 
 class TLSError(StudioError):
@@ -122,138 +112,13 @@ def config_dir() -> Path:
     """The studio's per-user configuration folder (not created here).
 
     Returns:
-        ``$STUDIO_HOME`` if set, else ``$XDG_CONFIG_HOME/studio``, else ``~/.config/studio``.
+        ``$STUDIO_HOME`` if set, else the platform's (platformdirs): ``$XDG_CONFIG_HOME/studio`` or
+        ``~/.config/studio`` on Linux, ``~/Library/Application Support/studio`` on macOS.
     """
     home = os.environ.get("STUDIO_HOME")
     if home:
         return Path(home).expanduser()
-    xdg = os.environ.get("XDG_CONFIG_HOME")
-    if xdg and Path(xdg).expanduser().is_absolute():  # the XDG spec ignores relative values
-        return Path(xdg).expanduser() / "studio"
-    return Path.home() / ".config" / "studio"
-
-
-def _usable(ip: ipaddress.IPv4Address | ipaddress.IPv6Address) -> bool:
-    """True for an address another device on the LAN could reach this machine at."""
-    return not (ip.is_loopback or ip.is_link_local or ip.is_unspecified or ip.is_multicast)
-
-
-def _ipv4_from_interfaces() -> list[str]:
-    """IPv4 address of each interface via ``ioctl(SIOCGIFADDR)`` (Linux; empty elsewhere)."""
-    if not sys.platform.startswith("linux"):
-        return []
-    try:
-        import fcntl
-    except ImportError:  # pragma: no cover - non-POSIX
-        return []
-    found: list[str] = []
-    try:
-        interfaces = socket.if_nameindex()
-    except OSError:
-        return []
-    try:
-        sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)  # never connected: sends nothing
-    except OSError:
-        return []
-    with sock:
-        for _, name in interfaces:
-            try:
-                request = struct.pack("256s", name.encode()[:15])
-                reply = fcntl.ioctl(sock.fileno(), _SIOCGIFADDR, request)
-                found.append(socket.inet_ntoa(reply[20:24]))
-            except OSError:  # interface without an IPv4 address, or gone
-                continue
-    return found
-
-
-def _ipv6_from_proc(path: Path = Path("/proc/net/if_inet6")) -> list[str]:
-    """Stable (non-temporary) IPv6 addresses from ``/proc/net/if_inet6`` (Linux; empty elsewhere)."""
-    found: list[str] = []
-    try:
-        lines = path.read_text().splitlines()
-    except OSError:
-        return []
-    for line in lines:
-        fields = line.split()
-        if len(fields) < 6 or len(fields[0]) != 32:
-            continue
-        try:
-            flags = int(fields[4], 16)
-            address = ipaddress.IPv6Address(bytes.fromhex(fields[0]))
-        except ValueError:
-            continue
-        if flags & (_IFA_F_TEMPORARY | _IFA_F_DEPRECATED | _IFA_F_TENTATIVE):
-            continue
-        found.append(str(address))
-    return found
-
-
-def _from_hostname() -> list[str]:
-    """Addresses the hostname resolves to (``/etc/hosts`` first; may consult the system resolver)."""
-    try:
-        infos = socket.getaddrinfo(socket.gethostname(), None, type=socket.SOCK_STREAM)
-    except (OSError, UnicodeError):
-        return []
-    return [str(info[4][0]) for info in infos]
-
-
-def _clean(candidates: Sequence[str], ipv6: bool) -> list[str]:
-    """Usable, de-duplicated addresses, IPv4 first, then numerically sorted."""
-    seen: set[ipaddress.IPv4Address | ipaddress.IPv6Address] = set()
-    for text in candidates:
-        try:
-            ip = ipaddress.ip_address(text.split("%", 1)[0])
-        except ValueError:
-            continue
-        if isinstance(ip, ipaddress.IPv6Address) and ip.ipv4_mapped is not None:
-            ip = ip.ipv4_mapped
-        if (ip.version == 6 and not ipv6) or not _usable(ip):
-            continue
-        seen.add(ip)
-    return [str(ip) for ip in sorted(seen, key=lambda ip: (ip.version, int(ip)))]
-
-
-def lan_addresses(ipv6: bool = False) -> list[str]:
-    """This machine's addresses that other devices on the LAN can use, without sending any packets.
-
-    On Linux the interfaces are enumerated (``ioctl(SIOCGIFADDR)`` over ``socket.if_nameindex()``,
-    ``/proc/net/if_inet6`` for IPv6). Only when that finds nothing (other systems) is the hostname
-    resolved with ``getaddrinfo``, which reads ``/etc/hosts`` first. Failures give fewer addresses,
-    never an exception. Loopback, link-local, unspecified and multicast addresses are left out;
-    container bridges (e.g. ``docker0``) are not told apart and are included.
-
-    Args:
-        ipv6: also list stable IPv6 addresses (global and unique-local). Off by default: they change
-            with the router's prefix, and every change reissues the server certificate.
-
-    Returns:
-        Address strings, IPv4 first, each family in numeric order, no duplicates.
-    """
-    candidates = _ipv4_from_interfaces()
-    if ipv6:
-        candidates += _ipv6_from_proc()
-    if not _clean(candidates, ipv6):
-        candidates += _from_hostname()
-    return _clean(candidates, ipv6)
-
-
-def default_names(ipv6: bool = False) -> list[str]:
-    """Names for the server certificate: the LAN addresses, the hostname and its ``.local`` name.
-
-    Args:
-        ipv6: include IPv6 addresses (see `lan_addresses`).
-
-    Returns:
-        ``lan_addresses()`` followed by the lowercase hostname and, for a single-label hostname, its
-        mDNS name ``<hostname>.local``; hostnames that are not valid DNS names are left out.
-    """
-    names = lan_addresses(ipv6=ipv6)
-    host = socket.gethostname().strip().rstrip(".").lower()
-    hosts = [host] if "." in host else [host, f"{host}.local"]
-    for name in hosts:
-        if name and _valid_dns(name) and name not in names:
-            names.append(name)
-    return names
+    return Path(platformdirs.user_config_dir("studio", appauthor=False))
 
 
 # --------------------------------------------------------------------------------------------------
@@ -266,10 +131,8 @@ def _now() -> dt.datetime:
 
 
 def _valid_dns(name: str) -> bool:
-    labels = name.split(".")
-    if labels[0] == "*" and len(labels) > 1:
-        labels = labels[1:]
-    return len(name) <= 253 and all(_DNS_LABEL.match(label) for label in labels)
+    """A DNS name (:func:`network.valid_dns`), or a wildcard one (``*.example.lan``)."""
+    return network.valid_dns(name[2:] if name.startswith("*.") else name)
 
 
 def _parse_name(name: str) -> x509.IPAddress | x509.DNSName:
@@ -672,129 +535,6 @@ def token_matches(given: str | None, expected: str) -> bool:
     return hmac.compare_digest(given.encode("utf-8", "surrogatepass"), expected.encode())
 
 
-def _qr(text: str, border: int) -> Any:  # qrcode ships no type hints
-    import qrcode
-    from qrcode.constants import ERROR_CORRECT_M
-
-    if not text:
-        raise TLSError("cannot make a QR code of empty text")
-    qr = qrcode.QRCode(error_correction=ERROR_CORRECT_M, border=border)
-    qr.add_data(text)
-    qr.make(fit=True)
-    return qr
-
-
-def qr_ascii(text: str) -> str:
-    """A QR code of ``text`` drawn with half-block characters, for a terminal.
-
-    Two modules per character row; colours are inverted for the usual light-on-dark terminal. The
-    quiet zone is 2 modules, which phones and headsets scan fine against a dark background.
-
-    Args:
-        text: what to encode, e.g. the pairing URL.
-
-    Returns:
-        Lines joined by newlines, ending with a newline.
-    """
-    qr = _qr(text, border=2)
-    out = io.StringIO()
-    qr.print_ascii(out=out, invert=True)
-    return out.getvalue()
-
-
-def qr_image(text: str, scale: int = 6) -> np.ndarray:
-    """A QR code of ``text`` as an RGB image, black modules on white, 4-module quiet zone.
-
-    Args:
-        text: what to encode, e.g. the pairing URL.
-        scale: pixels per module side (>= 1).
-
-    Returns:
-        ``(H, W, 3)`` uint8 array with ``H == W == (modules + 8) * scale`` pixels.
-
-    Raises:
-        TLSError: ``scale`` < 1 or ``text`` is empty.
-    """
-    if int(scale) != scale or scale < 1:
-        raise TLSError(f"qr_image scale must be an integer >= 1 (pixels per module), got {scale!r}")
-    qr = _qr(text, border=4)
-    dark = np.asarray(qr.get_matrix(), dtype=bool)
-    gray = np.where(dark, 0, 255).astype(np.uint8)
-    gray = np.repeat(np.repeat(gray, int(scale), axis=0), int(scale), axis=1)
-    return np.ascontiguousarray(np.broadcast_to(gray[:, :, None], (*gray.shape, 3)))
-
-
-# --------------------------------------------------------------------------------------------------
-# Instructions
-
-
-def trust_instructions(url: str, ca_path: Path, port: int, http_port: int | None = None) -> str:
-    """Step-by-step text for trusting the local CA on Apple Vision Pro and opening the studio on
-    Meta Quest.
-
-    Args:
-        url: the studio URL the headset should open, e.g. ``https://192.168.1.20:8443/xr/?token=...``.
-        ca_path: the CA certificate on this machine (``TLSFiles.ca_cert``).
-        port: the HTTPS port of the studio server (it also serves the CA at ``/ca.crt``).
-        http_port: port of a plain-HTTP studio listener on this machine for the Quest's USB route
-            (``adb reverse`` + ``http://localhost``); default ``port``. Whatever listens there must
-            speak plain HTTP: the headset opens ``http://localhost:<http_port>``.
-
-    Returns:
-        Plain text, numbered steps per headset.
-    """
-    parts = urlsplit(url)
-    host = parts.hostname or "<this-computer's-IP>"
-    if ":" in host:
-        host = f"[{host}]"
-    local = http_port if http_port is not None else port
-    path = parts.path if parts.path not in ("", "/") else "/xr/"
-    local_url = urlunsplit(("http", f"localhost:{local}", path, parts.query, ""))
-    ca_url = f"https://{host}:{port}/ca.crt"
-    try:
-        fingerprint = certificate_fingerprint(ca_path)
-    except TLSError:
-        fingerprint = "(unreadable)"
-    return "\n".join(
-        [
-            "Apple Vision Pro (visionOS 2 or newer), once per CA:",
-            "  1. Get the CA certificate onto the headset. Either open in Safari",
-            f"       {ca_url}",
-            "     (Safari warns that the connection is not private, since the CA is not trusted",
-            '     yet: choose "Show Details", then "visit this website") and allow the download,',
-            "     or AirDrop this file from a Mac or iPhone:",
-            f"       {ca_path}",
-            '     The headset then says "Profile Downloaded".',
-            "  2. Settings > General > VPN & Device Management: tap the studio local CA profile,",
-            "     then Install (enter the passcode) and Install again.",
-            "  3. Settings > General > About > Certificate Trust Settings: turn on full trust for",
-            '     "studio local CA" and confirm.',
-            "  4. Open in Safari",
-            f"       {url}",
-            "     WebXR is on by default since visionOS 2 (on visionOS 1: Settings > Apps > Safari >",
-            "     Advanced > Feature Flags > WebXR Device API).",
-            "  The CA's SHA-256 fingerprint, to compare with the profile's details:",
-            f"       {fingerprint}",
-            "",
-            "Meta Quest (Quest browser):",
-            "  Not every Horizon OS version lets the Quest browser (and its WebSockets) trust a",
-            "  private CA, so use a USB cable instead: http://localhost is a secure context, and",
-            "  WebXR works there without any certificate.",
-            "  1. Turn on developer mode (Meta Horizon phone app > Devices > Headset settings >",
-            "     Developer mode), connect the headset by USB and accept",
-            '     "Allow USB debugging" inside the headset.',
-            "  2. On this computer run the studio over plain HTTP (no --lan) and forward its port:",
-            f"       studio serve --port {local}",
-            f"       adb reverse tcp:{local} tcp:{local}",
-            "  3. Open in the Quest browser",
-            f"       {local_url}",
-            "  If the headset shows Android's certificate settings (Security > Encryption &",
-            "  credentials > Install a certificate > CA certificate), you may install the CA file",
-            "  there instead and open the HTTPS address.",
-        ]
-    )
-
-
 __all__ = [
     "ALWAYS_NAMES",
     "CA_MIME",
@@ -803,13 +543,8 @@ __all__ = [
     "TLSFiles",
     "certificate_fingerprint",
     "config_dir",
-    "default_names",
     "ensure_certificates",
-    "lan_addresses",
     "new_token",
-    "qr_ascii",
-    "qr_image",
     "ssl_context",
     "token_matches",
-    "trust_instructions",
 ]

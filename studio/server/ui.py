@@ -24,7 +24,7 @@ import viser
 from studio.errors import StudioError
 from studio.frames import matrix_from_quat_wxyz, quat_wxyz_from_matrix
 from studio.robot import SIDES, list_robots
-from studio.server import tls
+from studio.server import onboarding
 from studio.server.commands import PolicyCommand, RecordCommand
 from studio.server.control import Action, Actor, Holder, Refused
 from studio.session import Session
@@ -162,7 +162,7 @@ class _ClientPanel:
                 url = ui.pairing_url()
                 self.pair = (
                     gui.add_markdown(_pair_text(url)),
-                    gui.add_image(tls.qr_image(url), format="png"),
+                    gui.add_image(onboarding.qr_image(url), format="png"),
                 )
 
         @self.take.on_click
@@ -188,7 +188,7 @@ class _ClientPanel:
     def show_pairing(self, url: str) -> None:
         if self.pair is not None:
             self.pair[0].content = _pair_text(url)
-            self.pair[1].image = tls.qr_image(url)
+            self.pair[1].image = onboarding.qr_image(url)
 
     def _guarded(self, fn: Any, action: Action | None = None) -> bool:
         """Run ``fn`` if the gate lets this client do ``action`` (or what ``fn`` asks the gate)."""
