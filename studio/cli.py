@@ -34,6 +34,7 @@ def serve(
     task: str | None = None,
     replay: int | None = None,
     policies: Path = Path("policies"),
+    ice_server: tuple[str, ...] = (),
 ) -> None:
     """Run the studio: the browser UI, the headset page and the API on one port.
 
@@ -57,9 +58,13 @@ def serve(
         replay: open this episode of the dataset in the replay panel at start.
         policies: where the policy panel finds checkpoints (training folders with last.pt, or
             .pt files) and puts the ones it trains.
+        ice_server: STUN or TURN servers the headset's WebRTC peers use (both ends), e.g.
+            stun:stun.example.org:3478 turn:USER:PASSWORD@turn.example.org:3478; none: host
+            candidates only (one machine, a LAN, a tunnel). See the README, "Between two cities".
     """
     from studio.server.app import ServeConfig
     from studio.server.app import serve as run_server
+    from studio.server.rtc import IceServer
     from studio.session import SessionConfig
 
     run_server(
@@ -75,7 +80,14 @@ def serve(
             dataset=dataset,
             task=task,
         ),
-        ServeConfig(host=host, port=port, lan=lan, replay=replay, policies=policies),
+        ServeConfig(
+            host=host,
+            port=port,
+            lan=lan,
+            replay=replay,
+            policies=policies,
+            ice_servers=tuple(IceServer.parse(s) for s in ice_server),
+        ),
     )
 
 

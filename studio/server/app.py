@@ -35,7 +35,7 @@ from studio import timing
 from studio.camera import StereoFrame
 from studio.errors import InputError, StudioError
 from studio.geometry import mesh_payload
-from studio.server import network, onboarding, tls, wire
+from studio.server import network, onboarding, rtc, tls, wire
 from studio.server.commands import ControlCommand, PolicyCommand, RecordCommand, parse
 from studio.server.control import Action, Actor, Control, Refused
 from studio.server.origin import OwnNames, bind_host
@@ -129,6 +129,16 @@ class ServeConfig:
     config_dir: Path | None = None
     replay: int | None = None
     policies: Path = Path("policies")
+    ice_servers: tuple[rtc.IceServer, ...] = ()  # STUN/TURN for WebRTC; none: host candidates only
+
+
+@dataclass(frozen=True)
+class _HeadsetLink:
+    """A WebRTC headset as :class:`studio.server.rtc.Peers` sees it (the server's closures)."""
+
+    receive: Callable[[str], None]
+    status: Callable[[], dict[str, Any]]
+    close: Callable[[], None]
 
 
 class StudioServer:
@@ -156,6 +166,9 @@ class StudioServer:
         self.look: list[float] | None = None  # yaw, pitch from drag-to-look (rad); None: not used yet
         self.rollout: Any = None  # studio.rollout.Rollout while a policy is loaded
         self.training: Any = None  # studio.policy.train.TrainingJob started from the panel
+        self.rtc = rtc.Peers(
+            serve.ice_servers, lambda: self.session.camera.latest(), lambda: self.session.camera.demand()
+        )
 
     # -- lifecycle ------------------------------------------------------------------------
     def start_backend(self) -> None:
@@ -323,6 +336,8 @@ class StudioServer:
         app.router.add_get("/wire.js", self._wire_js)
         app.router.add_get("/ui/ws", self._ui_ws)
         app.router.add_get("/xr/ws", self._xr_ws)
+        app.router.add_get("/api/rtc", self._rtc_config)
+        app.router.add_post("/api/rtc/offer", self._rtc_offer)
         if (WEB_DIR / "xr" / "index.html").exists():  # the headset page
             app.router.add_get("/xr", self._xr_redirect)
             app.router.add_get("/xr/", self._xr_index)
@@ -340,7 +355,7 @@ class StudioServer:
     async def _on_shutdown(self, app: web.Application) -> None:
         self._hub.cancel()
         sockets = [c.ws for c in self.clients.values()] + list(self._proxied)
-        await asyncio.gather(*(_close(ws) for ws in sockets))
+        await asyncio.gather(*(_close(ws) for ws in sockets), self.rtc.close())
         await self._http.close()
 
     @web.middleware
@@ -659,57 +674,97 @@ class StudioServer:
             self.clients.pop(cid, None)
         return ws
 
+    def _xr_join(self, transport: str) -> tuple[int, Actor, XRClientStats]:
+        """A new headset (either transport): an identity of its own, control if nobody holds it."""
+        xid = self._next_client
+        self._next_client += 1
+        actor = self.control.issue("xr", "headset {n}", xid)  # the socket or peer is its proof
+        stats = XRClientStats(transport=transport)
+        self.xr_clients[xid] = stats
+        self.control.claim_if_free(actor)
+        return xid, actor, stats
+
+    def _xr_leave(self, xid: int, actor: Actor) -> None:
+        self.clients.pop(xid, None)
+        self.xr_clients.pop(xid, None)
+        if self.control.is_holder(actor):
+            self.session.loop.inputs.clear()  # hold now, not after the staleness timeout
+        self.control.forget(actor)
+
+    def _xr_reject(self, stats: XRClientStats, why: str | None) -> None:
+        if why is not None:
+            stats.rejected[why] += 1
+            self.rejected.add("xr", why)
+
     async def _xr_ws(self, request: web.Request) -> web.StreamResponse:
         """A headset: poses in (validated, counted), frames out (one in flight), control."""
         ws = web.WebSocketResponse(heartbeat=HEARTBEAT_S, max_msg_size=MAX_MESSAGE_BYTES)
         await ws.prepare(request)
-        xid = self._next_client
-        self._next_client += 1
-        actor = self.control.issue("xr", "headset {n}", xid)  # the socket is its proof
+        xid, actor, stats = self._xr_join("websocket")
         client = FeedClient(ws, tab=actor.key, actor=actor)
-        stats = XRClientStats()
         self.clients[xid] = client
-        self.xr_clients[xid] = stats
-        self.control.claim_if_free(actor)
         sender = asyncio.create_task(self._feed_sender(client))
         status = asyncio.create_task(self._xr_status(ws, actor))
         try:
             async for msg in ws:
                 if msg.type == WSMsgType.ERROR:  # over the size limit, or a text frame not UTF-8
-                    why: str | None = _socket_error(msg)
+                    self._xr_reject(stats, _socket_error(msg))
+                    break  # aiohttp closes the socket (RFC 6455 says so)
+                if msg.type != WSMsgType.TEXT:
+                    self._xr_reject(stats, "not_text")
                 else:
-                    why = self._on_xr_message(client, stats, actor, msg)
-                if why is not None:
-                    stats.rejected[why] += 1
-                    self.rejected.add("xr", why)
-                if msg.type == WSMsgType.ERROR:  # aiohttp closes the socket (RFC 6455 says so)
-                    break
+                    self._xr_reject(stats, self._on_xr_text(client, stats, actor, msg.data))
         finally:
             sender.cancel()
             status.cancel()
-            self.clients.pop(xid, None)
-            self.xr_clients.pop(xid, None)
-            if self.control.is_holder(actor):
-                self.session.loop.inputs.clear()  # hold now, not after the staleness timeout
-            self.control.forget(actor)
+            self._xr_leave(xid, actor)
         return ws
 
-    def _on_xr_message(
-        self, client: FeedClient, stats: XRClientStats, actor: Actor, msg: aiohttp.WSMessage
-    ) -> str | None:
-        """Handle one message; returns the reason it was rejected, or None."""
-        if msg.type != WSMsgType.TEXT:
-            return "not_text"
+    async def _rtc_config(self, request: web.Request) -> web.Response:
+        return web.json_response(self.rtc.config())
+
+    async def _rtc_offer(self, request: web.Request) -> web.Response:
+        """A headset over WebRTC: its offer in, the answer out; then it is a headset like the
+        websocket's (the same identity, validation, counting and control path)."""
         try:
-            m = wire.decode(msg.data)
+            offer = rtc.parse_offer(await self._body(request))
+        except InputError as e:
+            return self._bad_request(request, e)
+        xid, actor, stats = self._xr_join("webrtc")
+        link = _HeadsetLink(
+            receive=lambda text: self._xr_reject(stats, self._on_xr_text(None, stats, actor, text)),
+            status=lambda: self._xr_status_message(actor),
+            close=lambda: self._xr_leave(xid, actor),
+        )
+        try:
+            answer = await self.rtc.answer(offer, link)
+        except InputError as e:
+            return self._bad_request(request, e)
+        return web.json_response({"type": answer.type, "sdp": answer.sdp, "actor": actor.key})
+
+    def _on_xr_text(
+        self, client: FeedClient | None, stats: XRClientStats, actor: Actor, data: str
+    ) -> str | None:
+        """Handle one message of a headset (``client``: its websocket feed, None over WebRTC,
+        where the video track paces itself); returns the reason it was rejected, or None."""
+        if len(data) > MAX_MESSAGE_BYTES:
+            return "too_large"
+        try:
+            m = wire.decode(data)
             kind = m.get("type")
             if kind == "pose":
                 inp = parse_pose(m, time.perf_counter(), source=actor.key)
             elif kind == "ack":
-                self._on_ack(client, m)
+                if client is not None:
+                    self._on_ack(client, m)
+                else:
+                    wire.integer(m, "seq")
+                stats.frames += 1
                 return None
             elif kind == "control":
                 self.control.take(actor)
+                return None
+            elif kind == "ping":  # still here (WebRTC: a closed tab says nothing)
                 return None
             else:
                 return "type"
@@ -726,24 +781,25 @@ class StudioServer:
         self.session.loop.inputs.put(inp)
         return None
 
+    def _xr_status_message(self, actor: Actor) -> dict[str, Any]:
+        h = self.control.holder
+        loop = self.session.loop
+        cam = self.session.spec.camera
+        return {
+            "type": "status",
+            "controls": self.control.is_holder(actor),
+            "controller": None if h is None else h.label,
+            "robot": self.session.spec.name,
+            "held": list(loop.last_held),
+            "loop_hz": round(loop.rate(), 1),
+            "recording": self.session.recorder.status.as_dict(),
+            "fov": [cam.fovx_deg, cam.fovy_deg],  # one eye's image (deg): the quad's size
+        }
+
     async def _xr_status(self, ws: web.WebSocketResponse, actor: Actor) -> None:
         with contextlib.suppress(ConnectionResetError, asyncio.CancelledError):
             while not ws.closed:
-                h = self.control.holder
-                loop = self.session.loop
-                cam = self.session.spec.camera
-                await ws.send_json(
-                    {
-                        "type": "status",
-                        "controls": self.control.is_holder(actor),
-                        "controller": None if h is None else h.label,
-                        "robot": self.session.spec.name,
-                        "held": list(loop.last_held),
-                        "loop_hz": round(loop.rate(), 1),
-                        "recording": self.session.recorder.status.as_dict(),
-                        "fov": [cam.fovx_deg, cam.fovy_deg],  # one eye's image (deg): the quad's size
-                    }
-                )
+                await ws.send_json(self._xr_status_message(actor))
                 await asyncio.sleep(0.25)  # often enough to show the ending gesture's progress
 
     def _on_ui_message(self, c: FeedClient, m: dict[str, Any]) -> None:

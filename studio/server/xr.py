@@ -14,6 +14,7 @@ the session)::
          "pinch": number | null}}}                             # a controller's trigger, 0..1
     {"v": 1, "type": "ack", "seq": int, "proc_ms": float}    # a frame was drawn
     {"v": 1, "type": "control"}                               # take control of the robot
+    {"v": 1, "type": "ping"}                                  # still here: once a second
 
 A pose is applied whole or not at all: its seq must advance past the connection's last applied
 one, and a head or a tracked hand out of range, not a rotation, or not shaped like a hand rejects
@@ -120,8 +121,10 @@ def check_sample(inp: OperatorInput) -> str | None:
 class XRClientStats:
     """Counters of one headset connection."""
 
+    transport: str = "websocket"  # or "webrtc"
     connected_at: float = field(default_factory=time.time)
     poses: int = 0
+    frames: int = 0  # frames the page drew (its acknowledgements)
     rejected: Counter[str] = field(default_factory=Counter)
     hands_tracked: Counter[str] = field(default_factory=Counter)
     pose_times: deque[float] = field(default_factory=lambda: deque(maxlen=120))
@@ -141,6 +144,8 @@ class XRClientStats:
 
     def as_dict(self) -> dict[str, Any]:
         return {
+            "transport": self.transport,
+            "frames": self.frames,
             "poses": self.poses,
             "pose_hz": round(self.pose_rate(), 2),
             "rejected": dict(self.rejected),

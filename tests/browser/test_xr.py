@@ -213,7 +213,7 @@ def test_the_status_strip_shows_connection_rates_and_recording(server, headset):
 def test_a_dropped_socket_holds_the_robot_and_the_page_resumes_without_a_jump(server, headset):
     server.wait(lambda: (x := _xr(server)) and x["poses"] > 30, timeout=60, what="poses")
     before = server.get("api/state")
-    headset.evaluate("window.studioXR.ws.close()")
+    headset.evaluate("(window.studioXR.channel || window.studioXR.ws).close()")  # WebRTC, or its fallback
     server.wait(lambda: "no_input" in server.get("api/state")["tracking"]["held"], timeout=10, what="hold")
     # the page reconnects by itself and streams again
     server.wait(

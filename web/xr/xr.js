@@ -1,12 +1,17 @@
 // studio headset page: WebXR (immersive-vr) with hand tracking; poses out, stereo frames in.
 // Plain WebGL2, no build step. Each eye draws one head-locked quad with its half of the newest
-// frame (left | right); one texture is reused; only the newest frame is decoded; every drawn
-// frame is acknowledged, and the server sends the next one only then.
+// frame (left | right); one texture is reused.
+// Two transports: WebRTC (the feed as a video track, poses and acknowledgements on an unordered
+// data channel without retransmission; studio/server/rtc.py) where the browser has it, else the
+// websocket /xr/ws (JPEG frames, only the newest decoded, each drawn frame acknowledged and the
+// next sent only then). ?transport=ws forces the websocket; a failed negotiation falls back to it.
 const WIRE = window.STUDIO_WIRE; // the server's formats (/wire.js, from studio/server/wire.py)
 const SCHEMA = WIRE.schema, FEED = WIRE.feed, JOINTS = WIRE.joints;
 const QUAD_DISTANCE = 1.5; // metres in front of each eye
 const ENGAGE_PINCH = 0.025, ENGAGE_HOLD_MS = 600; // both hands pinched this close, this long
 const HUD_W = 1024, HUD_H = 160; // the status strip under the feed (canvas pixels)
+const RTC_OPEN_MS = 10000; // a data channel not open this long after the answer: give up on WebRTC
+const RTC_TRIES = 2; // failed WebRTC connections in a row before the websocket takes over
 
 const enterBtn = document.getElementById("enter");
 const statusEl = document.getElementById("status");
@@ -15,26 +20,103 @@ const gl = canvas.getContext("webgl2", { xrCompatible: true, antialias: false })
 
 const state = window.studioXR = { engaged: false, pinchSince: null, toggled: false, ws: null, seq: 0, sentAt: new Map(), poseHz: 0, frameHz: 0, controls: false,
   controller: null, held: [], frames: 0, poses: 0, lastRate: performance.now(), pendingFrame: null, decoding: false,
-  recording: null, latencyMs: null, hudText: "", previewed: 0 };
+  recording: null, latencyMs: null, hudText: "", previewed: 0,
+  transport: null, channel: null, pc: null, rtcFailures: 0, decoded: 0, drawn: 0 };
 
-// ---- websocket -------------------------------------------------------------------------------
+// ---- transports ------------------------------------------------------------------------------
+function onStatus(m) {
+  if (m.type === "status") Object.assign(state, { controls: m.controls, controller: m.controller, held: m.held, recording: m.recording || null, fov: m.fov }), updateHud();
+}
+function rtcWanted() {
+  return typeof window.RTCPeerConnection === "function" && new URLSearchParams(location.search).get("transport") !== "ws" && state.rtcFailures < RTC_TRIES;
+}
 function connect() {
+  if (!rtcWanted()) return connectWs();
+  connectRtc().catch((e) => {
+    console.warn(`studio: WebRTC failed (${e}); ${state.rtcFailures + 1 < RTC_TRIES ? "trying again" : "using the websocket"}`);
+    dropRtc();
+    state.rtcFailures += 1;
+    setTimeout(connect, 500);
+  });
+}
+function connectWs() {
   const proto = location.protocol === "https:" ? "wss" : "ws";
   const ws = new WebSocket(`${proto}://${location.host}/xr/ws`);
   ws.binaryType = "arraybuffer";
   ws.onmessage = (ev) => {
-    if (typeof ev.data === "string") {
-      const m = JSON.parse(ev.data);
-      if (m.type === "status") Object.assign(state, { controls: m.controls, controller: m.controller, held: m.held, recording: m.recording || null, fov: m.fov }), updateHud();
-      return;
-    }
+    if (typeof ev.data === "string") return onStatus(JSON.parse(ev.data));
     state.pendingFrame = ev.data; // keep only the newest
     decodeNewest();
   };
   ws.onclose = () => { state.ws = null; setTimeout(connect, 1000); };
-  ws.onopen = () => { state.ws = ws; };
+  ws.onopen = () => { state.ws = ws; state.transport = "websocket"; };
 }
-function send(obj) { if (state.ws && state.ws.readyState === WebSocket.OPEN) state.ws.send(JSON.stringify(obj)); }
+async function connectRtc() {
+  const cfg = await (await fetch("/api/rtc")).json();
+  const pc = state.pc = new RTCPeerConnection({ iceServers: cfg.ice_servers });
+  pc.addTransceiver("video", { direction: "recvonly" });
+  const channel = pc.createDataChannel("studio", { ordered: false, maxRetransmits: 0 }); // a late pose is worth nothing
+  pc.ontrack = (ev) => { video.srcObject = new MediaStream([ev.track]); video.play().catch(() => {}); };
+  await pc.setLocalDescription(await pc.createOffer());
+  await new Promise((done) => { // every candidate in the offer: the server does not trickle
+    if (pc.iceGatheringState === "complete") return done();
+    pc.addEventListener("icegatheringstatechange", () => pc.iceGatheringState === "complete" && done());
+    setTimeout(done, 3000);
+  });
+  const r = await fetch("/api/rtc/offer", { method: "POST", headers: { "Content-Type": "application/json" },
+    body: JSON.stringify({ type: "offer", sdp: pc.localDescription.sdp }) });
+  const answer = await r.json();
+  if (!r.ok) throw new Error(`the server refused the offer: ${answer.error}`);
+  await pc.setRemoteDescription({ type: "answer", sdp: answer.sdp });
+  await new Promise((open, fail) => {
+    channel.onopen = open;
+    setTimeout(() => fail(new Error("the data channel did not open")), RTC_OPEN_MS);
+  });
+  channel.onmessage = (ev) => onStatus(JSON.parse(ev.data));
+  Object.assign(state, { channel, transport: "webrtc", rtcFailures: 0 });
+  const lost = () => { if (state.pc === pc) { dropRtc(); setTimeout(connect, 1000); } };
+  channel.onclose = lost;
+  pc.onconnectionstatechange = () => ["failed", "closed"].includes(pc.connectionState) && lost();
+}
+function dropRtc() {
+  if (state.pc) state.pc.close();
+  Object.assign(state, { pc: null, channel: null, transport: null });
+}
+// a reload or a closed tab says goodbye (the peer's channel closes at once on the server)
+addEventListener("pagehide", () => { if (state.pc) state.pc.close(); });
+function connected() { return state.ws !== null || state.channel !== null; }
+function send(obj) {
+  if (state.channel && state.channel.readyState === "open") state.channel.send(JSON.stringify(obj));
+  else if (state.ws && state.ws.readyState === WebSocket.OPEN) state.ws.send(JSON.stringify(obj));
+}
+
+// ---- the video track -------------------------------------------------------------------------
+// Each frame the video decoded is uploaded once, when the page next draws (an XR frame, or the
+// preview outside VR), and acknowledged; the track needs no pacing from here.
+const video = Object.assign(document.createElement("video"), { muted: true, playsInline: true, autoplay: true });
+video.style.cssText = "position:absolute;width:1px;height:1px;opacity:0;pointer-events:none";
+document.body.appendChild(video);
+let videoShown = -1;
+function uploadVideo() {
+  if (!state.channel || video.readyState < 2 || !video.videoWidth) return false;
+  const decoded = video.getVideoPlaybackQuality().totalVideoFrames;
+  state.decoded = decoded;
+  if (decoded === videoShown) return false;
+  videoShown = decoded;
+  const t0 = performance.now();
+  gl.bindTexture(gl.TEXTURE_2D, tex);
+  gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA, gl.RGBA, gl.UNSIGNED_BYTE, video);
+  texReady = true;
+  texInfo = { w: video.videoWidth / 2, h: video.videoHeight };
+  state.frames += 1;
+  state.drawn += 1;
+  send({ v: SCHEMA, type: "ack", seq: decoded, proc_ms: performance.now() - t0 });
+  return true;
+}
+function previewVideo() {
+  if (uploadVideo()) drawPreview();
+  requestAnimationFrame(previewVideo);
+}
 
 // ---- frames ----------------------------------------------------------------------------------
 let tex = null, texReady = false, texInfo = { w: 1, h: 1 };
@@ -56,6 +138,7 @@ function decodeNewest() {
     drawPreview();
     state.decoding = false;
     state.frames += 1;
+    state.drawn += 1;
     const sent = state.sentAt.get(poseSeq);
     const ack = { v: SCHEMA, type: "ack", seq, proc_ms: performance.now() - t0 };
     if (sent !== undefined) ack.pose_to_photon_ms = state.latencyMs = performance.now() - sent;
@@ -120,7 +203,7 @@ function hudLines() {
     : `recorder idle · ${r.episodes} episodes saved` + (r.saving ? ` · saving ${r.saving}` : "") + (r.error ? ` · ${r.error}` : "");
   const who = state.controls ? "you control" : (state.controller ? `watching (${state.controller})` : "nobody controls");
   return [
-    `${state.ws ? "connected" : "connecting…"} · ${who} · ${state.engaged ? "ENGAGED" : "not engaged: pinch both hands"}`,
+    `${connected() ? `connected (${state.transport})` : "connecting…"} · ${who} · ${state.engaged ? "ENGAGED" : "not engaged: pinch both hands"}`,
     `poses ${state.poseHz.toFixed(0)}/s · frames ${state.frameHz.toFixed(1)}/s · latency ${state.latencyMs === null ? "–" : state.latencyMs.toFixed(0) + " ms"}`,
     rec,
   ];
@@ -293,6 +376,7 @@ async function enter() {
     gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
     if (!viewer) return;
     sendPose(frame, ref, viewer);
+    uploadVideo();
     viewer.views.forEach((view) => {
       const vp = layer.getViewport(view);
       gl.viewport(vp.x, vp.y, vp.width, vp.height);
@@ -304,13 +388,14 @@ async function enter() {
 }
 
 function showStatus() {
+  send({ v: SCHEMA, type: "ping" }); // a WebRTC peer not heard from is dropped: a closed tab says nothing
   const now = performance.now(), dt = (now - state.lastRate) / 1000;
   state.poseHz = state.poses / dt; state.frameHz = state.frames / dt;
   state.poses = 0; state.frames = 0; state.lastRate = now;
   const who = state.controls ? "you control the robot" : (state.controller ? `watching: ${state.controller} controls` : "nobody controls");
   const eng = state.engaged ? "engaged" : "not engaged (pinch both hands for half a second)";
   updateHud();
-  statusEl.textContent = `${state.ws ? "connected" : "connecting"} · ${who} · ${eng}\n` +
+  statusEl.textContent = `${connected() ? `connected (${state.transport})` : "connecting"} · ${who} · ${eng}\n` +
     `poses ${state.poseHz.toFixed(0)}/s · frames ${state.frameHz.toFixed(1)}/s` +
     (state.held.length ? ` · holding: ${state.held.join(", ")}` : "");
 }
@@ -319,6 +404,7 @@ async function main() {
   setupGL();
   setupHud();
   connect();
+  requestAnimationFrame(previewVideo);
   setInterval(showStatus, 1000);
   const ok = navigator.xr && await navigator.xr.isSessionSupported("immersive-vr").catch(() => false);
   if (!ok) {

@@ -1,0 +1,199 @@
+"""WebRTC for the headset (studio/server/rtc.py): signalling refusals, a peer in Python, and the
+headset page (IWER) over WebRTC and over its websocket fallback, against a real server."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import time
+import urllib.error
+import urllib.request
+
+import numpy as np
+import pytest
+
+from tests.browser import test_xr
+from tests.browser.conftest import ARTIFACTS, run_async
+from tests.browser.test_xr import IWER, SETUP, _each_eye_its_own_image, engage
+
+pytestmark = pytest.mark.browser
+server = test_xr.server  # the headset tests' server: eye markers, its own dataset
+
+
+def _post(server, path: str, body: bytes, headers: dict[str, str] | None = None) -> tuple[int, dict]:
+    req = urllib.request.Request(
+        server.url + path, body, {"Content-Type": "application/json", **(headers or {})}, method="POST"
+    )
+    try:
+        with urllib.request.urlopen(req, timeout=30) as r:
+            return r.status, json.loads(r.read())
+    except urllib.error.HTTPError as e:
+        return e.code, json.loads(e.read())
+
+
+def _headsets(server) -> list[dict]:
+    return list(server.get("api/stats")["xr"].values())
+
+
+def test_the_signalling_endpoint_refuses_what_is_not_an_offer(server):
+    assert server.get("api/rtc") == {"ice_servers": []}  # default: host candidates only
+    cases = [
+        (b"not json", "json"),
+        (json.dumps({"type": "answer", "sdp": "v=0"}).encode(), "shape"),
+        (json.dumps({"type": "offer", "sdp": 42}).encode(), "sdp"),
+        (json.dumps({"type": "offer", "sdp": "hello"}).encode(), "sdp"),
+        (json.dumps({"type": "offer", "sdp": "v=0\r\nm=video 9 UDP/TLS/RTP/SAVPF 96\r\n"}).encode(), "sdp"),
+        # an SDP with both sections aiortc still cannot answer (no ICE credentials, no fingerprint)
+        (
+            json.dumps({"type": "offer", "sdp": "v=0\r\nm=video 9 X 96\r\nm=application 9 X x\r\n"}).encode(),
+            "sdp",
+        ),
+    ]
+    before = len(_headsets(server))
+    for body, reason in cases:
+        status, answer = _post(server, "api/rtc/offer", body)
+        assert (status, answer["reason"]) == (400, reason), (body, answer)
+        assert answer["error"]
+    # a page on another site cannot open a peer here (the same Origin check as every POST)
+    status, answer = _post(server, "api/rtc/offer", cases[-1][0], {"Origin": "https://evil.example"})
+    assert (status, answer["reason"]) == (403, "origin")
+    assert len(_headsets(server)) == before  # a refused offer leaves no headset behind
+
+
+POSE = {
+    "v": 1,
+    "type": "pose",
+    "engaged": True,
+    "head": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 1.6, 0, 1],
+    "hands": {"left": None, "right": None},
+}
+
+
+async def _python_peer(url: str, messages: list[dict]) -> tuple[dict, tuple[int, int]]:
+    """A headset in Python: offer, answer, the feed's first frame, ``messages`` on the channel."""
+    from aiortc import RTCPeerConnection, RTCSessionDescription
+
+    pc = RTCPeerConnection()
+    try:
+        pc.addTransceiver("video", direction="recvonly")
+        channel = pc.createDataChannel("studio", ordered=False, maxRetransmits=0)
+        opened, statuses = asyncio.Event(), []
+        channel.on("open", opened.set)
+        channel.on("message", lambda m: statuses.append(json.loads(m)))
+        tracks: asyncio.Queue = asyncio.Queue()
+        pc.on("track", tracks.put_nowait)
+        await pc.setLocalDescription(await pc.createOffer())
+
+        def post() -> dict:
+            body = json.dumps({"type": pc.localDescription.type, "sdp": pc.localDescription.sdp}).encode()
+            req = urllib.request.Request(url + "api/rtc/offer", body, {"Content-Type": "application/json"})
+            with urllib.request.urlopen(req, timeout=30) as r:
+                return json.loads(r.read())
+
+        answer = await asyncio.get_running_loop().run_in_executor(None, post)
+        await pc.setRemoteDescription(RTCSessionDescription(answer["sdp"], answer["type"]))
+        await asyncio.wait_for(opened.wait(), 20)
+        frame = await asyncio.wait_for((await asyncio.wait_for(tracks.get(), 20)).recv(), 30)
+        for m in messages:
+            channel.send(json.dumps(m))
+            await asyncio.sleep(0.05)
+        t_end = time.time() + 10
+        while not statuses and time.time() < t_end:
+            await asyncio.sleep(0.1)
+        await asyncio.sleep(0.5)
+        return statuses[-1], (frame.width, frame.height)
+    finally:
+        await pc.close()
+
+
+def test_a_watcher_over_webrtc_sees_the_feed_and_its_poses_are_checked_but_not_applied(server):
+    me = server.take_control()  # someone else drives: the peer is a watcher
+    try:
+        before = server.get("api/stats")["rejected"].get("xr", {})
+        messages = [
+            {**POSE, "seq": 1},
+            {**POSE, "seq": 1},  # not advancing: refused before the gate
+            {**POSE, "seq": 2, "head": [0] * 16},  # not a pose
+            {"v": 1, "type": "nonsense"},
+            {**POSE, "seq": 3},
+        ]
+        status, (w, h) = run_async(_python_peer(server.url, messages))
+        assert status["type"] == "status" and status["controls"] is False
+        assert status["controller"].startswith("API")
+        assert (w, h) == (2 * 320, 240)  # the stereo pair, left | right, as one video frame
+        after = server.get("api/stats")["rejected"]["xr"]
+        grew = {k: v - before.get(k, 0) for k, v in after.items() if v != before.get(k, 0)}
+        assert grew.pop("not_in_control") == 2 and grew.pop("seq") == 1 and grew.pop("type") == 1, grew
+        assert len(grew) == 1 and next(iter(grew)).startswith("head_"), grew
+    finally:
+        server.post("api/control", {"cmd": "release"}, me)
+    server.wait(lambda: not _headsets(server), timeout=20, what="the peer to be forgotten")
+
+
+def _enter(browser, url: str, init: str = ""):
+    if not IWER.exists():
+        pytest.skip("iwer is not installed (bash .ci/run installs it: npm ci --prefix tests/browser)")
+    ctx = browser.new_context(viewport={"width": 1000, "height": 700})
+    ctx.add_init_script(init + "\n" + IWER.read_text() + "\n" + SETUP)
+    page = ctx.new_page()
+    page.goto(url)
+    page.wait_for_function("!document.getElementById('enter').disabled", timeout=30000)
+    page.click("#enter")
+    page.wait_for_function("document.body.dataset.xr === 'running'", timeout=30000)
+    return ctx, page
+
+
+def _drives_and_draws(server, page, transport: str, shot: str) -> None:
+    """Connected over ``transport``: it engages, its hand moves the arm, and it draws the feed."""
+    page.wait_for_function(f"window.studioXR.transport === '{transport}'", timeout=60000)
+    server.wait(lambda: (x := _headsets(server)) and x[0]["poses"] > 30 and x, timeout=60, what="poses")
+    assert _headsets(server)[0]["transport"] == transport
+    engage(page)
+    server.wait(lambda: server.get("api/state")["control"]["key"].startswith("xr:"), what="control")
+
+    def arm():  # the right arm's shoulder and elbow joints, whatever the robot calls them
+        j = server.get("api/state")["joints"]
+        return np.array(
+            [
+                q
+                for n, q in sorted(j.items())
+                if (n.startswith(("right_", "R_")) and "should" in n) or "elbow" in n
+            ]
+        )
+
+    time.sleep(1.0)
+    q0 = arm()
+    page.evaluate("window.__xr.hands.right.position.y += 0.15; window.__xr.hands.right.position.z -= 0.1")
+    server.wait(lambda: np.abs(arm() - q0).max() > 0.1, timeout=30, what="the right arm to move")
+    page.wait_for_function("window.studioXR.drawn > 15", timeout=60000)
+    x = _headsets(server)[0]
+    assert x["frames"] > 10 and x["rejected"] == {}, x
+    if transport == "webrtc":
+        assert page.evaluate("window.studioXR.decoded") > 10
+    time.sleep(1.0)
+    _each_eye_its_own_image(page, shot)  # not a black quad: each eye its own image
+
+
+def test_the_headset_page_drives_and_draws_over_webrtc(server, browser):
+    ctx, page = _enter(browser, server.url + "xr/")
+    try:
+        _drives_and_draws(server, page, "webrtc", "xr_rtc.png")
+        ARTIFACTS.mkdir(exist_ok=True)
+        page.screenshot(path=str(ARTIFACTS / "xr_rtc_page.png"))
+    finally:
+        ctx.close()
+    server.wait(lambda: not _headsets(server), timeout=20, what="the headset to be forgotten")
+
+
+@pytest.mark.parametrize(
+    ("query", "init"),
+    [("?transport=ws", ""), ("", "delete window.RTCPeerConnection;")],
+    ids=["forced", "no-webrtc"],
+)
+def test_without_webrtc_the_page_falls_back_to_the_websocket(server, browser, query, init):
+    ctx, page = _enter(browser, server.url + "xr/" + query, init)
+    try:
+        _drives_and_draws(server, page, "websocket", "xr_ws_fallback.png")
+    finally:
+        ctx.close()
+    server.wait(lambda: not _headsets(server), timeout=20, what="the headset to be forgotten")
