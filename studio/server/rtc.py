@@ -201,7 +201,7 @@ class Peers:
             while not closed:
                 await asyncio.sleep(1.0)
                 if loop.time() - heard > SILENT_S:
-                    log.info("a WebRTC headset went silent; closing its peer")
+                    log.warning("a WebRTC headset went silent for %.0f s; closing its peer", SILENT_S)
                     await close()
 
         self._keep(watch())
