@@ -41,6 +41,7 @@ from aiortc import (
     RTCPeerConnection,
     RTCSessionDescription,
 )
+from aiortc.exceptions import InvalidStateError
 
 from studio.camera import StereoFrame
 from studio.errors import InputError
@@ -225,7 +226,7 @@ class Peers:
             await pc.setRemoteDescription(offer)
             pc.addTrack(StereoTrack(self._latest, self._demand))
             await pc.setLocalDescription(await pc.createAnswer())
-        except (ValueError, KeyError, IndexError, TypeError, AttributeError) as e:
+        except Exception as e:  # aiortc says what it cannot take in many ways; the peer is dropped
             await close()
             raise InputError(f"sdp: the offer could not be answered: {e}") from e
         answer = pc.localDescription
@@ -246,7 +247,7 @@ class Peers:
 
 
 async def _status(channel: RTCDataChannel, link: Link) -> None:
-    with contextlib.suppress(asyncio.CancelledError):
+    with contextlib.suppress(asyncio.CancelledError, ConnectionError, InvalidStateError):  # it closed
         while channel.readyState != "open":
             await asyncio.sleep(0.05)
         while channel.readyState == "open":

@@ -130,6 +130,17 @@ def test_a_watcher_over_webrtc_sees_the_feed_and_its_poses_are_checked_but_not_a
     server.wait(lambda: not _headsets(server), timeout=20, what="the peer to be forgotten")
 
 
+def move_hand(page, side: str, axis: str, delta: float, step: float = 0.03) -> None:
+    """Move an emulated hand by ``delta`` m along ``axis`` as a hand moves: ``step`` at a time, a
+    few frames apart (0.6 m/s). One step of 0.15 m is 18 m/s at a headset's fastest rate, a jump
+    by the safety model's own measure, followed or not by how far apart the samples happened to
+    arrive (a data channel delivers them bunched)."""
+    n = max(1, round(abs(delta) / step))
+    for _ in range(n):
+        page.evaluate(f"window.__xr.hands.{side}.position.{axis} += {delta / n}")
+        page.wait_for_timeout(50)
+
+
 def _enter(browser, url: str, init: str = ""):
     if not IWER.exists():
         pytest.skip("iwer is not installed (bash .ci/run installs it: npm ci --prefix tests/browser)")
@@ -163,11 +174,13 @@ def _drives_and_draws(server, page, transport: str, shot: str) -> None:
 
     time.sleep(1.0)
     q0 = arm()
-    page.evaluate("window.__xr.hands.right.position.y += 0.15; window.__xr.hands.right.position.z -= 0.1")
+    move_hand(page, "right", "y", 0.15)
+    move_hand(page, "right", "z", -0.1)
     server.wait(lambda: np.abs(arm() - q0).max() > 0.1, timeout=30, what="the right arm to move")
     page.wait_for_function("window.studioXR.drawn > 15", timeout=60000)
     x = _headsets(server)[0]
-    assert x["frames"] > 10 and x["rejected"] == {}, x
+    # acknowledgements go unreliable on WebRTC, like poses: most arrive, not all, and not at once
+    assert x["frames"] > 5 and x["rejected"] == {}, x
     if transport == "webrtc":
         assert page.evaluate("window.studioXR.decoded") > 10
     time.sleep(1.0)

@@ -33,7 +33,8 @@ def _enter(browser, url):
     ctx = browser.new_context(viewport={"width": 1000, "height": 700})
     ctx.add_init_script(IWER.read_text() + "\n" + SETUP)
     page = ctx.new_page()
-    page.goto(url + "xr/")
+    # the websocket path: WebRTC, the page's default, has its own tests (test_rtc.py)
+    page.goto(url + "xr/?transport=ws")
     page.locator("#enter").wait_for()
     page.wait_for_function("!document.getElementById('enter').disabled", timeout=30000)
     page.click("#enter")
@@ -213,7 +214,7 @@ def test_the_status_strip_shows_connection_rates_and_recording(server, headset):
 def test_a_dropped_socket_holds_the_robot_and_the_page_resumes_without_a_jump(server, headset):
     server.wait(lambda: (x := _xr(server)) and x["poses"] > 30, timeout=60, what="poses")
     before = server.get("api/state")
-    headset.evaluate("(window.studioXR.channel || window.studioXR.ws).close()")  # WebRTC, or its fallback
+    headset.evaluate("window.studioXR.ws.close()")
     server.wait(lambda: "no_input" in server.get("api/state")["tracking"]["held"], timeout=10, what="hold")
     # the page reconnects by itself and streams again
     server.wait(
