@@ -294,6 +294,8 @@ class Session:
             "resting": loop.resting,  # nobody watches, nothing moves: the loop does not tick
             "tick_ms_p50": round(float(np.median(ticks)), 3),
             "tick_ms_p99": round(float(np.percentile(ticks, 99)), 3),
+            "tick_ms_max": round(float(ticks.max()), 3),  # over the last 600 ticks
+            "period_ms_max": round(float(np.diff(np.asarray(loop.tick_times)).max(initial=0.0)) * 1e3, 3),
             "ticks": loop.ticks,
             "render_hz": round(cam.rate_estimate(), 2),
             "render_ms": round(latest.render_ms, 2) if latest else None,

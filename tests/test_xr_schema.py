@@ -70,3 +70,21 @@ def test_lost_joints_arrive_as_nan_and_the_hand_check_rejects_them():
     inp = parse_pose(msg, stamp=0.0)
     assert np.isnan(inp.hands[1].joints[10:]).all()
     assert check_hand(inp.hands[1]) == "non_finite"
+
+
+def test_pose_message_is_what_parse_pose_reads():
+    from studio.operator import ScriptedOperator
+    from studio.robot import load_robot
+    from studio.server.xr import pose_message
+    from studio.sim import MujocoBackend
+    from studio.teleop import TeleopLoop
+
+    spec = load_robot("h1_standin")
+    op = ScriptedOperator.for_loop(TeleopLoop(spec, MujocoBackend(spec)))
+    inp = op(1.3)
+    back = parse_pose(json.loads(json.dumps(pose_message(inp))), stamp=inp.stamp, source=inp.source)
+    np.testing.assert_allclose(back.head, inp.head, atol=1e-12)
+    for a, b in zip(back.hands, inp.hands, strict=True):
+        assert a is not None and b is not None
+        np.testing.assert_allclose(a.joints, b.joints, atol=1e-12)
+    assert back.seq == inp.seq and back.engaged

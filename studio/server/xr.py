@@ -104,6 +104,36 @@ def parse_pose(msg: dict[str, Any], stamp: float, source: str = "xr") -> Operato
     return OperatorInput(head, (hands[0], hands[1]), stamp, seq, source, engaged)
 
 
+def pose_message(inp: OperatorInput, t_ms: float = 0.0) -> dict[str, Any]:
+    """The ``pose`` message a page sends for ``inp`` (the inverse of :func:`parse_pose`): what a
+    headset emulated from Python (benchmarks, tests) puts on the wire."""
+
+    def cols(T: np.ndarray) -> list[float]:  # column-major, as WebXR's matrices are
+        return np.swapaxes(np.asarray(T), -1, -2).reshape(-1).tolist()
+
+    hands: dict[str, Any] = {}
+    for side, h in zip(SIDES, inp.hands, strict=True):
+        hands[side] = (
+            None
+            if h is None
+            else {
+                "tracked": h.tracked,
+                "joints": cols(h.joints),
+                "radii": None if h.radii is None else np.asarray(h.radii).tolist(),
+                "pinch": h.pinch,
+            }
+        )
+    return {
+        "v": SCHEMA_VERSION,
+        "type": "pose",
+        "seq": inp.seq,
+        "t": t_ms,
+        "engaged": inp.engaged,
+        "head": cols(inp.head),
+        "hands": hands,
+    }
+
+
 def check_sample(inp: OperatorInput) -> str | None:
     """Why a parsed pose can drive nothing (``head_range``, ``right_rotation``, ...), or None."""
     bad = check_pose(inp.head, "head")

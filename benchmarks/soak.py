@@ -1,0 +1,201 @@
+"""A soak: a headset streaming 60 Hz poses for a long time, the feed read and acknowledged,
+episodes recorded back to back. Does anything grow, stall or get lost?
+
+Starts `studio serve` (the default robot and scene, 640 x 480 per eye at 30 Hz), connects a
+headset emulated in Python to `/xr/ws` (the scripted operator's poses, the real message schema,
+every frame acknowledged as the page does), and, as an API client, records episodes of
+``--episode`` seconds back to back (take control, start, hand control to the headset, ..., take
+control, stop). Every 5 s it samples the server's memory (resident set of its process group) and
+`/api/stats`. Prints one JSON object:
+
+- ``rss_mb``: at the end of warm-up and at the end, and the growth between them;
+- ``tick_ms_max`` and ``period_ms_max`` after warm-up: the worst tick's compute time and the
+  longest gap between two ticks (the period is 16.7 ms at 60 Hz);
+- ``frame_age_ms``: capture to receipt of every frame delivered to this reader (same machine:
+  both sides read the monotonic clock), p50 / p99 / max after warm-up;
+- ``episodes``: started, saved by the server, lost.
+
+    python benchmarks/soak.py --minutes 30
+    python benchmarks/soak.py --minutes 2 --warmup 30   # a quick check
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import json
+import os
+import signal
+import sys
+import time
+from pathlib import Path
+
+import aiohttp
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from studio.operator import ScriptedOperator
+from studio.robot import load_robot
+from studio.server import wire
+from studio.server.xr import pose_message
+from studio.sim import MujocoBackend
+from studio.teleop import TeleopLoop
+from tests.browser.conftest import start_server, stop_server
+
+
+def group_rss_mb(pgid: int) -> float:
+    """Resident memory of every process in the group (the server and its render process), MB."""
+    total = 0
+    for d in Path("/proc").iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            stat = (d / "stat").read_text()
+            if int(stat.rsplit(")", 1)[1].split()[2]) != pgid:
+                continue
+            for line in (d / "status").read_text().splitlines():
+                if line.startswith("VmRSS:"):
+                    total += int(line.split()[1])
+        except (OSError, ValueError, IndexError):
+            continue
+    return total / 1024
+
+
+async def headset(url: str, spec_name: str, stop: asyncio.Event, ages: list[tuple[float, float]]) -> dict:
+    """Poses at 60 Hz, frames acknowledged; ``ages`` gets (time, capture-to-receipt ms) per frame."""
+    spec = load_robot(spec_name)
+    op = ScriptedOperator.for_loop(TeleopLoop(spec, MujocoBackend(spec)))
+    sent = 0
+    async with aiohttp.ClientSession() as http, http.ws_connect(url.replace("http", "ws", 1) + "xr/ws") as ws:
+
+        async def reader() -> None:
+            async for msg in ws:
+                if msg.type == aiohttp.WSMsgType.BINARY:
+                    now = time.perf_counter()
+                    f = dict(
+                        zip(
+                            (n for n, _ in wire.FEED_FIELDS),
+                            wire.FEED_HEADER.unpack_from(msg.data),
+                            strict=True,
+                        )
+                    )
+                    ages.append((now, (now - f["capture"]) * 1e3))
+                    await ws.send_json(
+                        {"v": wire.POSE_SCHEMA, "type": "ack", "seq": f["seq"], "proc_ms": 0.0}
+                    )
+
+        task = asyncio.create_task(reader())
+        t0 = time.perf_counter()
+        while not stop.is_set():
+            t = time.perf_counter() - t0
+            await ws.send_json(pose_message(op(t), t * 1e3))
+            sent += 1
+            await asyncio.sleep(max(0.0, t0 + sent / 60.0 - time.perf_counter()))
+        task.cancel()
+    return {"poses_sent": sent}
+
+
+def post(url: str, path: str, body: dict, credential: str | None = None) -> dict:
+    import urllib.request
+
+    headers = {"Content-Type": "application/json"}
+    if credential:
+        headers["X-Studio-Credential"] = credential
+    req = urllib.request.Request(url + path, json.dumps(body).encode(), headers, method="POST")
+    with urllib.request.urlopen(req, timeout=60) as r:
+        return json.loads(r.read())
+
+
+def get(url: str, path: str) -> dict:
+    import urllib.request
+
+    with urllib.request.urlopen(url + path, timeout=30) as r:
+        return json.loads(r.read())
+
+
+async def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--minutes", type=float, default=30.0)
+    ap.add_argument("--warmup", type=float, default=60.0, help="seconds left out of the figures")
+    ap.add_argument("--episode", type=float, default=60.0, help="seconds an episode records")
+    ap.add_argument("--robot", default="h1_inspire")
+    args = ap.parse_args()
+    dataset = Path(f"/tmp/soak-{os.getpid()}")
+    server = start_server(
+        "--robot",
+        args.robot,
+        "--width",
+        "640",
+        "--height",
+        "480",
+        "--render-rate",
+        "30",
+        "--dataset",
+        str(dataset),
+    )
+    url = server.url
+    try:
+        server.wait(lambda: server.get("api/health")["ok"], timeout=120, what="health")
+        stop = asyncio.Event()
+        ages: list[tuple[float, float]] = []
+        hs = asyncio.create_task(headset(url, args.robot, stop, ages))
+        await asyncio.sleep(2.0)
+        xr_key = get(url, "api/control")["control"]["key"]  # the headset took control on connect
+        t0 = time.perf_counter()
+        t_warm, t_end = t0 + args.warmup, t0 + args.minutes * 60
+        samples: list[dict] = []
+        started, credential, episode_end = 0, None, 0.0
+        while time.perf_counter() < t_end:
+            now = time.perf_counter()
+            if now >= episode_end:
+                credential = post(url, "api/control", {"cmd": "take"}, credential).get(
+                    "credential", credential
+                )
+                if started:
+                    await asyncio.to_thread(post, url, "api/record", {"cmd": "stop"}, credential)
+                post(url, "api/record", {"cmd": "start"}, credential)
+                started += 1
+                post(url, "api/control", {"cmd": "hand_over", "to": xr_key}, credential)
+                episode_end = now + args.episode
+            st = await asyncio.to_thread(get, url, "api/stats")
+            samples.append({"t": now - t0, "rss": group_rss_mb(server.proc.pid), **st})
+            await asyncio.sleep(5.0)
+        credential = post(url, "api/control", {"cmd": "take"}, credential).get("credential", credential)
+        post(url, "api/record", {"cmd": "stop"}, credential)
+        stop.set()
+        sent = await hs
+        saved = server.wait(
+            lambda: (r := get(url, "api/record"))["saving"] == 0 and r, timeout=300, what="saves"
+        )["episodes"]
+        warm = [s for s in samples if s["t"] >= args.warmup]
+        age = np.array([a for t, a in ages if t >= t_warm]) if ages else np.zeros(1)
+        out = {
+            "robot": args.robot,
+            "minutes": args.minutes,
+            "warmup_s": args.warmup,
+            "rss_mb": {
+                "after_warmup": round(warm[0]["rss"], 1),
+                "end": round(samples[-1]["rss"], 1),
+                "growth": round(samples[-1]["rss"] - warm[0]["rss"], 1),
+            },
+            "tick_ms_max": max(s["tick_ms_max"] for s in warm),
+            "period_ms_max": max(s["period_ms_max"] for s in warm),
+            "loop_hz_min": min(s["loop_hz"] for s in warm),
+            "frames_read": len(ages),
+            "frame_age_ms": {
+                "p50": round(float(np.median(age)), 1),
+                "p99": round(float(np.percentile(age, 99)), 1),
+                "max": round(float(age.max()), 1),
+            },
+            "episodes": {"started": started, "saved": saved, "lost": started - saved},
+            **sent,
+        }
+        print(json.dumps(out, indent=1))
+    finally:
+        stop_server(server)
+
+
+if __name__ == "__main__":
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))  # stop the server on the way out
+    asyncio.run(main())
