@@ -31,6 +31,7 @@ def serve(
     jpeg_quality: int = 75,
     eye_markers: bool = False,
     dataset: str | None = None,
+    data_root: str | None = None,
     task: str | None = None,
     replay: int | None = None,
     policies: Path = Path("policies"),
@@ -51,8 +52,10 @@ def serve(
         jpeg_quality: feed JPEG quality (1..100).
         eye_markers: paint a red square into the left image and a blue one into the right (to
             check that a display shows each eye its own image).
-        dataset: where recordings go (default ./datasets/<robot>-<scene>; appended to if it
+        dataset: where recordings go (default <data-root>/<robot>-<scene>; appended to if it
             exists).
+        data_root: the folder every dataset named from the UI or the API must be in (default:
+            the --dataset's folder, or ./datasets); names that leave it are refused.
         task: the task name stored with each episode (default: the scene's name).
         replay: open this episode of the dataset in the replay panel at start.
         policies: where the policy panel finds checkpoints (training folders with last.pt, or
@@ -73,6 +76,7 @@ def serve(
             jpeg_quality=jpeg_quality,
             eye_markers=eye_markers,
             dataset=dataset,
+            data_root=data_root,
             task=task,
         ),
         ServeConfig(host=host, port=port, lan=lan, replay=replay, policies=policies),

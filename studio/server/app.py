@@ -26,7 +26,7 @@ from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import aiohttp
 import numpy as np
@@ -36,6 +36,8 @@ from studio import timing
 from studio.camera import StereoFrame
 from studio.errors import InputError, StudioError
 from studio.geometry import mesh_payload
+from studio.paths import choose
+from studio.robot import list_robots
 from studio.server import tls, wire
 from studio.server.commands import ControlCommand, PolicyCommand, RecordCommand, parse
 from studio.server.control import Action, Actor, Control, Refused
@@ -45,8 +47,10 @@ from studio.server.tls import TLSFiles
 from studio.server.viser_port import PROXY_HEADER, start_viser
 from studio.server.xr import MAX_MESSAGE_BYTES, XRClientStats, check_sample, parse_pose
 from studio.session import Session, SessionConfig
+from studio.sim import list_scenes
 
 log = logging.getLogger("studio.server")
+T = TypeVar("T")
 WEB_DIR = Path(__file__).resolve().parent.parent.parent / "web"
 TOKEN_COOKIE = "studio_token"
 #: The header an API client proves who it is with (the credential POST /api/control gave it).
@@ -141,6 +145,12 @@ class StudioServer:
         self.session_config = session_config
         self.control = Control()
         self.session: Session = Session(session_config)
+        # what a client may switch to: a listed robot or scene by name, or the one the operator
+        # started with (its name -> the folder or path it came from)
+        self.robots = {n: n for n in list_robots()}
+        self.robots.setdefault(self.session.spec.name, str(self.session.spec.root))
+        self.scenes = {n: n for n in list_scenes()}
+        self.scenes.setdefault(str(session_config.scene), str(session_config.scene))
         self._session_lock = threading.RLock()
         self.clients: dict[int, FeedClient] = {}
         self.xr_clients: dict[int, XRClientStats] = {}
@@ -178,15 +188,16 @@ class StudioServer:
             self.ui.replay_loaded(self.session.replay_open(self.serve_config.replay))
 
     def switch(self, actor: Actor | None, robot: str | None = None, scene: str | None = None) -> None:
-        """Stop the current session and start one with another robot and/or scene."""
+        """Stop the current session and start one with another robot and/or scene, each named
+        from ``robots`` / ``scenes`` (InputError ``robot_unknown`` / ``scene_unknown`` otherwise)."""
         from dataclasses import replace
 
         self.control.allow(actor, Action.SWITCH)
         with self._session_lock:
             cfg = replace(
                 self.session_config,
-                robot=robot or self.session_config.robot,
-                scene=scene or self.session_config.scene,
+                robot=self._named("robot", robot, self.robots) or self.session_config.robot,
+                scene=self._named("scene", scene, self.scenes) or self.session_config.scene,
             )
             new = Session(cfg)  # raises before anything stops if the robot or scene is bad
             self._drop_rollout()
@@ -197,6 +208,19 @@ class StudioServer:
             self.look = None
             if self.ui is not None:
                 self.ui.build_scene(self.session)
+
+    def _named(self, kind: str, name: str | None, choices: dict[str, str]) -> str | None:
+        """``choose`` a name a client gave (None: none given); a refusal is counted under
+        ``names`` by its reason, whichever socket, endpoint or panel it came from."""
+        return None if name is None else self._checked(lambda: choose(kind, name, choices))
+
+    def _checked(self, check: Callable[[], T]) -> T:
+        """``check()``; an InputError it raises (a name refused) is counted under ``names``."""
+        try:
+            return check()
+        except InputError as e:
+            self.rejected.add("names", wire.reason(e))
+            raise
 
     def stop(self) -> None:
         with contextlib.suppress(Exception):
@@ -232,6 +256,8 @@ class StudioServer:
         if cmd is PolicyCommand.START:
             if checkpoint is None and self.rollout is None:
                 raise StudioError("choose a checkpoint to start")
+            if checkpoint is not None:
+                checkpoint = self._named("checkpoint", checkpoint, {c: c for c in self.checkpoints()})
             if checkpoint is not None and (
                 self.rollout is None
                 or self.rollout.checkpoint != checkpoint
@@ -287,10 +313,12 @@ class StudioServer:
             self.control.allow(actor, Action.DATASET)
         s = self.session
         rec = s.recorder
+        # the name checked before anything changes: a refusal leaves the status as it was
+        path = None if dataset is None else self._checked(lambda: s.data_root.dataset(dataset))
         if task is not None:
             rec.set_task(str(task)[:200])
-        if dataset is not None:
-            rec.set_dataset(str(dataset))
+        if path is not None and path != rec.root.resolve():
+            rec.set_dataset(path)
         if cmd is RecordCommand.START:
             s.record_start()
         elif cmd is RecordCommand.STOP:
@@ -503,6 +531,8 @@ class StudioServer:
             st = await asyncio.to_thread(action, actor, *args)
         except Refused as e:
             return self._refused(request.path.lstrip("/"), e.reason, str(e))
+        except InputError as e:  # a name the action checked (a dataset, a checkpoint): its reason
+            return self._bad_request(request, e)
         except (StudioError, ValueError, OSError) as e:  # the action refused, or the disk did
             return self._bad_request(request, e, "refused")
         return web.json_response(st)

@@ -21,12 +21,11 @@ import viser
 
 from studio.errors import StudioError
 from studio.frames import matrix_from_quat_wxyz, quat_wxyz_from_matrix
-from studio.robot import SIDES, list_robots
+from studio.robot import SIDES
 from studio.server import tls
 from studio.server.commands import PolicyCommand, RecordCommand
 from studio.server.control import Action, Actor, Holder, Refused
 from studio.session import Session
-from studio.sim import list_scenes
 
 if TYPE_CHECKING:
     from studio.server.app import StudioServer
@@ -54,20 +53,11 @@ class _ClientPanel:
             self.grips: dict[str, Any] = {s: gui.add_slider(f"Grip {s}", 0.0, 1.0, 0.05, 0.0) for s in SIDES}
             self.reset_look = gui.add_button("Look straight ahead")
         with gui.add_folder("Robot and scene"):
-            robots, scenes = list_robots(), list_scenes()
+            # by name, from the server's lists (STUDIO_ROBOTS_PATH's and the built-in robots, the
+            # scenes, and the ones the studio started with): it takes nothing else
             s = ui.app.session
-            # robots by name (STUDIO_ROBOTS_PATH's and the built-in ones); one started from a
-            # folder elsewhere is listed under its name too, and switching back loads that folder
-            self._robot_source = {n: n for n in robots}
-            if s.spec.name not in robots:
-                robots.append(s.spec.name)
-                self._robot_source[s.spec.name] = str(s.spec.root)
-            self.robot = gui.add_dropdown("Robot", robots, initial_value=s.spec.name)
-            self.scene = gui.add_dropdown(
-                "Scene",
-                scenes,
-                initial_value=str(s.config.scene) if str(s.config.scene) in scenes else scenes[0],
-            )
+            self.robot = gui.add_dropdown("Robot", list(ui.app.robots), initial_value=s.spec.name)
+            self.scene = gui.add_dropdown("Scene", list(ui.app.scenes), initial_value=str(s.config.scene))
         with gui.add_folder("Record"):
             rec = ui.app.session.recorder.status
             self.rec_status = gui.add_markdown("")
@@ -203,6 +193,7 @@ class _ClientPanel:
                 dataset=dataset if dataset != rec.dataset else None,
             )
         )
+        self.rec_dataset.value = rec.dataset  # type: ignore[misc]  # where it records now
 
     def _replay(self, ev: Any) -> None:
         s = self.ui.app.session
@@ -326,8 +317,6 @@ class _ClientPanel:
         s = self.ui.app.session
         if (robot is None or robot == s.spec.name) and (scene is None or scene == str(s.config.scene)):
             return
-        if robot is not None:
-            robot = self._robot_source.get(robot, robot)
         if not self._guarded(lambda: None, Action.SWITCH):
             self._show(s)
             return

@@ -11,6 +11,7 @@ import sys
 import time
 import urllib.error
 import urllib.request
+from collections import Counter
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -214,3 +215,30 @@ def test_serving_beyond_loopback_without_lan_is_refused():
             env={**os.environ, "MUJOCO_GL": "egl"},
         )
         assert r.returncode != 0 and "--lan" in r.stderr and "token" in r.stderr, (r.returncode, r.stderr)
+
+
+def test_a_dataset_a_client_names_stays_under_the_data_root(server, tmp_path: Path):
+    """`../..`, "", an absolute path elsewhere, 300 characters, odd characters: each a 400 with its
+    reason, counted, and the recorder's status just as it was (nothing created anywhere)."""
+    from tests.test_paths import BAD_DATASETS
+
+    operator = server.take_control()
+    keys = ("state", "dataset", "task", "episodes", "error")
+    try:
+        before = {k: server.get("api/record")[k] for k in keys}
+        counted = Counter(_rejected(server, "names"))
+        for name, reason in [*BAD_DATASETS, (str(tmp_path / "elsewhere"), "dataset_outside")]:
+            body = json.dumps({"cmd": "start", "task": "other", "dataset": name}).encode()
+            headers = {"Content-Type": "application/json", "X-Studio-Credential": operator}
+            status, answer = _raw(server, "api/record", body, headers)
+            assert status == 400 and answer["reason"] == reason, (name, status, answer)
+            assert {k: server.get("api/record")[k] for k in keys} == before, name
+        assert not (tmp_path / "elsewhere").exists()
+        assert Counter(_rejected(server, "names")) - counted == Counter(r for _, r in BAD_DATASETS) + Counter(
+            ["dataset_outside"]
+        )
+        st = server.post("api/record", {"dataset": "team/take 2"}, operator)
+        assert st["dataset"] == str(Path(before["dataset"]).parent / "team" / "take 2")
+        server.post("api/record", {"dataset": Path(before["dataset"]).name}, operator)
+    finally:
+        server.post("api/control", {"cmd": "release"}, operator)
