@@ -7,23 +7,30 @@ evenly spaced in simulated time. In simulation the stereo pair of each frame is 
 that frame's state when the episode is saved: the same pixels the head camera shows for that
 state, with no alignment to do and no render competing with the live feed while recording.
 Images that come from elsewhere (a real camera) are taken with their state instead
-(``on_frame``) and spooled raw to disk as they come.
+(``on_frame``). Every frame goes to disk as it comes (its columns as a row of a spool file, its
+images, if any, to another), so a take of any length holds no more memory than a short one; a
+studio killed mid-episode loses that episode and nothing else (the next start removes its spool).
 
 When an episode ends, a separate process (low priority, off the control loop's core, out of
 its interpreter) renders if needed, encodes the videos and writes the episode into a LeRobot
 v3.0 dataset (:mod:`studio.dataset`).
 
 States: ``idle`` -> ``recording`` -> (stop) saving in the background -> ``idle``. ``discard``
-drops the current episode; an error (unwritable path, full disk) is reported in ``status`` and
-never touches an episode saved before.
+drops the current episode. A dataset that cannot take an episode (a file where a folder should
+be, no permission, a full disk) is refused when recording starts; an error later (the disk
+filling up) stops the recording and is reported in ``status``; neither touches an episode saved
+before.
 """
 
 from __future__ import annotations
 
 import contextlib
+import errno
+import functools
 import multiprocessing
 import os
 import queue
+import shutil
 import threading
 import time
 import uuid
@@ -43,6 +50,10 @@ from studio.sim import qpos_of_state
 from studio.teleop import TickSample
 
 SPOOL_DIR = ".spool"
+#: Free space a dataset's disk must have for a recording to start (an episode's videos and
+#: parquet files are written when it is saved).
+MIN_FREE_BYTES = 64 * 2**20
+_SPOOL_BUFFER = 256 * 1024  # bytes buffered before a spool write reaches the file
 
 
 def sample_columns(sample: TickSample) -> dict[str, np.ndarray]:
@@ -72,50 +83,123 @@ def sample_columns(sample: TickSample) -> dict[str, np.ndarray]:
     return cols
 
 
+@dataclass(frozen=True)
+class SpooledEpisode:
+    """An episode on disk, ready to be saved: ``n`` rows of float32 columns in ``columns`` laid
+    out as ``layout`` ((key, shape) in order), and the stereo pairs in ``images`` (None: rendered
+    from the states when saved)."""
+
+    columns: str
+    layout: tuple[tuple[str, tuple[int, ...]], ...]
+    images: str | None
+    n: int
+
+    def read_columns(self) -> dict[str, np.ndarray]:
+        width = sum(int(np.prod(shape)) for _, shape in self.layout)
+        rows = np.memmap(self.columns, dtype=np.float32, mode="r", shape=(self.n, width))
+        out, at = {}, 0
+        for key, shape in self.layout:
+            size = int(np.prod(shape))
+            out[key] = np.array(rows[:, at : at + size]).reshape(self.n, *shape)
+            at += size
+        del rows
+        return out
+
+    def remove(self) -> None:
+        for p in (self.columns, self.images):
+            if p is not None:
+                with contextlib.suppress(OSError):
+                    os.unlink(p)
+
+
 class EpisodeBuffer:
-    """One episode being recorded: columns in memory, images (if any) appended to a raw spool."""
+    """One episode being recorded, written to disk as it comes: each frame's columns appended as
+    one float32 row to ``<spool>.cols``, its images (if any) to ``<spool>.raw``. Memory does not
+    grow with the take: a frame count and the first frame's layout are all that is kept."""
 
     def __init__(self, spool: Path, hw: tuple[int, int]) -> None:
         spool.parent.mkdir(parents=True, exist_ok=True)
         self.path = spool
+        self.columns_path = spool.with_suffix(".cols")
         self.hw = hw
         self._file: Any = None
-        self.columns: dict[str, list[np.ndarray]] = {}
-        self.ticks: list[int] = []
+        # opened now: a spool that cannot be written fails the start, not the first frame
+        self._columns: Any = open(self.columns_path, "wb", buffering=_SPOOL_BUFFER)  # noqa: SIM115
+        self.layout: tuple[tuple[str, tuple[int, ...]], ...] | None = None
+        self._n = 0
 
     def __len__(self) -> int:
-        return len(self.ticks)
+        return self._n
 
     def add(self, sample: TickSample, images: np.ndarray | None) -> None:
+        cols = sample_columns(sample)
+        layout = tuple((k, np.shape(v)) for k, v in cols.items())
+        if self.layout is None:
+            self.layout = layout
+        elif layout != self.layout:
+            raise DatasetError(f"a frame's columns {layout} differ from the episode's {self.layout}")
         if images is not None:
             if images.shape != (2, *self.hw, 3):
                 raise DatasetError(f"stereo images {images.shape}; this recording takes (2, {self.hw}, 3)")
             if self._file is None:
                 self._file = open(self.path, "wb")  # noqa: SIM115 - closed in finish()/discard()
             self._file.write(np.ascontiguousarray(images, dtype=np.uint8).tobytes())
-        for k, v in sample_columns(sample).items():
-            self.columns.setdefault(k, []).append(np.asarray(v, dtype=np.float32))
-        self.ticks.append(sample.tick)
+        self._columns.write(np.concatenate([np.asarray(v, dtype=np.float32).ravel() for v in cols.values()]))
+        self._n += 1
 
-    def finish(self, keep: int | None = None) -> tuple[dict[str, np.ndarray], Path | None, int]:
-        """Close the spool; the first ``keep`` frames (all by default) make the episode.
-        Returns the columns, the spool (None: images to be rendered) and the frame count."""
-        spool = None
+    def finish(self, keep: int | None = None) -> SpooledEpisode:
+        """Close the spool files (flushed, on disk); the first ``keep`` frames (all by default)
+        make the episode."""
+        images = None
+        for f in (self._file, self._columns):
+            if f is not None:
+                f.flush()
+                os.fsync(f.fileno())
+                f.close()
         if self._file is not None:
-            self._file.flush()
-            os.fsync(self._file.fileno())
-            self._file.close()
-            spool = self.path
+            images = str(self.path)
         n = len(self) if keep is None else max(0, min(keep, len(self)))
-        cols = {k: np.stack(v[:n]) for k, v in self.columns.items()} if n else {}
-        return cols, spool, n
+        return SpooledEpisode(str(self.columns_path), self.layout or (), images, n)
 
     def discard(self) -> None:
-        if self._file is not None:
+        for f in (self._file, self._columns):
+            if f is not None:
+                with contextlib.suppress(OSError):
+                    f.close()
+        for p in (self.path, self.columns_path):
             with contextlib.suppress(OSError):
-                self._file.close()
-        with contextlib.suppress(OSError):
-            self.path.unlink()
+                p.unlink()
+
+
+def probe_writable(root: Path) -> None:
+    """Raise OSError unless an episode could be written into dataset ``root`` now: every folder
+    the dataset has (and the spool's) takes a file, none of its folders is a file, and the disk
+    has :data:`MIN_FREE_BYTES` free."""
+    root.mkdir(parents=True, exist_ok=True)
+    (root / SPOOL_DIR).mkdir(exist_ok=True)
+    for name in ("meta", "data", "videos"):
+        if (root / name).exists() and not (root / name).is_dir():
+            raise NotADirectoryError(
+                errno.ENOTDIR, "a file where the dataset's folder should be", str(root / name)
+            )
+    folders = [root, *(p for p in root.rglob("*") if p.is_dir())]
+    for d in folders:
+        probe = d / f".probe-{uuid.uuid4().hex[:8]}"
+        try:
+            fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+            try:
+                if os.write(fd, bytes(4096)) < 4096:  # a disk (or a quota) that took only part
+                    raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(d))
+            finally:
+                os.close(fd)
+        finally:
+            with contextlib.suppress(OSError):
+                probe.unlink()
+    free = shutil.disk_usage(root).free
+    if free < MIN_FREE_BYTES:
+        raise OSError(
+            errno.ENOSPC, f"{free // 2**20} MiB free, a recording needs {MIN_FREE_BYTES // 2**20}", str(root)
+        )
 
 
 def _worker_init() -> None:
@@ -136,9 +220,7 @@ def save_episode(
     fps: int,
     robot_type: str | None,
     extra_info: dict[str, Any],
-    columns: dict[str, np.ndarray],
-    spool: str | None,
-    n: int,
+    spooled: SpooledEpisode,
     hw: tuple[int, int],
     task: str,
     model: mujoco.MjModel | None = None,
@@ -150,12 +232,11 @@ def save_episode(
     removed once the episode is committed."""
     t0 = time.perf_counter()
     ds = LeRobotDataset(root, features, fps, robot_type, extra_info)
-    if spool is not None:
-        images = np.memmap(spool, dtype=np.uint8, mode="r", shape=(n, 2, *hw, 3))
+    columns = spooled.read_columns()
+    if spooled.images is not None:
+        images = np.memmap(spooled.images, dtype=np.uint8, mode="r", shape=(spooled.n, 2, *hw, 3))
         index = ds.append(EpisodeData(columns, images, task, meta=meta))
         del images
-        with contextlib.suppress(OSError):
-            os.unlink(spool)
     else:
         if model is None or "sim.state" not in columns:
             raise DatasetError("an episode without images needs the simulator states and model")
@@ -176,6 +257,7 @@ def save_episode(
             )
         finally:
             renderer.close()
+    spooled.remove()
     return index, time.perf_counter() - t0
 
 
@@ -247,6 +329,7 @@ class Recorder:
         self._draining = False
         self._pool: ProcessPoolExecutor | None = None
         self._futures: list[Future[tuple[int, float]]] = []
+        self._saving: set[str] = set()  # spools of episodes being saved (never cleaned up)
         self.set_dataset(root)
         self._thread = threading.Thread(target=self._run, name="recorder", daemon=True)
         self._thread.start()
@@ -258,20 +341,25 @@ class Recorder:
             if self.status.state == "recording":
                 raise DatasetError("stop recording before changing the dataset")
             root = Path(root).expanduser()
-            self.status.dataset = str(root)
-            self.status.episodes = 0
-            if (root / "meta" / "info.json").exists():
-                # never append to another robot's or layout's dataset; say whose it is
-                actions = next((f.names for f in self.features if f.key == "action"), None) or ()
-                LeRobotDataset(root).check_layout(self.robot_type, actions)
-                ds = LeRobotDataset(root, self.features, self.fps)
-                ds.repair()
-                self.status.episodes = ds.num_episodes
-            # spools of a recorder that was killed: their episodes were never saved
-            for p in (root / SPOOL_DIR).glob("*.raw"):
-                with contextlib.suppress(OSError):
-                    p.unlink()
+            episodes = 0
+            try:
+                if (root / "meta" / "info.json").exists():
+                    # never append to another robot's or layout's dataset; say whose it is
+                    actions = next((f.names for f in self.features if f.key == "action"), None) or ()
+                    LeRobotDataset(root).check_layout(self.robot_type, actions)
+                    ds = LeRobotDataset(root, self.features, self.fps)
+                    ds.repair()
+                    episodes = ds.num_episodes
+                # spools of a recorder that was killed: their episodes were never saved
+                for p in (root / SPOOL_DIR).glob("episode-*"):
+                    if str(p.with_suffix("")) not in self._saving:
+                        with contextlib.suppress(OSError):
+                            p.unlink()
+            except OSError as e:
+                raise DatasetError(f"cannot use {root} as a dataset: {_why(e)}") from e
+            # only now, all checked: the status says what the recorder records into
             self.root = root
+            self.status.dataset, self.status.episodes = str(root), episodes
 
     def set_task(self, task: str) -> None:
         task = task.strip()
@@ -287,11 +375,11 @@ class Recorder:
             if self.status.state == "recording":
                 return
             try:
-                self.root.mkdir(parents=True, exist_ok=True)
+                probe_writable(self.root)
                 spool = self.root / SPOOL_DIR / f"episode-{uuid.uuid4().hex[:12]}.raw"
                 self._buffer = EpisodeBuffer(spool, self.hw)
             except OSError as e:
-                self._fail(f"cannot record into {self.root}: {e.strerror or e}")
+                self._fail(f"cannot record into {self.root}: {_why(e)}")
                 raise DatasetError(self.status.error or "") from e
             self.status.state, self.status.frames, self.status.dropped = "recording", 0, 0
             self.status.error = None
@@ -319,8 +407,8 @@ class Recorder:
             self.status.state = "idle"
             if keep is None:
                 keep = self._end_at
-            cols, spool, n = buf.finish(keep)
-            self.status.frames = n
+            spooled = buf.finish(keep)
+            n = self.status.frames = spooled.n
             if n == 0:
                 buf.discard()
                 self._say("nothing recorded: episode dropped")
@@ -336,17 +424,17 @@ class Recorder:
                 self.fps,
                 self.robot_type,
                 self.extra_info,
-                cols,
-                None if spool is None else str(spool),
-                n,
+                spooled,
                 self.hw,
                 self.status.task,
-                self.model if spool is None else None,
+                self.model if spooled.images is None else None,
                 dict(self._meta) or None,
             )
             self.status.saving += 1
             self._futures.append(fut)
-            fut.add_done_callback(self._saved)
+            stem = str(buf.path.with_suffix(""))
+            self._saving.add(stem)
+            fut.add_done_callback(functools.partial(self._saved, stem))
             return fut
 
     def discard(self) -> None:
@@ -426,11 +514,11 @@ class Recorder:
         self._last_tick = sample.tick
         try:
             buf.add(sample, images)
-        except OSError as e:
+        except (OSError, DatasetError) as e:
             self._buffer = None
             buf.discard()
             self.status.state = "idle"
-            self._fail(f"recording stopped, could not write to {self.root}: {e.strerror or e}")
+            self._fail(f"recording stopped, could not write to {self.root}: {_why(e)}")
             return
         self.status.frames = len(buf)
         if self.gesture is not None:
@@ -449,9 +537,10 @@ class Recorder:
                 if not self._draining:
                     self.stop()
 
-    def _saved(self, fut: Future[tuple[int, float]]) -> None:
+    def _saved(self, stem: str, fut: Future[tuple[int, float]]) -> None:
         with self._lock:
             self.status.saving -= 1
+            self._saving.discard(stem)
             try:
                 index, seconds = fut.result()
             except Exception as e:  # a save that failed: say why, keep going
@@ -469,6 +558,13 @@ class Recorder:
     def _say(self, msg: str) -> None:
         self.status.messages.append(msg)
         del self.status.messages[:-20]
+
+
+def _why(e: Exception) -> str:
+    """An OSError's reason and the file it names; another error's message."""
+    if isinstance(e, OSError) and e.strerror:
+        return f"{e.strerror} ({e.filename})" if e.filename else e.strerror
+    return str(e)
 
 
 def record_headless(

@@ -33,6 +33,7 @@ from studio.replay import Replayer
 from studio.robot import SIDES, RobotSpec
 from studio.sim import MujocoBackend
 from studio.teleop import TeleopLoop, TickSample
+from tests.conftest import wait_until
 
 FIXTURE = Path(__file__).parent / "fixtures" / "lerobot_v3_sample"
 HW = (48, 64)
@@ -441,3 +442,123 @@ def test_a_dataset_of_another_robot_or_layout_is_refused_naming_both(tiny_robot:
                 model=backend.model,
             )
     assert len(Replayer(tmp_path / "same", 0, backend)) == 3
+
+
+# -- refused at start, not after the take; memory flat over a long one ---------------------
+def _recorder(spec: RobotSpec, root: Path) -> Recorder:
+    backend = MujocoBackend(spec)
+    feats = studio_features(spec.action_names, HW, backend.state_size)
+    return Recorder(root, feats, 30, HW, robot_type=spec.name, model=backend.model)
+
+
+@pytest.mark.parametrize("blocked", ["meta", "data", "videos", ".spool"])
+def test_a_dataset_with_a_file_where_a_folder_should_be_is_refused_at_start(tmp_path: Path, blocked: str):
+    from studio.robot import load_robot
+
+    spec = load_robot("h1_standin")
+    root = tmp_path / "ds"
+    root.mkdir()
+    (root / blocked).write_text("in the way")
+    rec = _recorder(spec, root)
+    try:
+        with pytest.raises(DatasetError, match=f"cannot record into {root}: .*{blocked}"):
+            rec.start()
+        assert rec.status.state == "idle" and blocked in (rec.status.error or "")
+    finally:
+        rec.close()
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders")
+def test_a_read_only_dataset_is_refused_at_start(tmp_path: Path):
+    from studio.robot import load_robot
+
+    root = tmp_path / "ds"
+    _record(load_robot("h1_standin"), root, seconds=0.2)
+    (root / "data" / "chunk-000").chmod(0o555)
+    rec = _recorder(load_robot("h1_standin"), root)
+    try:
+        with pytest.raises(DatasetError, match=r"cannot record into .*Permission denied"):
+            rec.start()
+    finally:
+        (root / "data" / "chunk-000").chmod(0o755)
+        rec.close()
+
+
+_NO_SPACE_SCRIPT = textwrap.dedent(
+    """
+    import resource, signal
+    sys_path = {tests!r}
+    import sys; sys.path.insert(0, sys_path)
+    from studio.dataset import DatasetError
+    from studio.robot import load_robot
+    from test_recording import _recorder
+    rec = _recorder(load_robot("h1_standin"), {root!r})
+    signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a write past the limit fails instead (EFBIG)
+    resource.setrlimit(resource.RLIMIT_FSIZE, (1000, resource.getrlimit(resource.RLIMIT_FSIZE)[1]))
+    try:
+        rec.start()
+        print("started:", rec.status.state)
+    except DatasetError as e:
+        print("refused:", e, rec.status.state)
+    rec.close()
+    """
+)
+
+
+def test_a_disk_that_takes_no_more_is_refused_at_start(tmp_path: Path):
+    """No file may grow past 1000 bytes (as a full disk: writes fail): the start says so."""
+    script = tmp_path / "nospace.py"
+    script.write_text(_NO_SPACE_SCRIPT.format(tests=str(Path(__file__).parent), root=str(tmp_path / "ds")))
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
+    assert "refused: cannot record into" in out.stdout and out.stdout.strip().endswith("idle"), (
+        out.stdout + out.stderr
+    )
+
+
+def test_a_long_take_holds_no_more_memory_than_a_short_one(tmp_path: Path):
+    """Frames go to disk as they come: 4000 more frames (2 min at 30 fps) add under 1 MB of
+    Python allocations (in memory they took about 8 KB each: 30 MB here, 690 MB an hour), and
+    the episode saved is every frame given, in order."""
+    import dataclasses
+    import tracemalloc
+
+    from studio.robot import load_robot
+
+    spec = load_robot("h1_standin")
+    _backend, loop, rec, renderer = _setup(spec, tmp_path / "ds", every=1)
+    renderer.close()
+    op = ScriptedOperator.for_loop(loop)
+    samples = []
+    for i in range(60):
+        loop.inputs.put(op(i / 60))
+        loop.tick(now=loop.inputs.get().stamp)
+        samples.append(loop.samples.get())
+
+    def feed(start: int, n: int) -> None:
+        for t in range(start, start + n):
+            rec.on_sample(dataclasses.replace(samples[t % len(samples)], tick=t))
+        assert wait_until(lambda: rec._queue.qsize() == 0 and rec.status.frames == start + n, 60)
+
+    tracemalloc.start()
+    try:
+        rec.start()
+        feed(0, 500)  # warm: the queue, the spool's buffer
+        before = tracemalloc.get_traced_memory()[0]
+        feed(500, 4000)
+        grown = tracemalloc.get_traced_memory()[0] - before
+    finally:
+        tracemalloc.stop()
+    try:
+        assert grown < 1_000_000, f"{grown / 1e6:.1f} MB for 4000 frames"
+        cols_spool = list((tmp_path / "ds" / ".spool").glob("*.cols"))
+        assert len(cols_spool) == 1 and cols_spool[0].stat().st_size > 4000 * 100
+        rec.stop(keep=30)  # the first 30 (a short save), read back equal to what went in
+        rec.wait_saved()
+    finally:
+        rec.close()
+    ds = LeRobotDataset(tmp_path / "ds")
+    got = ds.frames(0)
+    for key, field in (("action", "action"), ("observation.state", "q"), ("sim.state", "sim_state")):
+        want = np.stack([getattr(samples[t], field) for t in range(30)]).astype(np.float32)
+        np.testing.assert_array_equal(got[key], want)
+    assert not list((tmp_path / "ds" / ".spool").glob("episode-*")), "the spool is gone once saved"
