@@ -204,7 +204,8 @@ def test_sigkill_mid_episode_keeps_earlier_episodes_and_appends(tmp_path: Path, 
     p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
     try:
         assert p.stdout is not None and p.stdout.readline().strip() == "recording"
-        assert list((root / ".spool").glob("*.raw")), "the episode in progress is spooled"
+        spooled = {p.suffix for p in (root / ".spool").glob("episode-*")}
+        assert spooled == {".raw", ".cols"}, "the episode in progress is spooled, images and columns"
     finally:
         os.kill(p.pid, signal.SIGKILL)
         p.wait()
@@ -216,7 +217,7 @@ def test_sigkill_mid_episode_keeps_earlier_episodes_and_appends(tmp_path: Path, 
     ds = LeRobotDataset(root)
     assert ds.num_episodes == 2 and ds.num_frames == 15 + len(seen)
     assert ds.frames(1)["episode_index"][0] == 1 and ds.frames(1)["index"][0] == 15
-    assert not list((root / ".spool").glob("*.raw"))
+    assert not list((root / ".spool").glob("episode-*"))
 
 
 def test_interrupted_save_leaves_nothing_counted(tmp_path: Path, spec: RobotSpec):
