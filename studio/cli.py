@@ -12,75 +12,26 @@ from typing import Annotated, Literal
 import numpy as np
 import tyro
 
+from studio.config import DEFAULT_ROBOT, ServeConfig, SessionConfig
 from studio.errors import StudioError
 from studio.robot import list_robots
 
-DEFAULT_ROBOT = "h1_inspire"
+_SESSION, _SERVE = SessionConfig(), ServeConfig()  # the defaults (frozen: safe to share)
 
 
 def serve(
-    robot: str = DEFAULT_ROBOT,
-    scene: str = "can_sorting",
-    host: str = "127.0.0.1",
-    port: int = 8012,
-    lan: bool = False,
-    width: int = 640,
-    height: int = 480,
-    render_rate: float = 30.0,
-    rate: float = 60.0,
-    jpeg_quality: int = 75,
-    eye_markers: bool = False,
-    dataset: str | None = None,
-    data_root: str | None = None,
-    task: str | None = None,
-    replay: int | None = None,
-    policies: Path = Path("policies"),
+    session: Annotated[SessionConfig, tyro.conf.OmitArgPrefixes] = _SESSION,
+    server: Annotated[ServeConfig, tyro.conf.OmitArgPrefixes] = _SERVE,
 ) -> None:
     """Run the studio: the browser UI, the headset page and the API on one port.
 
     Args:
-        robot: built-in robot name or a folder with robot.xml + robot.toml.
-        scene: scene name or path.
-        host: address to bind (127.0.0.1 by default; --lan binds all interfaces). An address
-            beyond loopback needs --lan: plain HTTP without a token is refused.
-        port: the public port.
-        lan: serve HTTPS on the LAN with a generated local CA and one-time pairing URLs (headsets).
-        width: camera width per eye (px).
-        height: camera height per eye (px).
-        render_rate: camera rate (Hz).
-        rate: control loop rate (Hz).
-        jpeg_quality: feed JPEG quality (1..100).
-        eye_markers: paint a red square into the left image and a blue one into the right (to
-            check that a display shows each eye its own image).
-        dataset: where recordings go (default <data-root>/<robot>-<scene>; appended to if it
-            exists).
-        data_root: the folder every dataset named from the UI or the API must be in (default:
-            the --dataset's folder, or ./datasets); names that leave it are refused.
-        task: the task name stored with each episode (default: the scene's name).
-        replay: open this episode of the dataset in the replay panel at start.
-        policies: where the policy panel finds checkpoints (training folders with last.pt, or
-            .pt files) and puts the ones it trains.
+        session: the robot, its scene, its camera feed and where recordings go.
+        server: where the studio listens, and what its panels start with.
     """
-    from studio.server.app import ServeConfig
     from studio.server.app import serve as run_server
-    from studio.session import SessionConfig
 
-    run_server(
-        SessionConfig(
-            robot=robot,
-            scene=scene,
-            width=width,
-            height=height,
-            render_rate=render_rate,
-            rate=rate,
-            jpeg_quality=jpeg_quality,
-            eye_markers=eye_markers,
-            dataset=dataset,
-            data_root=data_root,
-            task=task,
-        ),
-        ServeConfig(host=host, port=port, lan=lan, replay=replay, policies=policies),
-    )
+    run_server(session, server)
 
 
 def replay(
@@ -119,15 +70,16 @@ def replay(
         return
     h, w = ds.features["observation.images.left"]["shape"][:2]
     serve(
-        robot=robot_name,
-        scene=scene,
-        port=port,
-        width=w,
-        height=h,
-        render_rate=float(ds.fps),
-        rate=rate,
-        dataset=str(dataset),
-        replay=episode,
+        SessionConfig(
+            robot=robot_name,
+            scene=scene,
+            width=w,
+            height=h,
+            render_rate=float(ds.fps),
+            rate=rate,
+            dataset=str(dataset),
+        ),
+        ServeConfig(port=port, replay=episode),
     )
 
 

@@ -9,69 +9,22 @@ from __future__ import annotations
 import sys
 import threading
 import time
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from studio.camera import CameraStream, encode_jpeg
+from studio.config import SessionConfig
 from studio.dataset import IMAGE_KEYS, DatasetError, studio_features
 from studio.errors import StudioError
 from studio.frames import quat_wxyz_from_matrix
 from studio.geometry import BodyMesh, FlexMesh, body_meshes, flex_meshes
-from studio.paths import DataRoot
 from studio.recorder import Recorder
 from studio.replay import Replayer
 from studio.robot import SIDES, RobotSpec, load_robot
-from studio.sim import DEFAULT_SCENE, MujocoBackend
+from studio.sim import MujocoBackend
 from studio.teleop import LoopConfig, TeleopLoop, TickSample
-
-
-@dataclass(frozen=True)
-class SessionConfig:
-    """robot and scene: names or paths. width/height: per-eye render size (px). render_rate and
-    rate: camera and control rates (Hz). jpeg_quality: 1..100. dataset: where recordings go
-    (default ``<data_root>/<robot>-<scene>``); data_root: the folder every dataset a client names
-    must be under (default: ``dataset``'s parent, or ./datasets)."""
-
-    robot: str = "h1_inspire"
-    scene: str = DEFAULT_SCENE
-    width: int = 640
-    height: int = 480
-    render_rate: float = 30.0
-    rate: float = 60.0
-    jpeg_quality: int = 75
-    eye_markers: bool = False
-    dataset: str | None = None
-    task: str | None = None
-    data_root: str | None = None
-
-    def __post_init__(self) -> None:
-        if not (16 <= self.width <= 4096 and 16 <= self.height <= 4096):
-            raise StudioError(f"render size {self.width}x{self.height} must be within 16..4096")
-        if not (1 <= self.jpeg_quality <= 100):
-            raise StudioError(f"jpeg quality {self.jpeg_quality} must be within 1..100")
-        if self.dataset and self.data_root and not DataRoot(self.data_root).holds(self.dataset):
-            raise StudioError(f"dataset {self.dataset} is not under the data root {self.data_root}")
-
-    @property
-    def scene_name(self) -> str:
-        return Path(str(self.scene)).stem if str(self.scene).endswith(".xml") else Path(str(self.scene)).name
-
-    def dataset_root(self) -> DataRoot:
-        """Where the datasets clients name may live: ``data_root``, ``dataset``'s parent, or ./datasets."""
-        if self.data_root:
-            return DataRoot(self.data_root)
-        if self.dataset:
-            return DataRoot(Path(self.dataset).expanduser().resolve().parent)
-        return DataRoot(Path.cwd() / "datasets")
-
-    def dataset_path(self) -> Path:
-        """Where recordings go: ``dataset``, or <data root>/<robot>-<scene>."""
-        if self.dataset:
-            return Path(self.dataset).expanduser()
-        return self.dataset_root().root / f"{Path(self.robot).name}-{self.scene_name}"
 
 
 def _pose(T: np.ndarray) -> dict[str, list[float]]:

@@ -20,11 +20,11 @@ from typing import Protocol
 import mujoco
 import numpy as np
 
+from studio.config import DEFAULT_SCENE
 from studio.errors import SceneError, unknown
 from studio.robot import RobotSpec
 
 SCENES_DIR = Path(__file__).resolve().parent.parent / "scenes"
-DEFAULT_SCENE = "can_sorting"
 EYES = ("left", "right")
 #: What a simulator state vector holds: everything mj_step needs to continue exactly (physics,
 #: controls, warm start).

@@ -33,6 +33,7 @@ from aiohttp import WSMsgType, web
 
 from studio import timing
 from studio.camera import StereoFrame
+from studio.config import ServeConfig, SessionConfig
 from studio.errors import InputError, StudioError
 from studio.geometry import mesh_payload
 from studio.paths import choose
@@ -45,7 +46,7 @@ from studio.server.pairing import Pairing
 from studio.server.tls import TLSFiles
 from studio.server.viser_port import PROXY_HEADER, start_viser
 from studio.server.xr import MAX_MESSAGE_BYTES, XRClientStats, check_sample, parse_pose
-from studio.session import Session, SessionConfig
+from studio.session import Session
 from studio.sim import list_scenes
 
 log = logging.getLogger("studio.server")
@@ -119,20 +120,6 @@ class FeedClient:
                 round(float(np.median(self.pose_to_photon_ms)), 2) if self.pose_to_photon_ms else None
             ),
         }
-
-
-@dataclass(frozen=True)
-class ServeConfig:
-    """host/port: the public address (loopback unless ``lan``). lan: HTTPS on all interfaces with
-    one-time pairing codes. look_gain: neck radians per dragged pixel."""
-
-    host: str = "127.0.0.1"
-    port: int = 8012
-    lan: bool = False
-    look_gain: float = 0.004
-    config_dir: Path | None = None
-    replay: int | None = None
-    policies: Path = Path("policies")
 
 
 class StudioServer:
