@@ -173,6 +173,11 @@ class ClothGrasp:
     # along the way the fold went, outward (away from the towel's middle) and up (m): fingers
     # opening on the table sweep the cloth they held
     let_go: tuple[tuple[float, float, float], tuple[float, float, float]] = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+    # letting go of each fold, how long the fingers take to open (s) and how far they turn up
+    # meanwhile (deg, about the pinch point: the wrist goes round it): fingers tilted down that
+    # open on the table are stopped by it and spring open as the hand rises, flicking the cloth
+    opening: tuple[float, float] = (0.6, 0.6)
+    turn_up: tuple[float, float] = (0.0, 0.0)
 
     def curl_pinch(self, closure: float) -> tuple[float, float]:
         """The synthetic hand's curl and pinch (0..1) for a hand closed this much: thumb and index."""
@@ -718,15 +723,25 @@ class FoldingOperator(PlannedOperator):
             down = [hands[k][0] - np.array([0.0, 0.0, g.hover - g.drop]) for k in range(2)]
             # while the fingers open, each hand moves along the way the fold went, outward (away
             # from the towel's middle) and up: an opening finger sweeps the cloth it lets go of
-            along, out, rise = g.let_go[int(part > self.steps.index("move"))]
+            second = int(part > self.steps.index("move"))
+            along, out, rise = g.let_go[second]
             opened = [
                 down[k] - w * along * u + (1.0 if k == 0 else -1.0) * out * v + np.array([0.0, 0.0, rise])
                 for k in range(2)
             ]
+            turned = [hands[k][1] for k in range(2)]
+            if g.turn_up[second]:  # the fingers turn up about the pinch point: the wrist goes round it
+                R = np.column_stack([u, v, np.cross(u, v)]) @ rot(
+                    "y", math.radians(g.pitch - g.turn_up[second])
+                )
+                for k in range(2):
+                    off = np.array([g.offset[0], (1.0 if k == 0 else -1.0) * g.offset[1], g.offset[2]])
+                    opened[k] = opened[k] + (hands[k][1] - R) @ off
+                turned = [R, R]
             phases = [
                 (0.5, {k: (down[k], hands[k][1], C) for k in range(2)}, look),
-                (0.6, {k: (opened[k], hands[k][1], 0.0) for k in range(2)}, look),
-                (0.6, {k: (opened[k] + up, hands[k][1], 0.0) for k in range(2)}, look),
+                (g.opening[second], {k: (opened[k], turned[k], 0.0) for k in range(2)}, look),
+                (0.6, {k: (opened[k] + up, turned[k], 0.0) for k in range(2)}, look),
             ]
             if part < len(self.steps) - 1:
                 return phases
