@@ -170,7 +170,7 @@ _KILL_SCRIPT = textwrap.dedent(
     from studio.robot import load_robot
     from studio.operator import ScriptedOperator
     from studio.recorder import record_headless
-    sys.path.insert(0, {tests!r})
+    sys.path[:0] = [{tests!r}, os.path.dirname({tests!r})]  # test_recording, and the tests package
     from test_recording import _setup
 
     def main():
@@ -488,8 +488,8 @@ def test_a_read_only_dataset_is_refused_at_start(tmp_path: Path):
 _NO_SPACE_SCRIPT = textwrap.dedent(
     """
     import resource, signal
-    sys_path = {tests!r}
-    import sys; sys.path.insert(0, sys_path)
+    import os, sys
+    sys.path[:0] = [{tests!r}, os.path.dirname({tests!r})]  # test_recording, and the tests package
     from studio.dataset import DatasetError
     from studio.robot import load_robot
     from test_recording import _recorder
