@@ -9,13 +9,13 @@ from __future__ import annotations
 import sys
 import threading
 import time
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from studio.camera import CameraStream, encode_jpeg
+from studio.config import SessionConfig
 from studio.dataset import IMAGE_KEYS, DatasetError, studio_features
 from studio.errors import StudioError
 from studio.frames import quat_wxyz_from_matrix
@@ -23,41 +23,8 @@ from studio.geometry import BodyMesh, FlexMesh, body_meshes, flex_meshes
 from studio.recorder import Recorder
 from studio.replay import Replayer
 from studio.robot import SIDES, RobotSpec, load_robot
-from studio.sim import DEFAULT_SCENE, MujocoBackend
+from studio.sim import MujocoBackend
 from studio.teleop import LoopConfig, TeleopLoop, TickSample
-
-
-@dataclass(frozen=True)
-class SessionConfig:
-    """robot and scene: names or paths. width/height: per-eye render size (px). render_rate and
-    rate: camera and control rates (Hz). jpeg_quality: 1..100."""
-
-    robot: str = "h1_inspire"
-    scene: str = DEFAULT_SCENE
-    width: int = 640
-    height: int = 480
-    render_rate: float = 30.0
-    rate: float = 60.0
-    jpeg_quality: int = 75
-    eye_markers: bool = False
-    dataset: str | None = None
-    task: str | None = None
-
-    def __post_init__(self) -> None:
-        if not (16 <= self.width <= 4096 and 16 <= self.height <= 4096):
-            raise StudioError(f"render size {self.width}x{self.height} must be within 16..4096")
-        if not (1 <= self.jpeg_quality <= 100):
-            raise StudioError(f"jpeg quality {self.jpeg_quality} must be within 1..100")
-
-    @property
-    def scene_name(self) -> str:
-        return Path(str(self.scene)).stem if str(self.scene).endswith(".xml") else Path(str(self.scene)).name
-
-    def dataset_path(self) -> Path:
-        """Where recordings go: ``dataset``, or ./datasets/<robot>-<scene>."""
-        if self.dataset:
-            return Path(self.dataset).expanduser()
-        return Path.cwd() / "datasets" / f"{Path(self.robot).name}-{self.scene_name}"
 
 
 def _pose(T: np.ndarray) -> dict[str, list[float]]:
@@ -99,6 +66,7 @@ class Session:
                 "number of frames per second; choose rates that divide"
             )
         hw = (config.height, config.width)
+        self.data_root = config.dataset_root()
         self.recorder = Recorder(
             config.dataset_path(),
             studio_features(self.spec.action_names, hw, self.backend.state_size),
@@ -294,6 +262,8 @@ class Session:
             "resting": loop.resting,  # nobody watches, nothing moves: the loop does not tick
             "tick_ms_p50": round(float(np.median(ticks)), 3),
             "tick_ms_p99": round(float(np.percentile(ticks, 99)), 3),
+            "tick_ms_max": round(float(ticks.max()), 3),  # over the last 600 ticks
+            "period_ms_max": round(float(np.diff(np.asarray(loop.tick_times)).max(initial=0.0)) * 1e3, 3),
             "ticks": loop.ticks,
             "render_hz": round(cam.rate_estimate(), 2),
             "render_ms": round(latest.render_ms, 2) if latest else None,
