@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import numpy as np
@@ -95,7 +96,9 @@ def test_moving_the_emulated_hands_moves_the_end_effectors(server, headset):
         # operator's right (+x in WebXR) is the robot's right (-y); up is up; forward (-z) is forward
         for axis, delta, robot_axis, sign in (("x", 0.12, 1, -1), ("y", 0.12, 2, 1), ("z", -0.12, 0, 1)):
             p0 = target(side)
-            headset.evaluate(f"window.__xr.hands.{side}.position.{axis} += {delta}")
+            for _ in range(4):  # as a hand moves: 3 cm at a time (a 12 cm teleport is a jump, held)
+                headset.evaluate(f"window.__xr.hands.{side}.position.{axis} += {delta / 4}")
+                time.sleep(0.1)
             moved = server.wait(
                 lambda side=side, p0=p0, ra=robot_axis, sg=sign: sg * (target(side)[ra] - p0[ra]) > 0.08,
                 timeout=20,
