@@ -1,10 +1,12 @@
 """The front server: one public port for the viser UI, the headset page and the JSON API.
 
-viser has no HTTPS, no extra routes and no login, so this aiohttp server owns the port (and TLS,
-the token and the Origin check in LAN mode), serves ``web/``, answers ``/api/...``, streams the
-stereo feed on ``/ui/ws`` with ack-based flow control, and proxies everything else (websocket
-included) to viser bound to 127.0.0.1 on an internal port. Into viser's page it injects the
-overlay script that shows the feed and turns drags on it into neck motion.
+viser has no HTTPS, no extra routes and no login, so this aiohttp server owns the port (and TLS
+and the pairing in LAN mode; the Host and Origin checks of :mod:`studio.server.origin` in every
+mode), serves ``web/``, answers ``/api/...``, streams the stereo feed on ``/ui/ws`` with ack-based
+flow control, and proxies everything else (websocket included) to viser on an internal port
+(:mod:`studio.server.viser_port`). Into viser's page it injects the overlay script that shows the
+feed and turns drags on it into neck motion. Every action passes :class:`~studio.server.control.
+Control`'s gate.
 """
 
 from __future__ import annotations
@@ -12,13 +14,10 @@ from __future__ import annotations
 import asyncio
 import concurrent.futures
 import contextlib
-import io
 import logging
 import os
-import secrets
 import socket
 import ssl
-import struct
 import sys
 import threading
 import time
@@ -26,7 +25,7 @@ from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import aiohttp
 import numpy as np
@@ -34,23 +33,33 @@ from aiohttp import WSMsgType, web
 
 from studio import timing
 from studio.camera import StereoFrame
+from studio.config import ServeConfig, SessionConfig
 from studio.errors import InputError, StudioError
 from studio.geometry import mesh_payload
-from studio.server import tls, wire
-from studio.server.control import Control
+from studio.paths import choose
+from studio.robot import list_robots
+from studio.server import network, onboarding, rtc, tls, wire
+from studio.server.commands import ControlCommand, PolicyCommand, RecordCommand, parse
+from studio.server.control import Action, Actor, Control, Refused
+from studio.server.origin import OwnNames, bind_host
+from studio.server.pairing import Pairing
 from studio.server.tls import TLSFiles
+from studio.server.viser_port import PROXY_HEADER, start_viser
 from studio.server.xr import MAX_MESSAGE_BYTES, XRClientStats, check_sample, parse_pose
-from studio.session import Session, SessionConfig
+from studio.session import Session
+from studio.sim import list_scenes
 
 log = logging.getLogger("studio.server")
+T = TypeVar("T")
 WEB_DIR = Path(__file__).resolve().parent.parent.parent / "web"
 TOKEN_COOKIE = "studio_token"
-#: Feed frame header: magic, seq, eye width, eye height, capture time (server clock, s), and the
-#: sequence number of the last operator pose applied before the frame was rendered (-1: none).
-FEED_HEADER = struct.Struct("<4sIHHdi")
-FEED_MAGIC = b"SF01"
+#: The header an API client proves who it is with (the credential POST /api/control gave it).
+CREDENTIAL_HEADER = "X-Studio-Credential"
 MAX_BODY_BYTES = 4 * 1024 * 1024  # a POST body
-_INJECT = b'<link rel="stylesheet" href="/ui/overlay.css"><script src="/ui/overlay.js" defer></script></head>'
+_INJECT = (
+    b'<link rel="stylesheet" href="/ui/overlay.css"><script src="/wire.js"></script>'
+    b'<script src="/ui/overlay.js" defer></script></head>'
+)
 # A browser that stops reading (a sleeping laptop, a dead Wi-Fi link) fills its socket's buffers;
 # a ping it cannot answer in time drops it, and shutdown gives each socket this long to close.
 HEARTBEAT_S = 10.0
@@ -63,6 +72,7 @@ _HOP = {
     "content-length",
     "content-encoding",
     "host",
+    PROXY_HEADER.lower(),  # only the proxy sets it
 }
 
 
@@ -75,7 +85,7 @@ class FeedClient:
 
     ws: web.WebSocketResponse
     tab: str = ""
-    viser_client: int | None = None
+    actor: Actor | None = None  # the viser client this page proved it is (its credential)
     event: asyncio.Event = field(default_factory=asyncio.Event)
     inflight: set[int] = field(default_factory=set)
     window: int = 2
@@ -97,7 +107,7 @@ class FeedClient:
         rtt = np.asarray(self.rtt_ms) if self.rtt_ms else None
         return {
             "tab": self.tab,
-            "viser_client": self.viser_client,
+            "viser_client": self.actor.number if self.actor is not None else None,
             "fps": round(fps, 2),
             "sent": self.sent,
             "acked": self.acked,
@@ -113,17 +123,12 @@ class FeedClient:
 
 
 @dataclass(frozen=True)
-class ServeConfig:
-    """host/port: the public address. lan: HTTPS on all interfaces with a token. look_gain:
-    neck radians per dragged pixel."""
+class _HeadsetLink:
+    """A WebRTC headset as :class:`studio.server.rtc.Peers` sees it (the server's closures)."""
 
-    host: str = "127.0.0.1"
-    port: int = 8012
-    lan: bool = False
-    look_gain: float = 0.004
-    config_dir: Path | None = None
-    replay: int | None = None
-    policies: Path = Path("policies")
+    receive: Callable[[str], None]
+    status: Callable[[], dict[str, Any]]
+    close: Callable[[], None]
 
 
 class StudioServer:
@@ -134,6 +139,12 @@ class StudioServer:
         self.session_config = session_config
         self.control = Control()
         self.session: Session = Session(session_config)
+        # what a client may switch to: a listed robot or scene by name, or the one the operator
+        # started with (its name -> the folder or path it came from)
+        self.robots = {n: n for n in list_robots()}
+        self.robots.setdefault(self.session.spec.name, str(self.session.spec.root))
+        self.scenes = {n: n for n in list_scenes()}
+        self.scenes.setdefault(str(session_config.scene), str(session_config.scene))
         self._session_lock = threading.RLock()
         self.clients: dict[int, FeedClient] = {}
         self.xr_clients: dict[int, XRClientStats] = {}
@@ -141,7 +152,8 @@ class StudioServer:
         # every message a socket or endpoint rejected, by channel ("xr", "ui", "api/record", ...)
         self.rejected = wire.Rejections()
         self._next_client = 0
-        self.token: str | None = None
+        self.pairing: Pairing | None = None  # LAN mode's codes and sessions
+        self.names = OwnNames.of(serve.host)  # the Host and Origin requests may name
         self.tls: TLSFiles | None = None
         self.ssl_context: ssl.SSLContext | None = None
         self.url = ""
@@ -150,11 +162,14 @@ class StudioServer:
         self.look: list[float] | None = None  # yaw, pitch from drag-to-look (rad); None: not used yet
         self.rollout: Any = None  # studio.rollout.Rollout while a policy is loaded
         self.training: Any = None  # studio.policy.train.TrainingJob started from the panel
+        self.rtc = rtc.Peers(
+            tuple(rtc.IceServer.parse(u) for u in serve.ice_server),
+            lambda: self.session.camera.latest(),
+            lambda: self.session.camera.demand(),
+        )
 
     # -- lifecycle ------------------------------------------------------------------------
     def start_backend(self) -> None:
-        import viser
-
         from studio.server.ui import StudioUI
 
         # Sessions (their loop and camera threads) start from this worker, created before this
@@ -164,25 +179,24 @@ class StudioServer:
         self._starter.submit(self.session.start).result()
         self._attach(self.session)
         _yield_to_the_loop()
-        # viser prints its own (internal) address unconditionally: users must open ours instead
-
-        with contextlib.redirect_stdout(io.StringIO()):
-            self.viser = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+        self.viser, self._proxy_secret = start_viser(lambda: self.rejected.add("viser_port", "not_the_proxy"))
         self.viser_port = self.viser.get_port()
         self.ui = StudioUI(self.viser, self)
         self.ui.build_scene(self.session)
         if self.serve_config.replay is not None:
             self.ui.replay_loaded(self.session.replay_open(self.serve_config.replay))
 
-    def switch(self, robot: str | None = None, scene: str | None = None) -> None:
-        """Stop the current session and start one with another robot and/or scene."""
+    def switch(self, actor: Actor | None, robot: str | None = None, scene: str | None = None) -> None:
+        """Stop the current session and start one with another robot and/or scene, each named
+        from ``robots`` / ``scenes`` (InputError ``robot_unknown`` / ``scene_unknown`` otherwise)."""
         from dataclasses import replace
 
+        self.control.allow(actor, Action.SWITCH)
         with self._session_lock:
             cfg = replace(
                 self.session_config,
-                robot=robot or self.session_config.robot,
-                scene=scene or self.session_config.scene,
+                robot=self._named("robot", robot, self.robots) or self.session_config.robot,
+                scene=self._named("scene", scene, self.scenes) or self.session_config.scene,
             )
             new = Session(cfg)  # raises before anything stops if the robot or scene is bad
             self._drop_rollout()
@@ -193,6 +207,19 @@ class StudioServer:
             self.look = None
             if self.ui is not None:
                 self.ui.build_scene(self.session)
+
+    def _named(self, kind: str, name: str | None, choices: dict[str, str]) -> str | None:
+        """``choose`` a name a client gave (None: none given); a refusal is counted under
+        ``names`` by its reason, whichever socket, endpoint or panel it came from."""
+        return None if name is None else self._checked(lambda: choose(kind, name, choices))
+
+    def _checked(self, check: Callable[[], T]) -> T:
+        """``check()``; an InputError it raises (a name refused) is counted under ``names``."""
+        try:
+            return check()
+        except InputError as e:
+            self.rejected.add("names", wire.reason(e))
+            raise
 
     def stop(self) -> None:
         with contextlib.suppress(Exception):
@@ -214,12 +241,22 @@ class StudioServer:
         return [str(p) for p in list_checkpoints(self.serve_config.policies)]
 
     def policy(
-        self, cmd: str, checkpoint: str | None = None, m: float | None = None, steps: int | None = None
+        self,
+        actor: Actor | None,
+        cmd: PolicyCommand,
+        checkpoint: str | None = None,
+        m: float | None = None,
+        steps: int | None = None,
     ) -> dict[str, Any]:
-        """Policy panel and API: status | start | stop | reset | train | train_stop."""
-        if cmd == "start":
+        """Policy panel and API: status (anyone), start | stop | reset | train | train_stop (control)."""
+        if cmd is not PolicyCommand.STATUS:
+            training = cmd in (PolicyCommand.TRAIN, PolicyCommand.TRAIN_STOP)
+            self.control.allow(actor, Action.TRAIN if training else Action.POLICY)
+        if cmd is PolicyCommand.START:
             if checkpoint is None and self.rollout is None:
                 raise StudioError("choose a checkpoint to start")
+            if checkpoint is not None:
+                checkpoint = self._named("checkpoint", checkpoint, {c: c for c in self.checkpoints()})
             if checkpoint is not None and (
                 self.rollout is None
                 or self.rollout.checkpoint != checkpoint
@@ -230,13 +267,13 @@ class StudioServer:
                 self._drop_rollout()
                 self.rollout = Rollout(self.session, checkpoint, m=m)
             self.rollout.start()
-        elif cmd == "stop":
+        elif cmd is PolicyCommand.STOP:
             if self.rollout is not None:
                 self.rollout.stop()
-        elif cmd == "reset":
+        elif cmd is PolicyCommand.RESET:
             if self.rollout is not None:
                 self.rollout.reset()
-        elif cmd == "train":
+        elif cmd is PolicyCommand.TRAIN:
             from studio.policy.train import TrainingJob
 
             if self.training is not None and self.training.running:
@@ -244,13 +281,8 @@ class StudioServer:
             dataset = self.session.recorder.root
             out = self.serve_config.policies / f"{dataset.name}-{time.strftime('%Y%m%d-%H%M%S')}"
             self.training = TrainingJob(dataset, out, int(steps or 2000))
-        elif cmd == "train_stop":
-            if self.training is not None:
-                self.training.stop()
-        elif cmd != "status":
-            raise StudioError(
-                f"unknown policy command {cmd!r}; commands: status, start, stop, reset, train, train_stop"
-            )
+        elif cmd is PolicyCommand.TRAIN_STOP and self.training is not None:
+            self.training.stop()
         return self.policy_status()
 
     def policy_status(self) -> dict[str, Any]:
@@ -269,32 +301,37 @@ class StudioServer:
             and not (self.rollout is not None and self.rollout.state != "stopped")
         )
 
-    def record(self, cmd: str, task: str | None = None, dataset: str | None = None) -> dict[str, Any]:
-        """Record panel, keyboard and API: start | stop | discard | rerecord; returns the status."""
+    def record(
+        self, actor: Actor | None, cmd: RecordCommand, task: str | None = None, dataset: str | None = None
+    ) -> dict[str, Any]:
+        """Record panel, keyboard and API: status (anyone), start | stop | discard | rerecord |
+        toggle, a task or a dataset (control); returns the status."""
+        if cmd is not RecordCommand.STATUS or task is not None:
+            self.control.allow(actor, Action.RECORD)
+        if dataset is not None:
+            self.control.allow(actor, Action.DATASET)
         s = self.session
         rec = s.recorder
+        # the name checked before anything changes: a refusal leaves the status as it was
+        path = None if dataset is None else self._checked(lambda: s.data_root.dataset(dataset))
         if task is not None:
             rec.set_task(str(task)[:200])
-        if dataset is not None:
-            rec.set_dataset(str(dataset))
-        if cmd == "start":
+        if path is not None and path != rec.root.resolve():
+            rec.set_dataset(path)
+        if cmd is RecordCommand.START:
             s.record_start()
-        elif cmd == "stop":
+        elif cmd is RecordCommand.STOP:
             rec.stop()
-        elif cmd == "discard":
+        elif cmd is RecordCommand.DISCARD:
             rec.discard()
-        elif cmd == "rerecord":
+        elif cmd is RecordCommand.RERECORD:
             rec.discard()
             s.record_start()
-        elif cmd == "toggle":
+        elif cmd is RecordCommand.TOGGLE:
             if rec.status.state == "recording":
                 rec.stop()
             else:
                 s.record_start()
-        elif cmd != "status":
-            raise StudioError(
-                f"unknown record command {cmd!r}; commands: start, stop, discard, rerecord, toggle"
-            )
         return rec.status.as_dict()
 
     # -- http -----------------------------------------------------------------------------
@@ -309,9 +346,14 @@ class StudioServer:
         app.router.add_post("/api/record", self._record)
         app.router.add_get("/api/policy", self._policy)
         app.router.add_post("/api/policy", self._policy)
+        app.router.add_get("/api/control", self._control)
+        app.router.add_post("/api/control", self._control)
         app.router.add_get("/ca.crt", self._ca)
+        app.router.add_get("/wire.js", self._wire_js)
         app.router.add_get("/ui/ws", self._ui_ws)
         app.router.add_get("/xr/ws", self._xr_ws)
+        app.router.add_get("/api/rtc", self._rtc_config)
+        app.router.add_post("/api/rtc/offer", self._rtc_offer)
         if (WEB_DIR / "xr" / "index.html").exists():  # the headset page
             app.router.add_get("/xr", self._xr_redirect)
             app.router.add_get("/xr/", self._xr_index)
@@ -329,37 +371,49 @@ class StudioServer:
     async def _on_shutdown(self, app: web.Application) -> None:
         self._hub.cancel()
         sockets = [c.ws for c in self.clients.values()] + list(self._proxied)
-        await asyncio.gather(*(_close(ws) for ws in sockets))
+        await asyncio.gather(*(_close(ws) for ws in sockets), self.rtc.close())
         await self._http.close()
 
     @web.middleware
     async def _guard(self, request: web.Request, handler: Any) -> web.StreamResponse:
-        if request.headers.get("Upgrade", "").lower() == "websocket":
-            origin = request.headers.get("Origin")
-            if origin is not None and origin != f"{request.scheme}://{request.host}":
-                log.warning("refused websocket from origin %s", origin)
-                raise web.HTTPForbidden(text=f"websocket origin {origin} is not this server")
-        if self.token is not None and request.path != "/ca.crt":
+        """Host and Origin first (every mode), then LAN mode's pairing code or session cookie."""
+        why = self.names.refuse(request.method, request.scheme, request.headers)
+        if why == "host":
+            log.warning("refused a request for host %r", request.headers.get("Host", "")[:200])
+            return self._refused("guard", why, "studio: the Host is not a name of this server", 403)
+        if why == "origin":
+            origin = request.headers.get("Origin", "")[:200]
+            log.warning("refused a %s from origin %s", request.method, origin)
+            return self._refused("guard", why, f"studio: {origin} is not this server's page", 403)
+        if self.pairing is not None and request.path != "/ca.crt":
             given = request.query.get("token")
-            if given is not None and secrets.compare_digest(given, self.token):
-                # trade the one-time URL token for a cookie and drop it from the address bar
+            session = self.pairing.redeem(given) if given is not None else None
+            if session is not None:
+                # trade the one-time code for a cookie and drop it from the address bar
                 target = request.rel_url.without_query_params("token")
                 resp = web.HTTPFound(str(target))
                 resp.set_cookie(
                     TOKEN_COOKIE,
-                    self.token,
+                    session,
                     httponly=True,
                     secure=True,
                     samesite="Strict",
                     max_age=30 * 24 * 3600,
                 )
                 raise resp
-            cookie = request.cookies.get(TOKEN_COOKIE, "")
-            if not secrets.compare_digest(cookie, self.token):
-                raise web.HTTPUnauthorized(
-                    text="studio: open the URL with its token (printed by `studio serve --lan`)"
+            if not self.pairing.signed_in(request.cookies.get(TOKEN_COOKIE)):
+                return self._refused(
+                    "guard",
+                    "token",
+                    "studio: open a pairing URL printed by `studio serve --lan` (each works once)",
+                    401,
                 )
         return await handler(request)
+
+    def _refused(self, channel: str, why: str, message: str, status: int = 403) -> web.Response:
+        """A refusal (403, or 401 for no sign-in) with its reason, counted under ``channel``."""
+        self.rejected.add(channel, why)
+        return web.json_response({"error": message, "reason": why}, status=status)
 
     async def _xr_redirect(self, request: web.Request) -> web.StreamResponse:
         raise web.HTTPFound("/xr/")
@@ -378,10 +432,46 @@ class StudioServer:
             }
         )
 
+    async def _control(self, request: web.Request) -> web.Response:
+        """GET: who controls. POST {"cmd": "take" | "release" | "hand_over", "to"?: key}: take
+        (without a credential, as a new API client: the answer holds its ``credential`` for the
+        X-Studio-Credential header), give up, or hand control to another client."""
+        if request.method == "GET":
+            return web.json_response({"control": self._holder()})
+
+        def read(body: dict[str, Any]) -> tuple[ControlCommand, str | None]:
+            cmd = parse(ControlCommand, wire.text(body, "cmd"))
+            to = wire.text(body, "to", None, max_len=64)
+            if cmd is ControlCommand.HAND_OVER and to is None:
+                raise InputError("type: to (the key of the client to hand control to) is required")
+            return cmd, to
+
+        return await self._act(request, read, self.control_command)
+
+    def control_command(self, actor: Actor | None, cmd: ControlCommand, to: str | None) -> dict[str, Any]:
+        """Take, release or hand over control; a take without a credential is a new API client."""
+        out: dict[str, Any] = {}
+        if cmd is ControlCommand.TAKE:
+            if actor is None:
+                actor = self.control.issue("api", "API client {n}")
+            self.control.take(actor)
+            out = {"key": actor.key, "credential": actor.credential}
+        elif cmd is ControlCommand.RELEASE:
+            self.control.allow(actor, Action.RELEASE)
+            assert actor is not None
+            self.control.release(actor)
+        else:
+            assert to is not None
+            self.control.hand_over(actor, to)
+        return {**out, "control": self._holder()}
+
+    def _holder(self) -> dict[str, str] | None:
+        h = self.control.holder
+        return None if h is None else {"key": h.key, "label": h.label}
+
     async def _state(self, request: web.Request) -> web.Response:
         st = self.session.state()
-        h = self.control.holder
-        st["control"] = None if h is None else {"key": h.key, "label": h.label}
+        st["control"] = self._holder()
         return web.json_response(st)
 
     async def _stats(self, request: web.Request) -> web.Response:
@@ -390,7 +480,9 @@ class StudioServer:
         st["xr"] = {str(k): v.as_dict() for k, v in self.xr_clients.items()}
         st["rejected"] = self.rejected.as_dict()
         st["xr_rejected"] = self.rejected.of("xr")  # the headsets', as before
+        st["refused"] = self.control.refused.as_dict()  # actions the gate refused, by action
         st["viser_clients"] = len(self.viser.get_clients())
+        st["ui_errors"] = dict(self.ui.errors.counts) if self.ui is not None else {}  # logged too
         return web.json_response(st)
 
     async def _record(self, request: web.Request) -> web.Response:
@@ -400,7 +492,7 @@ class StudioServer:
         return await self._act(
             request,
             lambda body: (
-                wire.text(body, "cmd", "status"),
+                parse(RecordCommand, wire.text(body, "cmd", "status")),
                 wire.text(body, "task", None),
                 wire.text(body, "dataset", None),
             ),
@@ -415,7 +507,7 @@ class StudioServer:
         return await self._act(
             request,
             lambda body: (
-                wire.text(body, "cmd", "status"),
+                parse(PolicyCommand, wire.text(body, "cmd", "status")),
                 wire.text(body, "checkpoint", None, max_len=4096),
                 wire.number(body, "m", None),
                 wire.integer(body, "steps", None, minimum=1),
@@ -430,14 +522,20 @@ class StudioServer:
         action: Callable[..., dict[str, Any]],
     ) -> web.Response:
         """A POST that acts: its body through the one decoder, ``read`` into the action's
-        arguments (400 on bad input), then ``action`` off the event loop (400 "refused" when it
-        refuses or the disk does), answered with its status."""
+        arguments (400 on bad input), then ``action(actor, *args)`` off the event loop, the actor
+        being whose credential the request carries: 403 when the gate refuses, 400 "refused" when
+        the action refuses or the disk does; answered with its status."""
         try:
             args = read(await self._body(request))
         except InputError as e:
             return self._bad_request(request, e)
+        actor = self.control.actor(request.headers.get(CREDENTIAL_HEADER))
         try:
-            st = await asyncio.to_thread(action, *args)
+            st = await asyncio.to_thread(action, actor, *args)
+        except Refused as e:
+            return self._refused(request.path.lstrip("/"), e.reason, str(e))
+        except InputError as e:  # a name the action checked (a dataset, a checkpoint): its reason
+            return self._bad_request(request, e)
         except (StudioError, ValueError, OSError) as e:  # the action refused, or the disk did
             return self._bad_request(request, e, "refused")
         return web.json_response(st)
@@ -461,12 +559,13 @@ class StudioServer:
     async def _clients(self, request: web.Request) -> web.Response:
         """Connected browsers: who controls, and what each one's 3-D view camera sees."""
         out = []
+        holder = self._holder()
         for cid, c in self.viser.get_clients().items():
             cam = c.camera
             out.append(
                 {
                     "client": cid,
-                    "controls": self.control.is_holder(f"ui:{cid}"),
+                    "controls": holder is not None and holder["key"] == f"ui:{cid}",
                     "camera": {
                         "position": cam.position.tolist(),
                         "wxyz": cam.wxyz.tolist(),
@@ -478,10 +577,7 @@ class StudioServer:
                     },
                 }
             )
-        h = self.control.holder
-        return web.json_response(
-            {"clients": out, "control": None if h is None else {"key": h.key, "label": h.label}}
-        )
+        return web.json_response({"clients": out, "control": holder})
 
     async def _meshes(self, request: web.Request) -> web.Response:
         """Body meshes (body frame) and current poses, for pages that draw the robot themselves."""
@@ -494,6 +590,12 @@ class StudioServer:
         if self.tls is None:
             raise web.HTTPNotFound(text="no local CA: the studio runs without --lan")
         return web.FileResponse(self.tls.ca_cert, headers={"Content-Type": "application/x-x509-ca-cert"})
+
+    async def _wire_js(self, request: web.Request) -> web.Response:
+        """The wire formats for the pages (studio.server.wire.js_constants)."""
+        return web.Response(
+            text=wire.js_constants(), content_type="text/javascript", headers={"Cache-Control": "no-cache"}
+        )
 
     # -- proxy to viser -------------------------------------------------------------------
     async def _proxy(self, request: web.Request) -> web.StreamResponse:
@@ -525,7 +627,11 @@ class StudioServer:
         self._proxied.add(ws)
         try:
             async with self._http.ws_connect(
-                url, protocols=protocols, max_msg_size=64 * 1024 * 1024, compress=0
+                url,
+                protocols=protocols,
+                max_msg_size=64 * 1024 * 1024,
+                compress=0,
+                headers={PROXY_HEADER: self._proxy_secret},  # viser's port takes only these
             ) as upstream:
                 task = asyncio.create_task(_pipe(upstream, ws))
                 try:
@@ -574,6 +680,9 @@ class StudioServer:
                     if msg.type != WSMsgType.TEXT:
                         raise InputError("not_text: messages are JSON text frames")
                     self._on_ui_message(client, wire.decode(msg.data))
+                except Refused as e:  # the gate: a watcher's action
+                    self.rejected.add("ui", e.reason)
+                    await ws.send_json({"type": "error", "reason": e.reason, "error": str(e)})
                 except (StudioError, ValueError) as e:  # malformed, or an action the session refused
                     why = wire.reason(e) if isinstance(e, InputError) else "refused"
                     self.rejected.add("ui", why)
@@ -583,57 +692,97 @@ class StudioServer:
             self.clients.pop(cid, None)
         return ws
 
+    def _xr_join(self, transport: str) -> tuple[int, Actor, XRClientStats]:
+        """A new headset (either transport): an identity of its own, control if nobody holds it."""
+        xid = self._next_client
+        self._next_client += 1
+        actor = self.control.issue("xr", "headset {n}", xid)  # the socket or peer is its proof
+        stats = XRClientStats(transport=transport)
+        self.xr_clients[xid] = stats
+        self.control.claim_if_free(actor)
+        return xid, actor, stats
+
+    def _xr_leave(self, xid: int, actor: Actor) -> None:
+        self.clients.pop(xid, None)
+        self.xr_clients.pop(xid, None)
+        if self.control.is_holder(actor):
+            self.session.loop.inputs.clear()  # hold now, not after the staleness timeout
+        self.control.forget(actor)
+
+    def _xr_reject(self, stats: XRClientStats, why: str | None) -> None:
+        if why is not None:
+            stats.rejected[why] += 1
+            self.rejected.add("xr", why)
+
     async def _xr_ws(self, request: web.Request) -> web.StreamResponse:
         """A headset: poses in (validated, counted), frames out (one in flight), control."""
         ws = web.WebSocketResponse(heartbeat=HEARTBEAT_S, max_msg_size=MAX_MESSAGE_BYTES)
         await ws.prepare(request)
-        xid = self._next_client
-        self._next_client += 1
-        key, label = f"xr:{xid}", f"headset {xid}"
-        client = FeedClient(ws, tab=key)
-        stats = XRClientStats()
+        xid, actor, stats = self._xr_join("websocket")
+        client = FeedClient(ws, tab=actor.key, actor=actor)
         self.clients[xid] = client
-        self.xr_clients[xid] = stats
-        self.control.claim_if_free(key, label)
         sender = asyncio.create_task(self._feed_sender(client))
-        status = asyncio.create_task(self._xr_status(ws, key))
+        status = asyncio.create_task(self._xr_status(ws, actor))
         try:
             async for msg in ws:
                 if msg.type == WSMsgType.ERROR:  # over the size limit, or a text frame not UTF-8
-                    why: str | None = _socket_error(msg)
+                    self._xr_reject(stats, _socket_error(msg))
+                    break  # aiohttp closes the socket (RFC 6455 says so)
+                if msg.type != WSMsgType.TEXT:
+                    self._xr_reject(stats, "not_text")
                 else:
-                    why = self._on_xr_message(client, stats, key, label, msg)
-                if why is not None:
-                    stats.rejected[why] += 1
-                    self.rejected.add("xr", why)
-                if msg.type == WSMsgType.ERROR:  # aiohttp closes the socket (RFC 6455 says so)
-                    break
+                    self._xr_reject(stats, self._on_xr_text(client, stats, actor, msg.data))
         finally:
             sender.cancel()
             status.cancel()
-            self.clients.pop(xid, None)
-            self.xr_clients.pop(xid, None)
-            if self.control.is_holder(key):
-                self.session.loop.inputs.clear()  # hold now, not after the staleness timeout
-            self.control.release(key)
+            self._xr_leave(xid, actor)
         return ws
 
-    def _on_xr_message(
-        self, client: FeedClient, stats: XRClientStats, key: str, label: str, msg: aiohttp.WSMessage
-    ) -> str | None:
-        """Handle one message; returns the reason it was rejected, or None."""
-        if msg.type != WSMsgType.TEXT:
-            return "not_text"
+    async def _rtc_config(self, request: web.Request) -> web.Response:
+        return web.json_response(self.rtc.config())
+
+    async def _rtc_offer(self, request: web.Request) -> web.Response:
+        """A headset over WebRTC: its offer in, the answer out; then it is a headset like the
+        websocket's (the same identity, validation, counting and control path)."""
         try:
-            m = wire.decode(msg.data)
+            offer = rtc.parse_offer(await self._body(request))
+        except InputError as e:
+            return self._bad_request(request, e)
+        xid, actor, stats = self._xr_join("webrtc")
+        link = _HeadsetLink(
+            receive=lambda text: self._xr_reject(stats, self._on_xr_text(None, stats, actor, text)),
+            status=lambda: self._xr_status_message(actor),
+            close=lambda: self._xr_leave(xid, actor),
+        )
+        try:
+            answer = await self.rtc.answer(offer, link)
+        except InputError as e:
+            return self._bad_request(request, e)
+        return web.json_response({"type": answer.type, "sdp": answer.sdp, "actor": actor.key})
+
+    def _on_xr_text(
+        self, client: FeedClient | None, stats: XRClientStats, actor: Actor, data: str
+    ) -> str | None:
+        """Handle one message of a headset (``client``: its websocket feed, None over WebRTC,
+        where the video track paces itself); returns the reason it was rejected, or None."""
+        if len(data) > MAX_MESSAGE_BYTES:
+            return "too_large"
+        try:
+            m = wire.decode(data)
             kind = m.get("type")
             if kind == "pose":
-                inp = parse_pose(m, time.perf_counter(), source=key)
+                inp = parse_pose(m, time.perf_counter(), source=actor.key)
             elif kind == "ack":
-                self._on_ack(client, m)
+                if client is not None:
+                    self._on_ack(client, m)
+                else:
+                    wire.integer(m, "seq")
+                stats.frames += 1
                 return None
             elif kind == "control":
-                self.control.take(key, label)
+                self.control.take(actor)
+                return None
+            elif kind == "ping":  # still here (WebRTC: a closed tab says nothing)
                 return None
             else:
                 return "type"
@@ -645,52 +794,49 @@ class StudioServer:
         if bad is not None:
             return bad
         stats.on_pose(inp)
-        if not self.control.is_holder(key):
+        if not self.control.may(actor, Action.DRIVE):
             return "not_in_control"
         self.session.loop.inputs.put(inp)
         return None
 
-    async def _xr_status(self, ws: web.WebSocketResponse, key: str) -> None:
+    def _xr_status_message(self, actor: Actor) -> dict[str, Any]:
+        h = self.control.holder
+        loop = self.session.loop
+        cam = self.session.spec.camera
+        return {
+            "type": "status",
+            "controls": self.control.is_holder(actor),
+            "controller": None if h is None else h.label,
+            "robot": self.session.spec.name,
+            "held": list(loop.last_held),
+            "loop_hz": round(loop.rate(), 1),
+            "recording": self.session.recorder.status.as_dict(),
+            "fov": [cam.fovx_deg, cam.fovy_deg],  # one eye's image (deg): the quad's size
+        }
+
+    async def _xr_status(self, ws: web.WebSocketResponse, actor: Actor) -> None:
         with contextlib.suppress(ConnectionResetError, asyncio.CancelledError):
             while not ws.closed:
-                h = self.control.holder
-                loop = self.session.loop
-                await ws.send_json(
-                    {
-                        "type": "status",
-                        "controls": self.control.is_holder(key),
-                        "controller": None if h is None else h.label,
-                        "robot": self.session.spec.name,
-                        "held": list(loop.last_held),
-                        "loop_hz": round(loop.rate(), 1),
-                        "recording": self.session.recorder.status.as_dict(),
-                    }
-                )
+                await ws.send_json(self._xr_status_message(actor))
                 await asyncio.sleep(0.25)  # often enough to show the ending gesture's progress
 
     def _on_ui_message(self, c: FeedClient, m: dict[str, Any]) -> None:
         """One decoded /ui/ws message. Raises InputError (malformed) or StudioError (refused)."""
         kind = wire.text(m, "type", "")
-        if kind == "hello":
+        if kind == "hello":  # which viser client this page is: proved by the credential its panel shows
             c.tab = wire.text(m, "tab", "", max_len=1 << 16)[:64]
-            c.viser_client = wire.integer(m, "client", None)
+            c.actor = self.control.actor(wire.text(m, "credential", None, max_len=256))
         elif kind == "ack":
             self._on_ack(c, m)
         elif kind == "look":
             dx, dy = wire.number(m, "dx"), wire.number(m, "dy")
-            if not self._controls(c):
-                return
             g = self.serve_config.look_gain
             yaw, pitch = self.look if self.look is not None else self._current_look()
-            self.set_look(yaw - g * dx, pitch + g * dy)
+            self.set_look(c.actor, yaw - g * dx, pitch + g * dy)
         elif kind == "look_reset":
-            if self._controls(c):
-                self.set_look(0.0, 0.0)
+            self.set_look(c.actor, 0.0, 0.0)
         elif kind == "record":  # keyboard shortcuts on the laptop
-            cmd = wire.text(m, "cmd")
-            if not self._controls(c):
-                raise InputError("not_in_control: take control to record")
-            self.record(cmd)
+            self.record(c.actor, parse(RecordCommand, wire.text(m, "cmd")))
         else:
             raise InputError(
                 f"type: unknown message type {kind[:64]!r}; types: hello, ack, look, look_reset, record"
@@ -719,17 +865,15 @@ class StudioServer:
                 c.pose_to_photon_ms.append(p2p)
             c.event.set()
 
-    def _controls(self, c: FeedClient) -> bool:
-        return c.viser_client is not None and self.control.is_holder(f"ui:{c.viser_client}")
-
     def _current_look(self) -> tuple[float, float]:
         """Where the neck points now (yaw, pitch), so the first drag starts from there."""
         loop = self.session.loop
         yaw, pitch, _ = loop.neck.look(loop.neck_angles())
         return yaw, pitch
 
-    def set_look(self, yaw: float, pitch: float) -> None:
+    def set_look(self, actor: Actor | None, yaw: float, pitch: float) -> None:
         """Drag-to-look: head yaw (left positive) and pitch (down positive), rad, within the neck's reach."""
+        self.control.allow(actor, Action.LOOK)
         loop = self.session.loop
         # keep the accumulated angles inside what the neck can do, so dragging back responds at once
         yaw, pitch, _ = loop.neck.look(loop.set_look(yaw, pitch))
@@ -746,8 +890,8 @@ class StudioServer:
                 if len(c.inflight) >= c.window:
                     c.dropped += 1 if f.seq > c.last_sent_seq + 1 else 0
                     continue  # wait for an ack: the newest frame goes out then
-                header = FEED_HEADER.pack(
-                    FEED_MAGIC,
+                header = wire.FEED_HEADER.pack(
+                    wire.FEED_MAGIC,
                     f.seq & 0xFFFFFFFF,
                     f.images.shape[2],
                     f.images.shape[1],
@@ -769,12 +913,24 @@ class StudioServer:
             pass
 
     # -- run ------------------------------------------------------------------------------
-    def prepare_tls(self) -> None:
-
-        names = [*tls.lan_addresses(), _hostname()]
-        self.tls = tls.ensure_certificates(names, self.serve_config.config_dir)
+    def prepare_tls(self, host: str) -> None:
+        """LAN mode: the certificate, the pairing codes, and the names the certificate holds as
+        the names requests may use."""
+        self.tls = tls.ensure_certificates(network.default_names(), self.serve_config.config_dir)
         self.ssl_context = tls.ssl_context(self.tls)
-        self.token = tls.new_token()
+        self.pairing = Pairing()
+        self.pairing.on_redeem(lambda _: self._paired())
+        self.names = OwnNames.of(host, self.tls.names)
+
+    def _paired(self) -> None:
+        """A device spent a pairing code: show where the next one signs in."""
+        assert self.pairing is not None
+        code = self.pairing.code()  # good for one device, on either page
+        print(
+            f"studio: a device signed in. Next device: {self.url}?token={code} "
+            f"(a headset: {self.url}xr/?token={code})",
+            flush=True,
+        )
 
     def run(self) -> None:
         """Start everything, print where to connect, serve until interrupted."""
@@ -783,10 +939,10 @@ class StudioServer:
         # often so a 1 ms tick never waits a whole default 5 ms switch interval behind them.
         sys.setswitchinterval(0.0005)
         cfg = self.serve_config
-        host = "0.0.0.0" if cfg.lan and cfg.host == "127.0.0.1" else cfg.host
+        host = bind_host(cfg.host, cfg.lan)
         _check_port(host, cfg.port)  # fail before starting the simulator and the renderer
         if cfg.lan:
-            self.prepare_tls()
+            self.prepare_tls(host)
         self.start_backend()
         scheme = "https" if self.ssl_context else "http"
         shown = _lan_host() if cfg.lan else ("localhost" if host in ("127.0.0.1", "0.0.0.0") else host)
@@ -815,15 +971,29 @@ class StudioServer:
             f"studio: {s.spec.name} in {s.config.scene}, control {s.config.rate:g} Hz, "
             f"camera {s.config.width}x{s.config.height} per eye at {s.config.render_rate:g} Hz"
         ]
-        if self.token is not None and self.tls is not None:
-            url = f"{self.url}?token={self.token}"
+        if self.pairing is not None and self.tls is not None:
+            headset = f"{self.url}xr/?token={self.pairing.code()}"
             lines += [
-                f"open (this machine or the LAN): {url}",
-                f"headset page: {self.url}xr/?token={self.token}",
-                tls.qr_ascii(url),
+                f"open (this machine or the LAN): {self.url}?token={self.pairing.code()}",
+                f"headset page: {headset}",
+                "each URL signs in one device, once; the next ones are printed here as devices "
+                "sign in, and the UI's Headset panel shows one",
+                onboarding.qr_ascii(headset),
                 f"local CA (install and trust it on the headset): {self.tls.ca_cert}",
-                tls.trust_instructions(self.url, self.tls.ca_cert, self.serve_config.port),
+                onboarding.trust_instructions(self.url, self.tls.ca_cert, self.serve_config.port),
             ]
+            if not self.tls.constrained:
+                lines.append(
+                    f"warning: the local CA {self.tls.ca_cert} has no name constraints (it was made "
+                    "by an older studio), so it could vouch for any site; delete "
+                    f"{self.tls.ca_cert.parent} to make a constrained one, then trust it again"
+                )
+            if self.tls.uncovered:
+                lines.append(
+                    f"warning: the local CA does not cover {', '.join(self.tls.uncovered)} (made for "
+                    f"other names), so the certificate leaves them out; delete {self.tls.ca_cert.parent} "
+                    "to make a CA for this machine's names, then trust it again"
+                )
         else:
             lines.append(f"open: {self.url}")
             if (WEB_DIR / "xr" / "index.html").exists():
@@ -879,16 +1049,13 @@ def _check_port(host: str, port: int) -> None:
             raise StudioError(f"cannot serve on {host}:{port}: {e.strerror} (try --port)") from e
 
 
-def _hostname() -> str:
-    return socket.gethostname()
-
-
 def _lan_host() -> str:
-    addrs = tls.lan_addresses()
-    return addrs[0] if addrs else _hostname()
+    addrs = network.lan_addresses()
+    return addrs[0] if addrs else socket.gethostname()
 
 
 def serve(session_config: SessionConfig, serve_config: ServeConfig) -> None:
+    bind_host(serve_config.host, serve_config.lan)  # refuse before loading anything
     try:
         StudioServer(session_config, serve_config).run()
     except OSError as e:

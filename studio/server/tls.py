@@ -1,4 +1,4 @@
-"""HTTPS for LAN mode: a local CA, a server certificate for this machine, a pairing token, QR codes.
+"""HTTPS for LAN mode: a local CA, a server certificate for this machine, pairing tokens.
 
 WebXR only runs in a secure context, so ``studio serve --lan`` serves HTTPS. The studio creates, once,
 a small local certificate authority (CA) under ``config_dir()/tls``; the user installs and trusts its
@@ -12,7 +12,8 @@ Files under ``<directory>/tls`` (all PEM):
 - ``ca.key``: the CA private key (mode 0600; never leaves this machine);
 - ``server.crt`` / ``server.key``: the server certificate and its private key (key mode 0600).
 
-Nothing here sends network packets: addresses are read from the local interfaces.
+This machine's names come from :mod:`studio.server.network`; the QR codes and the steps to trust
+the CA on each headset from :mod:`studio.server.onboarding`.
 """
 
 from __future__ import annotations
@@ -20,22 +21,16 @@ from __future__ import annotations
 import contextlib
 import datetime as dt
 import hmac
-import io
 import ipaddress
 import os
-import re
 import secrets
 import socket
 import ssl
-import struct
-import sys
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
-from urllib.parse import urlsplit, urlunsplit
 
-import numpy as np
+import platformdirs
 from cryptography import x509
 from cryptography.exceptions import InvalidSignature
 from cryptography.hazmat.primitives import hashes, serialization
@@ -43,6 +38,7 @@ from cryptography.hazmat.primitives.asymmetric import ec
 from cryptography.x509.oid import ExtendedKeyUsageOID, NameOID
 
 from studio.errors import StudioError
+from studio.server import network
 
 CA_VALIDITY = dt.timedelta(days=3650)
 """Validity of the local CA certificate (10 years)."""
@@ -66,11 +62,18 @@ CA_MIME = "application/x-x509-ca-cert"
 TOKEN_BYTES = 32
 """Random bytes in a pairing token (256 bits)."""
 
-_SIOCGIFADDR = 0x8915  # Linux <linux/sockios.h>
-_IFA_F_TEMPORARY = 0x01  # IPv6 privacy address (rotates; kept out of the certificate)
-_IFA_F_DEPRECATED = 0x20
-_IFA_F_TENTATIVE = 0x40
-_DNS_LABEL = re.compile(r"^(?!-)[a-z0-9-]{1,63}(?<!-)$")
+CA_NETWORKS = (
+    "127.0.0.0/8",
+    "10.0.0.0/8",
+    "172.16.0.0/12",
+    "192.168.0.0/16",
+    "100.64.0.0/10",
+    "::1/128",
+    "fc00::/7",
+)
+"""Addresses the local CA may vouch for besides the ones it was made for: loopback, the private
+ranges, shared address space (Tailscale) and IPv6 unique-local. A laptop's LAN address changes with
+the network, and the CA must stay good for it; no public site can be impersonated with it."""
 
 
 class TLSError(StudioError):
@@ -87,6 +90,9 @@ class TLSFiles:
         cert: the server certificate (PEM), signed by the CA.
         key: the server private key (PEM, mode 0600).
         names: the server certificate's subject alternative names, IPs first, sorted.
+        uncovered: names asked for that the CA's name constraints leave out (not in the
+            certificate: a CA made elsewhere, or before a new hostname or public address).
+        constrained: whether the CA has name constraints (one made before they existed has not).
     """
 
     ca_cert: Path
@@ -94,6 +100,8 @@ class TLSFiles:
     cert: Path
     key: Path
     names: tuple[str, ...] = ()
+    uncovered: tuple[str, ...] = ()
+    constrained: bool = True
 
 
 # --------------------------------------------------------------------------------------------------
@@ -104,138 +112,13 @@ def config_dir() -> Path:
     """The studio's per-user configuration folder (not created here).
 
     Returns:
-        ``$STUDIO_HOME`` if set, else ``$XDG_CONFIG_HOME/studio``, else ``~/.config/studio``.
+        ``$STUDIO_HOME`` if set, else the platform's (platformdirs): ``$XDG_CONFIG_HOME/studio`` or
+        ``~/.config/studio`` on Linux, ``~/Library/Application Support/studio`` on macOS.
     """
     home = os.environ.get("STUDIO_HOME")
     if home:
         return Path(home).expanduser()
-    xdg = os.environ.get("XDG_CONFIG_HOME")
-    if xdg and Path(xdg).expanduser().is_absolute():  # the XDG spec ignores relative values
-        return Path(xdg).expanduser() / "studio"
-    return Path.home() / ".config" / "studio"
-
-
-def _usable(ip: ipaddress.IPv4Address | ipaddress.IPv6Address) -> bool:
-    """True for an address another device on the LAN could reach this machine at."""
-    return not (ip.is_loopback or ip.is_link_local or ip.is_unspecified or ip.is_multicast)
-
-
-def _ipv4_from_interfaces() -> list[str]:
-    """IPv4 address of each interface via ``ioctl(SIOCGIFADDR)`` (Linux; empty elsewhere)."""
-    if not sys.platform.startswith("linux"):
-        return []
-    try:
-        import fcntl
-    except ImportError:  # pragma: no cover - non-POSIX
-        return []
-    found: list[str] = []
-    try:
-        interfaces = socket.if_nameindex()
-    except OSError:
-        return []
-    try:
-        sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)  # never connected: sends nothing
-    except OSError:
-        return []
-    with sock:
-        for _, name in interfaces:
-            try:
-                request = struct.pack("256s", name.encode()[:15])
-                reply = fcntl.ioctl(sock.fileno(), _SIOCGIFADDR, request)
-                found.append(socket.inet_ntoa(reply[20:24]))
-            except OSError:  # interface without an IPv4 address, or gone
-                continue
-    return found
-
-
-def _ipv6_from_proc(path: Path = Path("/proc/net/if_inet6")) -> list[str]:
-    """Stable (non-temporary) IPv6 addresses from ``/proc/net/if_inet6`` (Linux; empty elsewhere)."""
-    found: list[str] = []
-    try:
-        lines = path.read_text().splitlines()
-    except OSError:
-        return []
-    for line in lines:
-        fields = line.split()
-        if len(fields) < 6 or len(fields[0]) != 32:
-            continue
-        try:
-            flags = int(fields[4], 16)
-            address = ipaddress.IPv6Address(bytes.fromhex(fields[0]))
-        except ValueError:
-            continue
-        if flags & (_IFA_F_TEMPORARY | _IFA_F_DEPRECATED | _IFA_F_TENTATIVE):
-            continue
-        found.append(str(address))
-    return found
-
-
-def _from_hostname() -> list[str]:
-    """Addresses the hostname resolves to (``/etc/hosts`` first; may consult the system resolver)."""
-    try:
-        infos = socket.getaddrinfo(socket.gethostname(), None, type=socket.SOCK_STREAM)
-    except (OSError, UnicodeError):
-        return []
-    return [str(info[4][0]) for info in infos]
-
-
-def _clean(candidates: Sequence[str], ipv6: bool) -> list[str]:
-    """Usable, de-duplicated addresses, IPv4 first, then numerically sorted."""
-    seen: set[ipaddress.IPv4Address | ipaddress.IPv6Address] = set()
-    for text in candidates:
-        try:
-            ip = ipaddress.ip_address(text.split("%", 1)[0])
-        except ValueError:
-            continue
-        if isinstance(ip, ipaddress.IPv6Address) and ip.ipv4_mapped is not None:
-            ip = ip.ipv4_mapped
-        if (ip.version == 6 and not ipv6) or not _usable(ip):
-            continue
-        seen.add(ip)
-    return [str(ip) for ip in sorted(seen, key=lambda ip: (ip.version, int(ip)))]
-
-
-def lan_addresses(ipv6: bool = False) -> list[str]:
-    """This machine's addresses that other devices on the LAN can use, without sending any packets.
-
-    On Linux the interfaces are enumerated (``ioctl(SIOCGIFADDR)`` over ``socket.if_nameindex()``,
-    ``/proc/net/if_inet6`` for IPv6). Only when that finds nothing (other systems) is the hostname
-    resolved with ``getaddrinfo``, which reads ``/etc/hosts`` first. Failures give fewer addresses,
-    never an exception. Loopback, link-local, unspecified and multicast addresses are left out;
-    container bridges (e.g. ``docker0``) are not told apart and are included.
-
-    Args:
-        ipv6: also list stable IPv6 addresses (global and unique-local). Off by default: they change
-            with the router's prefix, and every change reissues the server certificate.
-
-    Returns:
-        Address strings, IPv4 first, each family in numeric order, no duplicates.
-    """
-    candidates = _ipv4_from_interfaces()
-    if ipv6:
-        candidates += _ipv6_from_proc()
-    if not _clean(candidates, ipv6):
-        candidates += _from_hostname()
-    return _clean(candidates, ipv6)
-
-
-def default_names(ipv6: bool = False) -> list[str]:
-    """Names for the server certificate: the LAN addresses, the hostname and its ``.local`` name.
-
-    Args:
-        ipv6: include IPv6 addresses (see `lan_addresses`).
-
-    Returns:
-        ``lan_addresses()`` followed by the lowercase hostname and, for a single-label hostname, its
-        mDNS name ``<hostname>.local``; hostnames that are not valid DNS names are left out.
-    """
-    names = lan_addresses(ipv6=ipv6)
-    host = socket.gethostname().strip().rstrip(".").lower()
-    hosts = [host] if "." in host else [host, f"{host}.local"]
-    for name in hosts:
-        if name and _valid_dns(name) and name not in names:
-            names.append(name)
-    return names
+    return Path(platformdirs.user_config_dir("studio", appauthor=False))
 
 
 # --------------------------------------------------------------------------------------------------
@@ -248,10 +131,8 @@ def _now() -> dt.datetime:
 
 
 def _valid_dns(name: str) -> bool:
-    labels = name.split(".")
-    if labels[0] == "*" and len(labels) > 1:
-        labels = labels[1:]
-    return len(name) <= 253 and all(_DNS_LABEL.match(label) for label in labels)
+    """A DNS name (:func:`network.valid_dns`), or a wildcard one (``*.example.lan``)."""
+    return network.valid_dns(name[2:] if name.startswith("*.") else name)
 
 
 def _parse_name(name: str) -> x509.IPAddress | x509.DNSName:
@@ -358,7 +239,46 @@ def _same_public_key(cert: x509.Certificate, key: ec.EllipticCurvePrivateKey) ->
     return cert.public_key().public_bytes(*fmt) == key.public_key().public_bytes(*fmt)
 
 
-def _new_ca(hostname: str, now: dt.datetime) -> tuple[x509.Certificate, ec.EllipticCurvePrivateKey]:
+def _name_constraints(sans: Sequence[x509.IPAddress | x509.DNSName]) -> x509.NameConstraints:
+    """What the CA may sign for: `CA_NETWORKS`, the addresses and the DNS names it was made for."""
+    nets: set[ipaddress.IPv4Network | ipaddress.IPv6Network] = {ipaddress.ip_network(n) for n in CA_NETWORKS}
+    dns = set()
+    for entry in sans:
+        if isinstance(entry, x509.IPAddress):
+            ip = entry.value
+            assert isinstance(ip, (ipaddress.IPv4Address, ipaddress.IPv6Address))
+            if not any(ip in net for net in nets):
+                nets.add(ipaddress.ip_network(ip))
+        else:
+            dns.add(entry.value)
+    ordered = sorted(nets, key=lambda n: (n.version, int(n.network_address), n.prefixlen))
+    permitted: list[x509.GeneralName] = [x509.IPAddress(n) for n in ordered]
+    permitted += [x509.DNSName(d) for d in sorted(dns)]
+    return x509.NameConstraints(permitted_subtrees=permitted, excluded_subtrees=None)
+
+
+def _constraints(ca: x509.Certificate) -> x509.NameConstraints | None:
+    try:
+        return ca.extensions.get_extension_for_class(x509.NameConstraints).value
+    except x509.ExtensionNotFound:
+        return None
+
+
+def _permitted(entry: x509.IPAddress | x509.DNSName, nc: x509.NameConstraints | None) -> bool:
+    """Whether a CA with name constraints ``nc`` may sign for ``entry`` (RFC 5280, 4.2.1.10)."""
+    if nc is None or nc.permitted_subtrees is None:
+        return True
+    if isinstance(entry, x509.IPAddress):
+        nets = [g.value for g in nc.permitted_subtrees if isinstance(g, x509.IPAddress)]
+        return any(entry.value in net for net in nets)  # type: ignore[operator]
+    names = [str(g.value) for g in nc.permitted_subtrees if isinstance(g, x509.DNSName)]
+    name = str(entry.value)
+    return any(name == d or name.endswith("." + d) for d in names)
+
+
+def _new_ca(
+    hostname: str, now: dt.datetime, sans: Sequence[x509.IPAddress | x509.DNSName]
+) -> tuple[x509.Certificate, ec.EllipticCurvePrivateKey]:
     key = ec.generate_private_key(ec.SECP256R1())
     name = x509.Name(
         [
@@ -376,6 +296,8 @@ def _new_ca(hostname: str, now: dt.datetime) -> tuple[x509.Certificate, ec.Ellip
         .not_valid_before(now - CLOCK_SKEW)
         .not_valid_after(now - CLOCK_SKEW + CA_VALIDITY)
         .add_extension(x509.BasicConstraints(ca=True, path_length=0), critical=True)
+        # a stolen or misused CA key signs for this machine's names and private addresses only
+        .add_extension(_name_constraints(sans), critical=True)
         .add_extension(
             x509.KeyUsage(
                 digital_signature=False,
@@ -466,11 +388,15 @@ def _server_reusable(
 
 
 def _load_or_create_ca(
-    ca_cert: Path, ca_key: Path, hostname: str, now: dt.datetime
+    ca_cert: Path,
+    ca_key: Path,
+    hostname: str,
+    now: dt.datetime,
+    sans: Sequence[x509.IPAddress | x509.DNSName],
 ) -> tuple[x509.Certificate, ec.EllipticCurvePrivateKey]:
     have_cert, have_key = ca_cert.exists(), ca_key.exists()
     if not have_cert and not have_key:
-        cert, key = _new_ca(hostname, now)
+        cert, key = _new_ca(hostname, now, sans)
         _write(ca_key, _key_pem(key), 0o600)
         _write(ca_cert, cert.public_bytes(serialization.Encoding.PEM), 0o644)
         return cert, key
@@ -497,7 +423,8 @@ def ensure_certificates(names: Sequence[str], directory: Path | None = None) -> 
     """Create the local CA if missing, and (re)issue the server certificate when needed.
 
     The CA (ECDSA P-256, 10-year validity) is created only when neither ``ca.crt`` nor ``ca.key``
-    exists, and is never replaced afterwards. The server certificate (ECDSA P-256, serverAuth,
+    exists, and is never replaced afterwards; it is name-constrained to `CA_NETWORKS` and to the
+    addresses and DNS names of ``names`` at that time. The server certificate (ECDSA P-256, serverAuth,
     at most 397 days) is reissued when it is missing or unreadable, not signed by the CA, does not
     match its key, its subject alternative names differ from ``names`` + ``localhost`` +
     ``127.0.0.1``, or it expires within 30 days. Otherwise the files are left untouched. Private keys
@@ -509,26 +436,31 @@ def ensure_certificates(names: Sequence[str], directory: Path | None = None) -> 
         directory: the configuration folder; files go to ``directory/tls``. Default `config_dir()`.
 
     Returns:
-        The paths, and the SANs of the server certificate.
+        The paths, the SANs of the server certificate, and the names the CA does not cover (left
+        out of the certificate).
 
     Raises:
         TLSError: a name is neither an IP address nor a valid DNS name, or the existing CA is
             half-missing, unreadable or expiring (the message says how to start over).
     """
-    sans = _wanted_sans(names)
+    wanted = _wanted_sans(names)
     folder = (config_dir() if directory is None else Path(directory)) / "tls"
     folder.mkdir(parents=True, exist_ok=True, mode=0o700)
-    files = TLSFiles(
-        ca_cert=folder / "ca.crt",
-        ca_key=folder / "ca.key",
-        cert=folder / "server.crt",
-        key=folder / "server.key",
-        names=tuple(_san_text(s) for s in sans),
-    )
     hostname = _hostname()
     with _locked(folder):
         now = _now()
-        ca, ca_key = _load_or_create_ca(files.ca_cert, files.ca_key, hostname, now)
+        ca, ca_key = _load_or_create_ca(folder / "ca.crt", folder / "ca.key", hostname, now, wanted)
+        nc = _constraints(ca)
+        sans = [s for s in wanted if _permitted(s, nc)]
+        files = TLSFiles(
+            ca_cert=folder / "ca.crt",
+            ca_key=folder / "ca.key",
+            cert=folder / "server.crt",
+            key=folder / "server.key",
+            names=tuple(_san_text(s) for s in sans),
+            uncovered=tuple(_san_text(s) for s in wanted if s not in sans),
+            constrained=nc is not None,
+        )
         if not _server_reusable(files.cert, files.key, ca, sans, now):
             cert, key = _new_server(sans, ca, ca_key, hostname, now)
             _write(files.key, _key_pem(key), 0o600)
@@ -578,7 +510,7 @@ def ssl_context(files: TLSFiles) -> ssl.SSLContext:
 
 
 def new_token() -> str:
-    """A fresh one-time pairing token.
+    """A fresh random token (a pairing code, a session secret).
 
     Returns:
         URL-safe base64 text (43 characters) of 256 random bits.
@@ -598,130 +530,9 @@ def token_matches(given: str | None, expected: str) -> bool:
     """
     if given is None or not expected:
         return False
-    return hmac.compare_digest(given.encode(), expected.encode())
-
-
-def _qr(text: str, border: int) -> Any:  # qrcode ships no type hints
-    import qrcode
-    from qrcode.constants import ERROR_CORRECT_M
-
-    if not text:
-        raise TLSError("cannot make a QR code of empty text")
-    qr = qrcode.QRCode(error_correction=ERROR_CORRECT_M, border=border)
-    qr.add_data(text)
-    qr.make(fit=True)
-    return qr
-
-
-def qr_ascii(text: str) -> str:
-    """A QR code of ``text`` drawn with half-block characters, for a terminal.
-
-    Two modules per character row; colours are inverted for the usual light-on-dark terminal. The
-    quiet zone is 2 modules, which phones and headsets scan fine against a dark background.
-
-    Args:
-        text: what to encode, e.g. the pairing URL.
-
-    Returns:
-        Lines joined by newlines, ending with a newline.
-    """
-    qr = _qr(text, border=2)
-    out = io.StringIO()
-    qr.print_ascii(out=out, invert=True)
-    return out.getvalue()
-
-
-def qr_image(text: str, scale: int = 6) -> np.ndarray:
-    """A QR code of ``text`` as an RGB image, black modules on white, 4-module quiet zone.
-
-    Args:
-        text: what to encode, e.g. the pairing URL.
-        scale: pixels per module side (>= 1).
-
-    Returns:
-        ``(H, W, 3)`` uint8 array with ``H == W == (modules + 8) * scale`` pixels.
-
-    Raises:
-        TLSError: ``scale`` < 1 or ``text`` is empty.
-    """
-    if int(scale) != scale or scale < 1:
-        raise TLSError(f"qr_image scale must be an integer >= 1 (pixels per module), got {scale!r}")
-    qr = _qr(text, border=4)
-    dark = np.asarray(qr.get_matrix(), dtype=bool)
-    gray = np.where(dark, 0, 255).astype(np.uint8)
-    gray = np.repeat(np.repeat(gray, int(scale), axis=0), int(scale), axis=1)
-    return np.ascontiguousarray(np.broadcast_to(gray[:, :, None], (*gray.shape, 3)))
-
-
-# --------------------------------------------------------------------------------------------------
-# Instructions
-
-
-def trust_instructions(url: str, ca_path: Path, port: int, http_port: int | None = None) -> str:
-    """Step-by-step text for trusting the local CA on Apple Vision Pro and opening the studio on
-    Meta Quest.
-
-    Args:
-        url: the studio URL the headset should open, e.g. ``https://192.168.1.20:8443/xr/?token=...``.
-        ca_path: the CA certificate on this machine (``TLSFiles.ca_cert``).
-        port: the HTTPS port of the studio server (it also serves the CA at ``/ca.crt``).
-        http_port: port of a plain-HTTP studio listener on this machine for the Quest's USB route
-            (``adb reverse`` + ``http://localhost``); default ``port``. Whatever listens there must
-            speak plain HTTP: the headset opens ``http://localhost:<http_port>``.
-
-    Returns:
-        Plain text, numbered steps per headset.
-    """
-    parts = urlsplit(url)
-    host = parts.hostname or "<this-computer's-IP>"
-    if ":" in host:
-        host = f"[{host}]"
-    local = http_port if http_port is not None else port
-    path = parts.path if parts.path not in ("", "/") else "/xr/"
-    local_url = urlunsplit(("http", f"localhost:{local}", path, parts.query, ""))
-    ca_url = f"https://{host}:{port}/ca.crt"
-    try:
-        fingerprint = certificate_fingerprint(ca_path)
-    except TLSError:
-        fingerprint = "(unreadable)"
-    return "\n".join(
-        [
-            "Apple Vision Pro (visionOS 2 or newer), once per CA:",
-            "  1. Get the CA certificate onto the headset. Either open in Safari",
-            f"       {ca_url}",
-            "     (Safari warns that the connection is not private, since the CA is not trusted",
-            '     yet: choose "Show Details", then "visit this website") and allow the download,',
-            "     or AirDrop this file from a Mac or iPhone:",
-            f"       {ca_path}",
-            '     The headset then says "Profile Downloaded".',
-            "  2. Settings > General > VPN & Device Management: tap the studio local CA profile,",
-            "     then Install (enter the passcode) and Install again.",
-            "  3. Settings > General > About > Certificate Trust Settings: turn on full trust for",
-            '     "studio local CA" and confirm.',
-            "  4. Open in Safari",
-            f"       {url}",
-            "     WebXR is on by default since visionOS 2 (on visionOS 1: Settings > Apps > Safari >",
-            "     Advanced > Feature Flags > WebXR Device API).",
-            "  The CA's SHA-256 fingerprint, to compare with the profile's details:",
-            f"       {fingerprint}",
-            "",
-            "Meta Quest (Quest browser):",
-            "  Not every Horizon OS version lets the Quest browser (and its WebSockets) trust a",
-            "  private CA, so use a USB cable instead: http://localhost is a secure context, and",
-            "  WebXR works there without any certificate.",
-            "  1. Turn on developer mode (Meta Horizon phone app > Devices > Headset settings >",
-            "     Developer mode), connect the headset by USB and accept",
-            '     "Allow USB debugging" inside the headset.',
-            "  2. On this computer run the studio over plain HTTP (no --lan) and forward its port:",
-            f"       studio serve --port {local}",
-            f"       adb reverse tcp:{local} tcp:{local}",
-            "  3. Open in the Quest browser",
-            f"       {local_url}",
-            "  If the headset shows Android's certificate settings (Security > Encryption &",
-            "  credentials > Install a certificate > CA certificate), you may install the CA file",
-            "  there instead and open the HTTPS address.",
-        ]
-    )
+    # as bytes: compare_digest refuses non-ASCII str, and a lone surrogate (from a URL's
+    # percent-escapes) cannot even be encoded strictly
+    return hmac.compare_digest(given.encode("utf-8", "surrogatepass"), expected.encode())
 
 
 __all__ = [
@@ -732,13 +543,8 @@ __all__ = [
     "TLSFiles",
     "certificate_fingerprint",
     "config_dir",
-    "default_names",
     "ensure_certificates",
-    "lan_addresses",
     "new_token",
-    "qr_ascii",
-    "qr_image",
     "ssl_context",
     "token_matches",
-    "trust_instructions",
 ]

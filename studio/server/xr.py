@@ -14,14 +14,15 @@ the session)::
          "pinch": number | null}}}                             # a controller's trigger, 0..1
     {"v": 1, "type": "ack", "seq": int, "proc_ms": float}    # a frame was drawn
     {"v": 1, "type": "control"}                               # take control of the robot
+    {"v": 1, "type": "ping"}                                  # still here: once a second
 
 A pose is applied whole or not at all: its seq must advance past the connection's last applied
 one, and a head or a tracked hand out of range, not a rotation, or not shaped like a hand rejects
 it (:func:`check_sample`). A hand the device lost (untracked, or joints null this frame) is no
 reason: the loop holds that hand.
 
-From the server: binary frames (the same 20-byte header as the browser feed, then one JPEG of
-left | right) and ``{"type": "status", ...}`` JSON once a second.
+From the server: binary frames (the feed's header, :data:`studio.server.wire.FEED_HEADER`, as the
+browser feed's, then one JPEG of left | right) and ``{"type": "status", ...}`` JSON once a second.
 """
 
 from __future__ import annotations
@@ -41,7 +42,7 @@ from studio.operator import HandInput, OperatorInput, check_hand, check_pose
 from studio.robot import SIDES
 from studio.server import wire
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = wire.POSE_SCHEMA
 MAX_MESSAGE_BYTES = 64 * 1024
 
 
@@ -104,6 +105,36 @@ def parse_pose(msg: dict[str, Any], stamp: float, source: str = "xr") -> Operato
     return OperatorInput(head, (hands[0], hands[1]), stamp, seq, source, engaged)
 
 
+def pose_message(inp: OperatorInput, t_ms: float = 0.0) -> dict[str, Any]:
+    """The ``pose`` message a page sends for ``inp`` (the inverse of :func:`parse_pose`): what a
+    headset emulated from Python (benchmarks, tests) puts on the wire."""
+
+    def cols(T: np.ndarray) -> list[float]:  # column-major, as WebXR's matrices are
+        return np.swapaxes(np.asarray(T), -1, -2).reshape(-1).tolist()
+
+    hands: dict[str, Any] = {}
+    for side, h in zip(SIDES, inp.hands, strict=True):
+        hands[side] = (
+            None
+            if h is None
+            else {
+                "tracked": h.tracked,
+                "joints": cols(h.joints),
+                "radii": None if h.radii is None else np.asarray(h.radii).tolist(),
+                "pinch": h.pinch,
+            }
+        )
+    return {
+        "v": SCHEMA_VERSION,
+        "type": "pose",
+        "seq": inp.seq,
+        "t": t_ms,
+        "engaged": inp.engaged,
+        "head": cols(inp.head),
+        "hands": hands,
+    }
+
+
 def check_sample(inp: OperatorInput) -> str | None:
     """Why a parsed pose can drive nothing (``head_range``, ``right_rotation``, ...), or None."""
     bad = check_pose(inp.head, "head")
@@ -120,8 +151,10 @@ def check_sample(inp: OperatorInput) -> str | None:
 class XRClientStats:
     """Counters of one headset connection."""
 
+    transport: str = "websocket"  # or "webrtc"
     connected_at: float = field(default_factory=time.time)
     poses: int = 0
+    frames: int = 0  # frames the page drew (its acknowledgements)
     rejected: Counter[str] = field(default_factory=Counter)
     hands_tracked: Counter[str] = field(default_factory=Counter)
     pose_times: deque[float] = field(default_factory=lambda: deque(maxlen=120))
@@ -141,6 +174,8 @@ class XRClientStats:
 
     def as_dict(self) -> dict[str, Any]:
         return {
+            "transport": self.transport,
+            "frames": self.frames,
             "poses": self.poses,
             "pose_hz": round(self.pose_rate(), 2),
             "rejected": dict(self.rejected),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import numpy as np
@@ -33,7 +34,8 @@ def _enter(browser, url):
     ctx = browser.new_context(viewport={"width": 1000, "height": 700})
     ctx.add_init_script(IWER.read_text() + "\n" + SETUP)
     page = ctx.new_page()
-    page.goto(url + "xr/")
+    # the websocket path: WebRTC, the page's default, has its own tests (test_rtc.py)
+    page.goto(url + "xr/?transport=ws")
     page.locator("#enter").wait_for()
     page.wait_for_function("!document.getElementById('enter').disabled", timeout=30000)
     page.click("#enter")
@@ -94,7 +96,9 @@ def test_moving_the_emulated_hands_moves_the_end_effectors(server, headset):
         # operator's right (+x in WebXR) is the robot's right (-y); up is up; forward (-z) is forward
         for axis, delta, robot_axis, sign in (("x", 0.12, 1, -1), ("y", 0.12, 2, 1), ("z", -0.12, 0, 1)):
             p0 = target(side)
-            headset.evaluate(f"window.__xr.hands.{side}.position.{axis} += {delta}")
+            for _ in range(4):  # as a hand moves: 3 cm at a time (a 12 cm teleport is a jump, held)
+                headset.evaluate(f"window.__xr.hands.{side}.position.{axis} += {delta / 4}")
+                time.sleep(0.1)
             moved = server.wait(
                 lambda side=side, p0=p0, ra=robot_axis, sg=sign: sg * (target(side)[ra] - p0[ra]) > 0.08,
                 timeout=20,
@@ -179,22 +183,16 @@ def test_outside_vr_the_page_shows_the_live_feed(server, browser):
         ctx.close()
 
 
-def _post(server, path: str, body: dict) -> dict:
-    import json
-    import urllib.request
-
-    req = urllib.request.Request(server.url + path, data=json.dumps(body).encode(), method="POST")
-    with urllib.request.urlopen(req, timeout=30) as r:
-        return json.loads(r.read())
-
-
 def test_the_status_strip_shows_connection_rates_and_recording(server, headset):
     import time
 
     import cv2
 
     headset.wait_for_function("window.studioXR.hudText.includes('ENGAGED')", timeout=20000)
-    _post(server, "api/record", {"cmd": "start"})
+    # recording from a script: it takes control (a watcher may not record), and hands it back after
+    operator = server.get("api/state")["control"]["key"]
+    me = server.take_control()
+    server.post("api/record", {"cmd": "start"}, me)
     try:
         headset.wait_for_function("window.studioXR.hudText.includes('REC')", timeout=20000)
         text = headset.evaluate("window.studioXR.hudText")
@@ -211,7 +209,8 @@ def test_the_status_strip_shows_connection_rates_and_recording(server, headset):
         lower = slice(h // 2, h)
         assert red[lower, : w // 2].sum() > 20 and red[lower, w // 2 :].sum() > 20
     finally:
-        _post(server, "api/record", {"cmd": "stop"})
+        server.post("api/record", {"cmd": "stop"}, me)
+        server.post("api/control", {"cmd": "hand_over", "to": operator}, me)
     headset.wait_for_function("window.studioXR.hudText.includes('1 episodes saved')", timeout=60000)
 
 
@@ -232,10 +231,10 @@ def test_a_dropped_socket_holds_the_robot_and_the_page_resumes_without_a_jump(se
     )
     after = server.get("api/state")
     for side in ("left", "right"):
-        jump = np.linalg.norm(
-            np.subtract(after["targets"][side]["position"], before["targets"][side]["position"])
-        )
-        assert jump < 0.01, (side, jump)
+        # the arms stayed, and the target was taken up from where the arm is (the safety model)
+        ee = np.subtract(after["end_effectors"][side]["position"], before["end_effectors"][side]["position"])
+        anchor = np.subtract(after["targets"][side]["position"], before["end_effectors"][side]["position"])
+        assert np.linalg.norm(ee) < 0.01 and np.linalg.norm(anchor) < 0.01, (side, ee, anchor)
 
 
 def test_a_pinch_closes_the_gr1_gripper(browser):

@@ -4,7 +4,7 @@
 // time: the next is sent only after this page acknowledges the last, so latency never builds up.
 (() => {
   "use strict";
-  const HEADER = 24; // magic(4) seq(u32) width(u16) height(u16) capture time(f64) pose seq(i32)
+  const FEED = window.STUDIO_WIRE.feed; // the feed header's layout (/wire.js, from studio/server/wire.py)
   const tab = sessionStorage.getItem("studio-tab") || Math.random().toString(36).slice(2);
   sessionStorage.setItem("studio-tab", tab);
 
@@ -19,7 +19,7 @@
   const stateEl = panel.querySelector("#sf-state");
   const statsEl = panel.querySelector("#sf-stats");
   let ws = null;
-  let viserClient = null;
+  let credential = null; // the server's proof that this page is its viser client (from the panel)
 
   function send(obj) {
     if (ws && ws.readyState === WebSocket.OPEN) ws.send(JSON.stringify(obj));
@@ -27,10 +27,10 @@
 
   function hello() {
     const el = document.getElementById("studio-client");
-    const id = el ? Number(el.dataset.client) : null;
-    if (id !== viserClient) {
-      viserClient = id;
-      send({ type: "hello", tab, client: id });
+    const given = el ? el.dataset.credential || null : null;
+    if (given !== credential) {
+      credential = given;
+      send({ type: "hello", tab, credential });
     }
   }
   setInterval(hello, 250);
@@ -43,7 +43,7 @@
     ws.binaryType = "arraybuffer";
     ws.onopen = () => {
       stateEl.textContent = "live";
-      viserClient = undefined; // force a hello on the new socket
+      credential = undefined; // force a hello on the new socket
       lastDrawn = -1; // a new server counts from zero
       hello();
     };
@@ -55,8 +55,8 @@
       if (typeof ev.data === "string") return;
       const t0 = performance.now();
       const view = new DataView(ev.data);
-      const seq = view.getUint32(4, true);
-      const blob = new Blob([new Uint8Array(ev.data, HEADER)], { type: "image/jpeg" });
+      const seq = view.getUint32(FEED.seq, true);
+      const blob = new Blob([new Uint8Array(ev.data, FEED.size)], { type: "image/jpeg" });
       createImageBitmap(blob).then((bmp) => {
         if (seq < lastDrawn) { // two frames may decode at once: never draw an older one last
           bmp.close();
