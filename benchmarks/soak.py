@@ -120,6 +120,7 @@ async def main() -> None:
     ap.add_argument("--warmup", type=float, default=60.0, help="seconds left out of the figures")
     ap.add_argument("--episode", type=float, default=60.0, help="seconds an episode records")
     ap.add_argument("--robot", default="h1_inspire")
+    ap.add_argument("--save-wait", type=float, default=120.0, help="seconds to wait for the last saves")
     args = ap.parse_args()
     dataset = Path(f"/tmp/soak-{os.getpid()}")
     server = start_server(
@@ -165,9 +166,10 @@ async def main() -> None:
         post(url, "api/record", {"cmd": "stop"}, credential)
         stop.set()
         sent = await hs
-        saved = server.wait(
-            lambda: (r := get(url, "api/record"))["saving"] == 0 and r, timeout=300, what="saves"
-        )["episodes"]
+        t_saves = time.perf_counter() + args.save_wait  # the saves still running get this long
+        while (rec := get(url, "api/record"))["saving"] and time.perf_counter() < t_saves:
+            await asyncio.sleep(2.0)
+        saved, pending = rec["episodes"], rec["saving"]
         warm = [s for s in samples if s["t"] >= args.warmup]
         age = np.array([a for t, a in ages if t >= t_warm]) if ages else np.zeros(1)
         out = {
@@ -188,7 +190,14 @@ async def main() -> None:
                 "p99": round(float(np.percentile(age, 99)), 1),
                 "max": round(float(age.max()), 1),
             },
-            "episodes": {"started": started, "saved": saved, "lost": started - saved},
+            "episodes": {
+                "started": started,
+                "saved": saved,
+                "still_saving": pending,
+                "lost": started - saved - pending,
+                "last_save_s": rec["last_save_s"],
+                "error": rec["error"],
+            },
             **sent,
         }
         print(json.dumps(out, indent=1))
