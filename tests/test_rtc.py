@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from studio.errors import InputError
-from studio.server.rtc import IceServer, parse_offer
+from studio.server.rtc import IceServer, Peers, _Watcher, parse_offer
 
 
 def test_ice_servers_are_stun_or_turn_urls_and_turn_carries_its_user() -> None:
@@ -44,3 +44,24 @@ def test_an_offer_is_an_sdp_with_video_and_a_data_channel() -> None:
         with pytest.raises(InputError) as e:
             parse_offer(body)
         assert str(e.value).startswith(reason + ":"), body
+
+
+def test_a_watcher_takes_acknowledgements_and_pings_and_counts_the_rest() -> None:
+    peers = Peers((), lambda: None, lambda: None)
+    w = _Watcher(peers)
+    assert peers.stats() == {"watchers": 1, "watcher_frames": 0, "watcher_rejected": {}}
+    for m in (
+        '{"type": "ack", "seq": 3}',
+        '{"type": "ping"}',
+        '{"type": "pose", "seq": 1}',
+        "{",
+        '{"type": "ack"}',
+    ):
+        w.receive(m)
+    assert w.status() is None  # nothing to tell a page that only watches
+    st = peers.stats()
+    assert st["watcher_frames"] == 1
+    assert sum(st["watcher_rejected"].values()) == 3 and "type" in st["watcher_rejected"], st
+    w.close()
+    w.close()  # a peer closes once, however many ways it ends
+    assert peers.stats()["watchers"] == 0

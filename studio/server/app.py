@@ -57,7 +57,7 @@ TOKEN_COOKIE = "studio_token"
 CREDENTIAL_HEADER = "X-Studio-Credential"
 MAX_BODY_BYTES = 4 * 1024 * 1024  # a POST body
 _INJECT = (
-    b'<link rel="stylesheet" href="/ui/overlay.css"><script src="/wire.js"></script>'
+    b'<link rel="stylesheet" href="/ui/overlay.css"><script src="/wire.js"></script><script src="/ui/feed.js"></script>'
     b'<script src="/ui/overlay.js" defer></script></head>'
 )
 # A browser that stops reading (a sleeping laptop, a dead Wi-Fi link) fills its socket's buffers;
@@ -89,6 +89,7 @@ class FeedClient:
     event: asyncio.Event = field(default_factory=asyncio.Event)
     inflight: set[int] = field(default_factory=set)
     window: int = 2
+    paused: bool = False  # the page takes the feed over WebRTC (rtc.py): no JPEGs here meanwhile
     sent_at: dict[int, float] = field(default_factory=dict)
     last_sent_seq: int = -1
     sent: int = 0
@@ -354,6 +355,7 @@ class StudioServer:
         app.router.add_get("/xr/ws", self._xr_ws)
         app.router.add_get("/api/rtc", self._rtc_config)
         app.router.add_post("/api/rtc/offer", self._rtc_offer)
+        self.rtc.add_routes(app, self._bad_request)
         if (WEB_DIR / "xr" / "index.html").exists():  # the headset page
             app.router.add_get("/xr", self._xr_redirect)
             app.router.add_get("/xr/", self._xr_index)
@@ -479,6 +481,7 @@ class StudioServer:
         st["clients"] = [c.stats() for c in self.clients.values()]
         st["xr"] = {str(k): v.as_dict() for k, v in self.xr_clients.items()}
         st["rejected"] = self.rejected.as_dict()
+        st["rtc"] = self.rtc.stats()
         st["xr_rejected"] = self.rejected.of("xr")  # the headsets', as before
         st["refused"] = self.control.refused.as_dict()  # actions the gate refused, by action
         st["viser_clients"] = len(self.viser.get_clients())
@@ -837,9 +840,15 @@ class StudioServer:
             self.set_look(c.actor, 0.0, 0.0)
         elif kind == "record":  # keyboard shortcuts on the laptop
             self.record(c.actor, parse(RecordCommand, wire.text(m, "cmd")))
+        elif kind == "feed":  # where the page takes the feed: this socket, or WebRTC's track
+            via = wire.text(m, "via")
+            if via not in ("websocket", "webrtc"):
+                raise InputError(f"via: the feed goes via 'websocket' or 'webrtc', not {via[:64]!r}")
+            c.paused = via == "webrtc"
+            c.event.set()
         else:
             raise InputError(
-                f"type: unknown message type {kind[:64]!r}; types: hello, ack, look, look_reset, record"
+                f"type: unknown message type {kind[:64]!r}; types: hello, ack, look, look_reset, record, feed"
             )
 
     def _on_ack(self, c: FeedClient, m: dict[str, Any]) -> None:
@@ -885,7 +894,7 @@ class StudioServer:
                 await c.event.wait()
                 c.event.clear()
                 f: StereoFrame | None = self.session.camera.latest()
-                if f is None or f.jpeg is None or f.seq == c.last_sent_seq:
+                if f is None or f.jpeg is None or f.seq == c.last_sent_seq or c.paused:
                     continue
                 if len(c.inflight) >= c.window:
                     c.dropped += 1 if f.seq > c.last_sent_seq + 1 else 0

@@ -9,6 +9,12 @@ come on one data channel the page opens unordered and without retransmission: a 
 worth nothing, and the next one supersedes it. The server answers on the same channel with the
 headset's status.
 
+Each frame sent is also announced on the data channel (``{"type": "frame", "pts", "stamp",
+"seq", "marker"}``): the capture time (the camera's ``perf_counter`` clock, s) of the RTP timestamp
+``pts`` (90 kHz, counted from the peer's first frame; the RTP stream adds a random origin the page
+finds by matching, see ``web/ui/rtc.js``), so a page knows how old what it draws is, as the
+websocket's frame header tells it.
+
 Signalling is one request to the studio's own server (``POST /api/rtc/offer``: the page's offer
 in, the answer out, every candidate gathered first, so there is no trickle); ``GET /api/rtc``
 tells the page the ICE servers (STUN/TURN, ``studio serve --ice-server``) to use. With none, only
@@ -17,6 +23,10 @@ tunnel) is needed, see the README.
 
 A :class:`Link` is what the server behind a peer is: the headset's identity, validation and
 control path are the websocket's (:class:`studio.server.app.StudioServer` builds both).
+The laptop UI's feed panel only watches: ``POST /api/rtc/watch`` (:meth:`Peers.add_routes`)
+answers an offer with the same track and a channel that takes acknowledgements and pings, and no
+headset, no identity, no control; its look pad and shortcuts stay on ``/ui/ws`` (reliable and in
+order, as accumulated drags need), which sends no JPEGs while the page takes the track.
 """
 
 from __future__ import annotations
@@ -33,6 +43,7 @@ from urllib.parse import unquote
 
 import av
 import numpy as np
+from aiohttp import web
 from aiortc import (
     MediaStreamTrack,
     RTCConfiguration,
@@ -45,6 +56,7 @@ from aiortc.exceptions import InvalidStateError
 
 from studio.camera import StereoFrame
 from studio.errors import InputError
+from studio.server import wire
 
 log = logging.getLogger("studio.server.rtc")
 #: The RTP clock of video (Hz).
@@ -56,7 +68,12 @@ MAX_SDP = 64 * 1024
 STATUS_S = 0.25
 #: A peer not heard from this long is gone (the page sends at least a ping a second): a closed
 #: tab sends no goodbye, and ICE's own consent checks take half a minute to notice.
-SILENT_S = 10.0
+#: A page starved of CPU (the viser page under software WebGL at load 12 on 2 cores) was seen to
+#: run no timer for over 10 s.
+SILENT_S = 20.0
+#: The longest a peer may take from the answer to its data channel (s): ICE, DTLS and SCTP take a
+#: few round trips, and on a loaded machine seconds; the page gives up sooner (web/ui/feed.js).
+CONNECT_S = 30.0
 
 
 @dataclass(frozen=True)
@@ -99,8 +116,8 @@ class Link(Protocol):
     def receive(self, text: str) -> None:
         """One message from the page (pose, ack, control): validated and applied, or counted."""
 
-    def status(self) -> dict[str, Any]:
-        """The status message the page shows."""
+    def status(self) -> dict[str, Any] | None:
+        """The status message the page shows (None: nothing to tell)."""
 
     def close(self) -> None:
         """The peer is gone: forget the headset."""
@@ -111,9 +128,14 @@ class StereoTrack(MediaStreamTrack):
 
     kind = "video"
 
-    def __init__(self, latest: Callable[[], StereoFrame | None], demand: Callable[[], None]) -> None:
+    def __init__(
+        self,
+        latest: Callable[[], StereoFrame | None],
+        demand: Callable[[], None],
+        on_frame: Callable[[int, StereoFrame], None] = lambda pts, f: None,
+    ) -> None:
         super().__init__()
-        self._latest, self._demand = latest, demand
+        self._latest, self._demand, self._on_frame = latest, demand, on_frame
         self._last_seq: int | None = None
         self._t0: float | None = None
         self._pts = -1
@@ -135,6 +157,7 @@ class StereoTrack(MediaStreamTrack):
         frame.pts = self._pts
         frame.time_base = Fraction(1, VIDEO_CLOCK)
         self.sent += 1
+        self._on_frame(self._pts, f)
         return frame
 
 
@@ -163,6 +186,9 @@ class Peers:
         self._latest, self._demand = latest, demand
         self._peers: set[RTCPeerConnection] = set()
         self._tasks: set[asyncio.Future[None]] = set()
+        self.watchers = 0  # pages watching the feed over WebRTC now (add_routes)
+        self.watcher_frames = 0  # frames they acknowledged
+        self.watcher_rejected: dict[str, int] = {}  # what they sent that was refused, by reason
 
     def config(self) -> dict[str, Any]:
         """What the page needs before its offer."""
@@ -201,14 +227,31 @@ class Peers:
         async def watch() -> None:
             while not closed:
                 await asyncio.sleep(1.0)
-                if loop.time() - heard > SILENT_S:
-                    log.warning("a WebRTC headset went silent for %.0f s; closing its peer", SILENT_S)
+                limit = SILENT_S if channels else CONNECT_S  # silence counts once its channel is open
+                if loop.time() - heard > limit:
+                    what = "went silent" if channels else "opened no data channel"
+                    log.warning("a WebRTC peer %s for %.0f s; closing it", what, limit)
                     await close()
 
         self._keep(watch())
 
+        channels: list[RTCDataChannel] = []
+
+        def on_frame(pts: int, f: StereoFrame) -> None:
+            # the capture time of the RTP timestamp `pts` (see the module's docstring)
+            msg = json.dumps(
+                {"type": "frame", "pts": pts, "stamp": f.stamp, "seq": f.seq, "marker": f.marker}
+            )
+            for channel in channels:
+                if channel.readyState == "open":
+                    with contextlib.suppress(ConnectionError, InvalidStateError):
+                        channel.send(msg)
+
         @pc.on("datachannel")
         def on_channel(channel: RTCDataChannel) -> None:
+            nonlocal heard
+            heard = loop.time()
+            channels.append(channel)
             channel.on("message", on_message)
             task = self._keep(_status(channel, link))
 
@@ -224,7 +267,7 @@ class Peers:
 
         try:
             await pc.setRemoteDescription(offer)
-            pc.addTrack(StereoTrack(self._latest, self._demand))
+            pc.addTrack(StereoTrack(self._latest, self._demand, on_frame))
             await pc.setLocalDescription(await pc.createAnswer())
         except Exception as e:  # aiortc says what it cannot take in many ways; the peer is dropped
             await close()
@@ -239,6 +282,32 @@ class Peers:
         task.add_done_callback(self._tasks.discard)
         return task
 
+    def add_routes(
+        self, app: web.Application, refuse: Callable[[web.Request, InputError], web.Response]
+    ) -> None:
+        """``POST /api/rtc/watch``: a page that only watches the feed (the laptop UI's panel).
+
+        ``refuse`` answers a bad offer (the server's 400, counted under the endpoint's path).
+        """
+
+        async def watch(request: web.Request) -> web.Response:
+            try:
+                offer = parse_offer(wire.decode(await request.read()))
+                answer = await self.answer(offer, _Watcher(self))
+            except InputError as e:
+                return refuse(request, e)
+            return web.json_response({"type": answer.type, "sdp": answer.sdp})
+
+        app.router.add_post("/api/rtc/watch", watch)
+
+    def stats(self) -> dict[str, Any]:
+        """The watchers' counts: peers now, their acknowledged frames, what they sent that was refused."""
+        return {
+            "watchers": self.watchers,
+            "watcher_frames": self.watcher_frames,
+            "watcher_rejected": self.watcher_rejected,
+        }
+
     async def close(self) -> None:
         for task in list(self._tasks):
             task.cancel()
@@ -246,10 +315,42 @@ class Peers:
         self._peers.clear()
 
 
+class _Watcher:
+    """A page that watches the feed: acknowledgements and pings on its channel, nothing else."""
+
+    def __init__(self, peers: Peers) -> None:
+        self._peers = peers
+        self._open = True
+        peers.watchers += 1
+
+    def receive(self, text: str) -> None:
+        try:
+            m = wire.decode(text)
+            kind = wire.text(m, "type")
+            if kind == "ack":
+                wire.integer(m, "seq")
+                self._peers.watcher_frames += 1
+            elif kind != "ping":
+                raise InputError(f"type: unknown message type {kind[:64]!r}; a watcher sends: ack, ping")
+        except InputError as e:
+            why = wire.reason(e)
+            self._peers.watcher_rejected[why] = self._peers.watcher_rejected.get(why, 0) + 1
+
+    def status(self) -> None:
+        return None
+
+    def close(self) -> None:
+        if self._open:
+            self._open = False
+            self._peers.watchers -= 1
+
+
 async def _status(channel: RTCDataChannel, link: Link) -> None:
     with contextlib.suppress(asyncio.CancelledError, ConnectionError, InvalidStateError):  # it closed
         while channel.readyState != "open":
             await asyncio.sleep(0.05)
         while channel.readyState == "open":
-            channel.send(json.dumps(link.status()))
+            status = link.status()
+            if status is not None:
+                channel.send(json.dumps(status))
             await asyncio.sleep(STATUS_S)

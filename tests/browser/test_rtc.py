@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from tests.browser import test_xr
-from tests.browser.conftest import ARTIFACTS, run_async
+from tests.browser.conftest import ARTIFACTS, open_page, run_async
+from tests.browser.test_ui import controller, drag, feed_box, neck, take_control
 from tests.browser.test_xr import IWER, SETUP, _each_eye_its_own_image, engage
 
 pytestmark = pytest.mark.browser
@@ -50,14 +51,16 @@ def test_the_signalling_endpoint_refuses_what_is_not_an_offer(server):
         ),
     ]
     before = len(_headsets(server))
-    for body, reason in cases:
-        status, answer = _post(server, "api/rtc/offer", body)
-        assert (status, answer["reason"]) == (400, reason), (body, answer)
-        assert answer["error"]
-    # a page on another site cannot open a peer here (the same Origin check as every POST)
-    status, answer = _post(server, "api/rtc/offer", cases[-1][0], {"Origin": "https://evil.example"})
-    assert (status, answer["reason"]) == (403, "origin")
+    for path in ("api/rtc/offer", "api/rtc/watch"):  # a headset's, a watching page's
+        for body, reason in cases:
+            status, answer = _post(server, path, body)
+            assert (status, answer["reason"]) == (400, reason), (path, body, answer)
+            assert answer["error"]
+        # a page on another site cannot open a peer here (the same Origin check as every POST)
+        status, answer = _post(server, path, cases[-1][0], {"Origin": "https://evil.example"})
+        assert (status, answer["reason"]) == (403, "origin")
     assert len(_headsets(server)) == before  # a refused offer leaves no headset behind
+    assert server.get("api/stats")["rtc"]["watchers"] == 0  # nor a watcher
 
 
 POSE = {
@@ -210,3 +213,106 @@ def test_without_webrtc_the_page_falls_back_to_the_websocket(server, browser, qu
     finally:
         ctx.close()
     server.wait(lambda: not _headsets(server), timeout=20, what="the headset to be forgotten")
+
+
+# ---- the laptop UI's feed panel (web/ui/overlay.js, sharing web/ui/feed.js with the headset page)
+
+
+def _panel_shows_each_eye(page) -> None:
+    """The feed canvas shows the left image left and the right image right: the top-left corner
+    of each half is that eye's test marker (red left, blue right; studio.camera.mark_eyes)."""
+    left, right = page.evaluate(
+        """() => {
+        const c = document.getElementById('sf-canvas'), w = c.width / 2, h = c.height;
+        const s = Math.max(4, Math.floor(Math.min(w, h) / 5)), m = 4; // the marker, inset by m
+        const mean = (x0) => {
+            const d = c.getContext('2d').getImageData(x0 + m, m, s - 2 * m, s - 2 * m).data;
+            const rgb = [0, 0, 0];
+            for (let i = 0; i < d.length; i += 4) for (let k = 0; k < 3; k++) rgb[k] += d[i + k];
+            return rgb.map((v) => v / (d.length / 4));
+        };
+        return [mean(0), mean(w)];
+    }"""
+    )
+    assert left[0] > 170 and left[1] < 80 and left[2] < 80, left  # red
+    assert right[2] > 170 and right[0] < 80 and right[1] < 80, right  # blue
+
+
+def _ages_ms(page) -> np.ndarray:
+    """Capture to draw (ms) of every frame the page logged (same machine: one monotonic clock)."""
+    offset = time.time() - time.monotonic()
+    log = np.array(page.evaluate("StudioFeed.log"), dtype=float).reshape(-1, 2)
+    return log[:, 0] - (log[:, 1] + offset) * 1e3
+
+
+def _ui_client(server, page) -> dict:
+    tab = page.evaluate("sessionStorage.getItem('studio-tab')")
+    return next(c for c in server.get("api/stats")["clients"] if c["tab"] == tab)
+
+
+def test_the_ui_feed_panel_draws_the_video_track_and_its_socket_sends_no_frames(server, browser):
+    before = server.get("api/stats")["rtc"]
+    ctx, page = open_page(browser, server.url)
+    try:
+        page.wait_for_function("window.studioFeed.transport === 'webrtc'", timeout=60000)
+        page.wait_for_function("window.studioFeed.drawn > 8", timeout=120000)  # slow on a loaded machine
+        page.wait_for_function(
+            "document.getElementById('sf-state').textContent === 'live (webrtc)'", timeout=60000
+        )
+        rtc = server.wait(
+            lambda: (r := server.get("api/stats")["rtc"])["watchers"] == before["watchers"] + 1 and r,
+            what="one watcher",
+        )
+        assert rtc["watcher_frames"] > before["watcher_frames"] + 2 and rtc["watcher_rejected"] == {}, rtc
+        assert _headsets(server) == []  # a watcher is no headset: no identity, no control
+        sent = _ui_client(server, page)["sent"]
+        drawn = page.evaluate("window.studioFeed.drawn")
+        page.wait_for_function(f"window.studioFeed.drawn > {drawn + 3}", timeout=60000)
+        assert _ui_client(server, page)["sent"] == sent  # the socket keeps quiet while the track is live
+        assert page.evaluate("window.studioFeed.rxBytes") == 0
+        _panel_shows_each_eye(page)
+        # every frame's capture time is known (the RTP origin found) and plausible
+        ages = _ages_ms(page)
+        # a wrong RTP origin is hours off; a page starved of CPU draws frames seconds old (load 12 on 2 cores)
+        assert len(ages) > 3 and 0 < np.median(ages) < 60_000, ages
+        # drag-to-look still works: the socket carries it
+        take_control(page)
+        server.wait(lambda: controller(server) is not None, what="control")
+        box, yaw = feed_box(page), neck(server)["neck_yaw_joint"]
+        drag(page, box["x"] + box["width"] * 0.3, box["y"] + box["height"] * 0.5, box["width"] * 0.25, 0)
+        server.wait(lambda: neck(server)["neck_yaw_joint"] < yaw - 0.05, what="neck yaw to turn right")
+    finally:
+        ctx.close()
+    server.wait(
+        lambda: server.get("api/stats")["rtc"]["watchers"] == before["watchers"], what="the watcher to go"
+    )
+
+
+@pytest.mark.parametrize(
+    ("query", "init"),
+    [("?transport=ws", ""), ("", "delete window.RTCPeerConnection;")],
+    ids=["forced", "no-webrtc"],
+)
+def test_without_webrtc_the_ui_feed_panel_draws_the_websocket_feed(server, browser, query, init):
+    ctx = browser.new_context(viewport={"width": 1280, "height": 800})
+    if init:
+        ctx.add_init_script(init)
+    page = ctx.new_page()
+    try:
+        page.goto(server.url + query)
+        page.wait_for_function(
+            "window.studioFeed && window.studioFeed.transport === 'websocket'", timeout=60000
+        )
+        page.wait_for_function("window.studioFeed.drawn > 8", timeout=120000)  # slow on a loaded machine
+        assert page.evaluate("window.studioFeed.rtc") is None
+        assert page.evaluate("window.studioFeed.rxBytes") > 0
+        page.wait_for_function(
+            "document.getElementById('sf-state').textContent === 'live (websocket)'", timeout=60000
+        )
+        assert server.get("api/stats")["rtc"]["watchers"] == 0
+        _panel_shows_each_eye(page)
+        ages = _ages_ms(page)
+        # a wrong RTP origin is hours off; a page starved of CPU draws frames seconds old (load 12 on 2 cores)
+        assert len(ages) > 3 and 0 < np.median(ages) < 60_000, ages
+    finally:
+        ctx.close()

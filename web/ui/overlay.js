@@ -1,10 +1,15 @@
 // studio overlay for the viser page (injected by the front server).
 // Shows the robot's stereo feed (left | right) and turns drags on it (mouse or touch) into neck
-// motion: drag right to look right, drag down to look down. Frames arrive on /ui/ws, one at a
-// time: the next is sent only after this page acknowledges the last, so latency never builds up.
+// motion: drag right to look right, drag down to look down. The feed comes over WebRTC where the
+// browser has it (a video track, as the headset page takes it: web/ui/feed.js, POST
+// /api/rtc/watch), else on /ui/ws, one frame at a time: the next is sent only after this page
+// acknowledges the last, so latency never builds up. ?transport=ws forces the websocket; two failed
+// negotiations in a row fall back to it. The look pad, the shortcuts and the hello stay on /ui/ws
+// either way (reliable and in order); while the track is live the socket sends no frames.
 (() => {
   "use strict";
   const FEED = window.STUDIO_WIRE.feed; // the feed header's layout (/wire.js, from studio/server/wire.py)
+  const RTC_TRIES = 2; // failed WebRTC connections in a row before the websocket keeps the feed
   const tab = sessionStorage.getItem("studio-tab") || Math.random().toString(36).slice(2);
   sessionStorage.setItem("studio-tab", tab);
 
@@ -20,10 +25,74 @@
   const statsEl = panel.querySelector("#sf-stats");
   let ws = null;
   let credential = null; // the server's proof that this page is its viser client (from the panel)
+  // what the tests and benchmarks read: the feed's transport, frames drawn, bytes received (websocket)
+  const feedState = window.studioFeed = { transport: null, drawn: 0, rxBytes: 0, rtc: null, rtcFailures: 0 };
 
   function send(obj) {
     if (ws && ws.readyState === WebSocket.OPEN) ws.send(JSON.stringify(obj));
   }
+  function via() { return feedState.rtc && feedState.rtc.channel ? "webrtc" : "websocket"; }
+  function showState() {
+    stateEl.textContent = ws && ws.readyState === WebSocket.OPEN ? `live (${via()})` : "reconnecting";
+  }
+
+  let frames = 0, lastFps = performance.now(); // frames drawn since lastFps, for the rate line
+  function counted() {
+    feedState.drawn += 1;
+    frames += 1;
+    const now = performance.now();
+    if (now - lastFps > 1000) {
+      const fps = (frames * 1000) / (now - lastFps);
+      frames = 0;
+      lastFps = now;
+      statsEl.textContent = `${fps.toFixed(1)} fps`;
+    }
+  }
+  function fit(w, h) {
+    if (canvas.width !== w || canvas.height !== h) {
+      canvas.width = w;
+      canvas.height = h;
+    }
+  }
+
+  // ---- WebRTC: the video track, drawn once per new frame ---------------------------------------
+  function connectRtc() {
+    if (!StudioFeed.wanted(feedState.rtcFailures, RTC_TRIES)) return;
+    const feed = feedState.rtc = new StudioFeed.Feed("/api/rtc/watch", () => {});
+    feed.open().then(() => {
+      feedState.rtcFailures = 0;
+      feedState.transport = "webrtc";
+      send({ type: "feed", via: "webrtc" });
+      showState();
+      feed.onLost(() => dropRtc(1000));
+    }, (e) => {
+      feedState.rtcFailures += 1;
+      console.warn(`studio: WebRTC failed (${e}); ${feedState.rtcFailures < RTC_TRIES ? "trying again" : "using the websocket"}`);
+      dropRtc(500);
+    });
+  }
+  function dropRtc(retryMs) {
+    if (feedState.rtc) feedState.rtc.close();
+    feedState.rtc = null;
+    feedState.transport = "websocket";
+    send({ type: "feed", via: "websocket" });
+    showState();
+    setTimeout(connectRtc, retryMs);
+  }
+  function drawVideo() {
+    const feed = feedState.rtc;
+    const f = feed && feed.channel ? feed.take() : null;
+    if (f) {
+      const t0 = performance.now();
+      fit(feed.video.videoWidth, feed.video.videoHeight);
+      ctx.drawImage(feed.video, 0, 0);
+      StudioFeed.drawn(f.stamp);
+      feed.send({ type: "ack", seq: f.seq, proc_ms: performance.now() - t0 });
+      counted();
+    }
+    requestAnimationFrame(drawVideo);
+  }
+  addEventListener("pagehide", () => { if (feedState.rtc) feedState.rtc.close(); });
 
   function hello() {
     const el = document.getElementById("studio-client");
@@ -35,20 +104,22 @@
   }
   setInterval(hello, 250);
 
+  // ---- the websocket: control always, the feed unless the track is live ------------------------
   let lastDrawn = -1;
-  let frames = 0, lastFps = performance.now(); // frames drawn since lastFps, for the rate line
   function connect() {
     const proto = location.protocol === "https:" ? "wss" : "ws";
     ws = new WebSocket(`${proto}://${location.host}/ui/ws`);
     ws.binaryType = "arraybuffer";
     ws.onopen = () => {
-      stateEl.textContent = "live";
       credential = undefined; // force a hello on the new socket
       lastDrawn = -1; // a new server counts from zero
       hello();
+      if (via() === "webrtc") send({ type: "feed", via: "webrtc" });
+      else feedState.transport = "websocket";
+      showState();
     };
     ws.onclose = () => {
-      stateEl.textContent = "reconnecting";
+      showState();
       setTimeout(connect, 1000);
     };
     ws.onmessage = (ev) => {
@@ -56,6 +127,9 @@
       const t0 = performance.now();
       const view = new DataView(ev.data);
       const seq = view.getUint32(FEED.seq, true);
+      if (via() === "webrtc") return send({ type: "ack", seq, proc_ms: 0 }); // sent before the switch
+      feedState.rxBytes += ev.data.byteLength;
+      const capture = view.getFloat64(FEED.capture, true);
       const blob = new Blob([new Uint8Array(ev.data, FEED.size)], { type: "image/jpeg" });
       createImageBitmap(blob).then((bmp) => {
         if (seq < lastDrawn) { // two frames may decode at once: never draw an older one last
@@ -64,21 +138,12 @@
           return;
         }
         lastDrawn = seq;
-        if (canvas.width !== bmp.width || canvas.height !== bmp.height) {
-          canvas.width = bmp.width;
-          canvas.height = bmp.height;
-        }
+        fit(bmp.width, bmp.height);
         ctx.drawImage(bmp, 0, 0);
         bmp.close();
+        StudioFeed.drawn(capture);
         send({ type: "ack", seq, proc_ms: performance.now() - t0 });
-        frames += 1;
-        const now = performance.now();
-        if (now - lastFps > 1000) {
-          const fps = (frames * 1000) / (now - lastFps);
-          frames = 0;
-          lastFps = now;
-          statsEl.textContent = `${fps.toFixed(1)} fps`;
-        }
+        counted();
       }, () => {
         send({ type: "ack", seq, proc_ms: performance.now() - t0 });
       });
@@ -139,6 +204,8 @@
   function mount() {
     document.body.appendChild(panel);
     connect();
+    connectRtc();
+    requestAnimationFrame(drawVideo);
   }
   if (document.readyState === "loading") document.addEventListener("DOMContentLoaded", mount);
   else mount();

@@ -2,7 +2,8 @@
 // Plain WebGL2, no build step. Each eye draws one head-locked quad with its half of the newest
 // frame (left | right); one texture is reused.
 // Two transports: WebRTC (the feed as a video track, poses and acknowledgements on an unordered
-// data channel without retransmission; studio/server/rtc.py) where the browser has it, else the
+// data channel without retransmission; studio/server/rtc.py, negotiated by web/ui/feed.js, which
+// the laptop UI's feed panel shares) where the browser has it, else the
 // websocket /xr/ws (JPEG frames, only the newest decoded, each drawn frame acknowledged and the
 // next sent only then). ?transport=ws forces the websocket; a failed negotiation falls back to it.
 const WIRE = window.STUDIO_WIRE; // the server's formats (/wire.js, from studio/server/wire.py)
@@ -10,7 +11,6 @@ const SCHEMA = WIRE.schema, FEED = WIRE.feed, JOINTS = WIRE.joints;
 const QUAD_DISTANCE = 1.5; // metres in front of each eye
 const ENGAGE_PINCH = 0.025, ENGAGE_HOLD_MS = 600; // both hands pinched this close, this long
 const HUD_W = 1024, HUD_H = 160; // the status strip under the feed (canvas pixels)
-const RTC_OPEN_MS = 10000; // a data channel not open this long after the answer: give up on WebRTC
 const RTC_TRIES = 2; // failed WebRTC connections in a row before the websocket takes over
 
 const enterBtn = document.getElementById("enter");
@@ -21,15 +21,13 @@ const gl = canvas.getContext("webgl2", { xrCompatible: true, antialias: false })
 const state = window.studioXR = { engaged: false, pinchSince: null, toggled: false, ws: null, seq: 0, sentAt: new Map(), poseHz: 0, frameHz: 0, controls: false,
   controller: null, held: [], frames: 0, poses: 0, lastRate: performance.now(), pendingFrame: null, decoding: false,
   recording: null, latencyMs: null, hudText: "", previewed: 0,
-  transport: null, channel: null, pc: null, rtcFailures: 0, decoded: 0, drawn: 0 };
+  transport: null, channel: null, pc: null, rtc: null, rtcFailures: 0, decoded: 0, drawn: 0, rxBytes: 0 };
 
 // ---- transports ------------------------------------------------------------------------------
 function onStatus(m) {
   if (m.type === "status") Object.assign(state, { controls: m.controls, controller: m.controller, held: m.held, recording: m.recording || null, fov: m.fov }), updateHud();
 }
-function rtcWanted() {
-  return typeof window.RTCPeerConnection === "function" && new URLSearchParams(location.search).get("transport") !== "ws" && state.rtcFailures < RTC_TRIES;
-}
+function rtcWanted() { return StudioFeed.wanted(state.rtcFailures, RTC_TRIES); }
 function connect() {
   if (!rtcWanted()) return connectWs();
   connectRtc().catch((e) => {
@@ -45,6 +43,7 @@ function connectWs() {
   ws.binaryType = "arraybuffer";
   ws.onmessage = (ev) => {
     if (typeof ev.data === "string") return onStatus(JSON.parse(ev.data));
+    state.rxBytes += ev.data.byteLength;
     state.pendingFrame = ev.data; // keep only the newest
     decodeNewest();
   };
@@ -52,65 +51,43 @@ function connectWs() {
   ws.onopen = () => { state.ws = ws; state.transport = "websocket"; };
 }
 async function connectRtc() {
-  const cfg = await (await fetch("/api/rtc")).json();
-  const pc = state.pc = new RTCPeerConnection({ iceServers: cfg.ice_servers });
-  pc.addTransceiver("video", { direction: "recvonly" });
-  const channel = pc.createDataChannel("studio", { ordered: false, maxRetransmits: 0 }); // a late pose is worth nothing
-  pc.ontrack = (ev) => { video.srcObject = new MediaStream([ev.track]); video.play().catch(() => {}); };
-  await pc.setLocalDescription(await pc.createOffer());
-  await new Promise((done) => { // every candidate in the offer: the server does not trickle
-    if (pc.iceGatheringState === "complete") return done();
-    pc.addEventListener("icegatheringstatechange", () => pc.iceGatheringState === "complete" && done());
-    setTimeout(done, 3000);
-  });
-  const r = await fetch("/api/rtc/offer", { method: "POST", headers: { "Content-Type": "application/json" },
-    body: JSON.stringify({ type: "offer", sdp: pc.localDescription.sdp }) });
-  const answer = await r.json();
-  if (!r.ok) throw new Error(`the server refused the offer: ${answer.error}`);
-  await pc.setRemoteDescription({ type: "answer", sdp: answer.sdp });
-  await new Promise((open, fail) => {
-    channel.onopen = open;
-    setTimeout(() => fail(new Error("the data channel did not open")), RTC_OPEN_MS);
-  });
-  channel.onmessage = (ev) => onStatus(JSON.parse(ev.data));
-  Object.assign(state, { channel, transport: "webrtc", rtcFailures: 0 });
-  const lost = () => { if (state.pc === pc) { dropRtc(); setTimeout(connect, 1000); } };
-  channel.onclose = lost;
-  pc.onconnectionstatechange = () => ["failed", "closed"].includes(pc.connectionState) && lost();
+  const feed = state.rtc = new StudioFeed.Feed("/api/rtc/offer", onStatus); // the shared part: web/ui/feed.js
+  await feed.open();
+  Object.assign(state, { channel: feed.channel, pc: feed.pc, transport: "webrtc", rtcFailures: 0 });
+  feed.onLost(() => { if (state.rtc === feed) { dropRtc(); setTimeout(connect, 1000); } });
 }
 function dropRtc() {
-  if (state.pc) state.pc.close();
-  Object.assign(state, { pc: null, channel: null, transport: null });
+  if (state.rtc) state.rtc.close();
+  Object.assign(state, { rtc: null, pc: null, channel: null, transport: null });
 }
 // a reload or a closed tab says goodbye (the peer's channel closes at once on the server)
-addEventListener("pagehide", () => { if (state.pc) state.pc.close(); });
+addEventListener("pagehide", () => { if (state.rtc) state.rtc.close(); });
 function connected() { return state.ws !== null || state.channel !== null; }
 function send(obj) {
-  if (state.channel && state.channel.readyState === "open") state.channel.send(JSON.stringify(obj));
+  if (state.rtc && state.channel && state.channel.readyState === "open") state.rtc.send(obj);
   else if (state.ws && state.ws.readyState === WebSocket.OPEN) state.ws.send(JSON.stringify(obj));
 }
 
 // ---- the video track -------------------------------------------------------------------------
 // Each frame the video decoded is uploaded once, when the page next draws (an XR frame, or the
 // preview outside VR), and acknowledged; the track needs no pacing from here.
-const video = Object.assign(document.createElement("video"), { muted: true, playsInline: true, autoplay: true });
-video.style.cssText = "position:absolute;width:1px;height:1px;opacity:0;pointer-events:none";
-document.body.appendChild(video);
-let videoShown = -1;
 function uploadVideo() {
-  if (!state.channel || video.readyState < 2 || !video.videoWidth) return false;
-  const decoded = video.getVideoPlaybackQuality().totalVideoFrames;
-  state.decoded = decoded;
-  if (decoded === videoShown) return false;
-  videoShown = decoded;
+  const feed = state.rtc;
+  const f = feed && feed.take();
+  if (!f) return false;
+  state.decoded = feed.shown;
   const t0 = performance.now();
   gl.bindTexture(gl.TEXTURE_2D, tex);
-  gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA, gl.RGBA, gl.UNSIGNED_BYTE, video);
+  gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA, gl.RGBA, gl.UNSIGNED_BYTE, feed.video);
   texReady = true;
-  texInfo = { w: video.videoWidth / 2, h: video.videoHeight };
+  texInfo = { w: feed.video.videoWidth / 2, h: feed.video.videoHeight };
   state.frames += 1;
   state.drawn += 1;
-  send({ v: SCHEMA, type: "ack", seq: decoded, proc_ms: performance.now() - t0 });
+  StudioFeed.drawn(f.stamp);
+  const ack = { v: SCHEMA, type: "ack", seq: f.seq, proc_ms: performance.now() - t0 };
+  const sent = state.sentAt.get(f.marker);
+  if (sent !== undefined) ack.pose_to_photon_ms = state.latencyMs = performance.now() - sent;
+  send(ack);
   return true;
 }
 function previewVideo() {
@@ -128,7 +105,7 @@ function decodeNewest() {
   const t0 = performance.now();
   const view = new DataView(buf);
   const seq = view.getUint32(FEED.seq, true), eyeW = view.getUint16(FEED.width, true), eyeH = view.getUint16(FEED.height, true);
-  const poseSeq = view.getInt32(FEED.pose_seq, true);
+  const poseSeq = view.getInt32(FEED.pose_seq, true), capture = view.getFloat64(FEED.capture, true);
   createImageBitmap(new Blob([new Uint8Array(buf, FEED.size)], { type: "image/jpeg" })).then((bmp) => {
     gl.bindTexture(gl.TEXTURE_2D, tex);
     gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA, gl.RGBA, gl.UNSIGNED_BYTE, bmp);
@@ -139,6 +116,7 @@ function decodeNewest() {
     state.decoding = false;
     state.frames += 1;
     state.drawn += 1;
+    StudioFeed.drawn(capture);
     const sent = state.sentAt.get(poseSeq);
     const ack = { v: SCHEMA, type: "ack", seq, proc_ms: performance.now() - t0 };
     if (sent !== undefined) ack.pose_to_photon_ms = state.latencyMs = performance.now() - sent;
