@@ -29,7 +29,10 @@ it; the same machine, so one monotonic clock):
 - ``fps``: frames drawn per second by the page;
 - ``p95_ms``: capture-to-draw latency p95 over the whole window; ``p95_10s_ms`` and
   ``p95_end_ms``: over the 10 s ending at 10 s and the 10 s ending at the end (flatness);
-- ``mbit_s``: the feed's bitrate as the page received it (RTP bytes, or websocket messages).
+- ``mbit_s``: the feed's bitrate as the page received it (RTP bytes, or websocket messages);
+- ``drawn_per_rendered``: frames drawn over frames the studio's camera rendered meanwhile (on two
+  shared cores the camera, not the link, often sets the pace; this is the transport's share);
+- ``poses_arrived``: poses the studio received over those the page sent.
 
 Targets, per link against the same transport on loopback: fps >= 90 % of loopback's, p95 <=
 loopback's + the round trip + 100 ms, p95 at the end <= 1.2 x p95 at 10 s. Prints a Markdown table
@@ -271,6 +274,9 @@ def _client(url: str, seconds: float, out: Path) -> None:
                     "async () => window.studioXR.rtc ? await window.studioXR.rtc.bytes() : window.studioXR.rxBytes"
                 ),
                 "transport": page.evaluate("window.studioXR.transport"),
+                "rendered": page.evaluate(
+                    "async () => (await (await fetch('/api/stats')).json()).frames_rendered"
+                ),
             }
 
         s0 = sample()
@@ -278,6 +284,7 @@ def _client(url: str, seconds: float, out: Path) -> None:
         s1 = sample()
         log = np.array(page.evaluate("StudioFeed.log"), dtype=float).reshape(-1, 2)
         stats = page.evaluate("async () => (await fetch('/api/stats')).json()")
+        held = page.evaluate("window.studioXR.posesHeld")
         browser.close()
     t0_ms, t1_ms = s0["t"] * 1e3, s1["t"] * 1e3
     window = log[(log[:, 0] >= t0_ms) & (log[:, 0] <= t1_ms)]
@@ -288,19 +295,29 @@ def _client(url: str, seconds: float, out: Path) -> None:
         return round(float(np.percentile(sel, 95)), 1) if len(sel) else None
 
     dt = s1["t"] - s0["t"]
+    headsets = list(stats.get("xr", {}).values())
+    rendered_hz = (s1["rendered"] - s0["rendered"]) / dt
     result = {
         "transport": s1["transport"],
         "transport_at_start": s0["transport"],
         "seconds": round(dt, 1),
         "fps": round((s1["drawn"] - s0["drawn"]) / dt, 2),
+        "rendered_hz": round(rendered_hz, 2),  # what the studio's camera made meanwhile
+        "drawn_per_rendered": round((s1["drawn"] - s0["drawn"]) / dt / rendered_hz, 3)
+        if rendered_hz
+        else None,
         "frames_timed": len(age),
         "p50_ms": round(float(np.median(age)), 1) if len(age) else None,
         "p95_ms": p95(t0_ms, t1_ms),
         "p95_10s_ms": p95(t0_ms, t0_ms + 10e3),
         "p95_end_ms": p95(t1_ms - 10e3, t1_ms),
         "mbit_s": round((s1["bytes"] - s0["bytes"]) * 8 / dt / 1e6, 3),
-        "render_hz": stats.get("render_hz"),
-        "headsets": list(stats.get("xr", {}).values()),
+        "headsets": headsets,
+        # poses the studio received of those the page sent (its last sequence number)
+        "poses_arrived": round(headsets[0]["poses"] / headsets[0]["last_seq"], 3)
+        if len(headsets) == 1 and headsets[0]["last_seq"]
+        else None,
+        "poses_held": held,  # not sent: the data channel still queued the one before
         "page_errors": errors[:20],
     }
     out.write_text(json.dumps(result))
@@ -386,15 +403,17 @@ def _table(rows: list[dict]) -> str:
         return "–" if x is None else ("met" if x else "**missed**")
 
     lines = [
-        "| link | transport | frames drawn/s | p50 ms | p95 ms | p95 first 10 s | p95 last 10 s | Mbit/s "
-        "| fps >= 90 % of loopback | p95 <= loopback + RTT + 100 ms | p95 flat (<= 1.2x) |",
-        "|" + "---|" * 11,
+        "| link | transport | frames drawn/s | drawn / rendered | p50 ms | p95 ms | p95 first 10 s "
+        "| p95 last 10 s | Mbit/s | poses arrived | fps >= 90 % of loopback | p95 <= loopback + RTT + 100 ms "
+        "| p95 flat (<= 1.2x) |",
+        "|" + "---|" * 13,
     ]
     for r in rows:
         v = r.get("verdict")
         lines.append(
-            f"| {r['link']} | {r['transport']} | {r['fps']} | {r['p50_ms']} | {r['p95_ms']} | {r['p95_10s_ms']} "
-            f"| {r['p95_end_ms']} | {r['mbit_s']} | {ok(v['fps']) if v else 'reference'} "
+            f"| {r['link']} | {r['transport']} | {r['fps']} | {r['drawn_per_rendered']} | {r['p50_ms']} "
+            f"| {r['p95_ms']} | {r['p95_10s_ms']} | {r['p95_end_ms']} | {r['mbit_s']} | {r['poses_arrived']} "
+            f"| {ok(v['fps']) if v else 'reference'} "
             f"| {ok(v['latency']) if v else 'reference'} | {ok(_flat(r))} |"
         )
     return "\n".join(lines)
@@ -425,6 +444,8 @@ def main() -> None:
         if shutil.which(tool) is None:
             sys.exit(f"wan.py needs `{tool}` (iproute2)")
 
+    # a SIGTERM ends the run as Ctrl-C does: through the finally below, which removes the namespaces
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     ns_s, ns_c = f"studio-wan-s-{os.getpid()}", f"studio-wan-c-{os.getpid()}"
     made: list[str] = []
     procs: list[subprocess.Popen] = []

@@ -4,6 +4,7 @@ headset page (IWER) over WebRTC and over its websocket fallback, against a real 
 from __future__ import annotations
 
 import asyncio
+import itertools
 import json
 import time
 import urllib.error
@@ -82,7 +83,13 @@ async def _python_peer(url: str, messages: list[dict]) -> tuple[dict, tuple[int,
         channel = pc.createDataChannel("studio", ordered=False, maxRetransmits=0)
         opened, statuses = asyncio.Event(), []
         channel.on("open", opened.set)
-        channel.on("message", lambda m: statuses.append(json.loads(m)))
+        announced: list[dict] = []  # the frames the track carries, each with its capture time
+
+        def on_message(m: str) -> None:
+            msg = json.loads(m)
+            (announced if msg["type"] == "frame" else statuses).append(msg)
+
+        channel.on("message", on_message)
         tracks: asyncio.Queue = asyncio.Queue()
         pc.on("track", tracks.put_nowait)
         await pc.setLocalDescription(await pc.createOffer())
@@ -104,6 +111,12 @@ async def _python_peer(url: str, messages: list[dict]) -> tuple[dict, tuple[int,
         while not statuses and time.time() < t_end:
             await asyncio.sleep(0.1)
         await asyncio.sleep(0.5)
+        assert announced and all(set(a) == {"type", "pts", "stamp", "seq", "marker"} for a in announced)
+        # the RTP timestamps count from the first frame and grow with the camera's frames (the
+        # channel is unordered: in order of the camera's seq)
+        by_seq = sorted(announced, key=lambda a: a["seq"])
+        assert by_seq[0]["pts"] >= 0
+        assert all(b["pts"] > a["pts"] and b["stamp"] > a["stamp"] for a, b in itertools.pairwise(by_seq))
         return statuses[-1], (frame.width, frame.height)
     finally:
         await pc.close()
@@ -245,6 +258,10 @@ def _ages_ms(page) -> np.ndarray:
     return log[:, 0] - (log[:, 1] + offset) * 1e3
 
 
+def via_webrtc(page) -> bool:
+    return page.evaluate("window.studioFeed.transport === 'webrtc'")
+
+
 def _ui_client(server, page) -> dict:
     tab = page.evaluate("sessionStorage.getItem('studio-tab')")
     return next(c for c in server.get("api/stats")["clients"] if c["tab"] == tab)
@@ -259,17 +276,24 @@ def test_the_ui_feed_panel_draws_the_video_track_and_its_socket_sends_no_frames(
         page.wait_for_function(
             "document.getElementById('sf-state').textContent === 'live (webrtc)'", timeout=60000
         )
+        # this page's peer (and, on a starved machine, an attempt it gave up on that the server
+        # still counts until the peer's silence ends it: rtc.SILENT_S)
         rtc = server.wait(
-            lambda: (r := server.get("api/stats")["rtc"])["watchers"] == before["watchers"] + 1 and r,
-            what="one watcher",
+            lambda: (r := server.get("api/stats")["rtc"])["watchers"] >= before["watchers"] + 1 and r,
+            what="a watcher",
         )
         assert rtc["watcher_frames"] > before["watcher_frames"] + 2 and rtc["watcher_rejected"] == {}, rtc
         assert _headsets(server) == []  # a watcher is no headset: no identity, no control
-        sent = _ui_client(server, page)["sent"]
-        drawn = page.evaluate("window.studioFeed.drawn")
-        page.wait_for_function(f"window.studioFeed.drawn > {drawn + 3}", timeout=60000)
-        assert _ui_client(server, page)["sent"] == sent  # the socket keeps quiet while the track is live
-        assert page.evaluate("window.studioFeed.rxBytes") == 0
+        for _ in range(3):  # the socket keeps quiet while the track is live
+            sessions = page.evaluate("window.studioFeed.rtcSessions")
+            sent = _ui_client(server, page)["sent"]
+            drawn = page.evaluate("window.studioFeed.drawn")
+            page.wait_for_function(f"window.studioFeed.drawn > {drawn + 3}", timeout=60000)
+            if page.evaluate("window.studioFeed.rtcSessions") == sessions and via_webrtc(page):
+                break  # the same peer all along (on a starved machine a peer may be lost and renewed)
+        else:
+            pytest.fail("the WebRTC peer never lasted three frames")
+        assert _ui_client(server, page)["sent"] == sent
         _panel_shows_each_eye(page)
         # every frame's capture time is known (the RTP origin found) and plausible
         ages = _ages_ms(page)
@@ -284,7 +308,9 @@ def test_the_ui_feed_panel_draws_the_video_track_and_its_socket_sends_no_frames(
     finally:
         ctx.close()
     server.wait(
-        lambda: server.get("api/stats")["rtc"]["watchers"] == before["watchers"], what="the watcher to go"
+        lambda: server.get("api/stats")["rtc"]["watchers"] == before["watchers"],
+        timeout=60,
+        what="the watcher to go",
     )
 
 

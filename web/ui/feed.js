@@ -86,7 +86,7 @@
       this.channel = null;
       this.clock = new FrameClock();
       this.rtp = null; // the RTP timestamp of the frame the video shows now (null: not known)
-      this.taken = null; // what take() last returned
+      this.takenRtp = null; // the RTP timestamp take() last saw
       this.shown = -1;
       this.video = Object.assign(document.createElement("video"), { muted: true, playsInline: true, autoplay: true });
       // in the page (a video not laid out decodes nothing) but not seen
@@ -159,7 +159,12 @@
       const decoded = v.getVideoPlaybackQuality().totalVideoFrames;
       if (decoded === this.shown) return null;
       this.shown = decoded;
-      const m = this.rtp === null ? null : this.clock.frame(this.rtp);
+      // the frame the video shows is the one its last video-frame callback named, unless a newer
+      // one was decoded since without a callback yet: then which frame it is is not known (and
+      // the older frame's capture time must not be logged for it a second time)
+      const fresh = this.rtp !== null && this.rtp !== this.takenRtp;
+      this.takenRtp = this.rtp;
+      const m = fresh ? this.clock.frame(this.rtp) : null;
       return { seq: m ? m.seq : decoded, stamp: m ? m.stamp : null, marker: m ? m.marker : -1 };
     }
 

@@ -26,7 +26,7 @@
   let ws = null;
   let credential = null; // the server's proof that this page is its viser client (from the panel)
   // what the tests and benchmarks read: the feed's transport, frames drawn, bytes received (websocket)
-  const feedState = window.studioFeed = { transport: null, drawn: 0, rxBytes: 0, rtc: null, rtcFailures: 0 };
+  const feedState = window.studioFeed = { transport: null, drawn: 0, rxBytes: 0, rtc: null, rtcFailures: 0, rtcSessions: 0 };
 
   function send(obj) {
     if (ws && ws.readyState === WebSocket.OPEN) ws.send(JSON.stringify(obj));
@@ -61,10 +61,14 @@
     const feed = feedState.rtc = new StudioFeed.Feed("/api/rtc/watch", () => {});
     feed.open().then(() => {
       feedState.rtcFailures = 0;
+      feedState.rtcSessions += 1;
       feedState.transport = "webrtc";
       send({ type: "feed", via: "webrtc" });
       showState();
-      feed.onLost(() => dropRtc(1000));
+      feed.onLost(() => {
+        console.warn("studio: the WebRTC feed was lost; the websocket carries it until it is back");
+        dropRtc(1000);
+      });
     }, (e) => {
       feedState.rtcFailures += 1;
       console.warn(`studio: WebRTC failed (${e}); ${feedState.rtcFailures < RTC_TRIES ? "trying again" : "using the websocket"}`);

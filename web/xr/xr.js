@@ -21,7 +21,7 @@ const gl = canvas.getContext("webgl2", { xrCompatible: true, antialias: false })
 const state = window.studioXR = { engaged: false, pinchSince: null, toggled: false, ws: null, seq: 0, sentAt: new Map(), poseHz: 0, frameHz: 0, controls: false,
   controller: null, held: [], frames: 0, poses: 0, lastRate: performance.now(), pendingFrame: null, decoding: false,
   recording: null, latencyMs: null, hudText: "", previewed: 0,
-  transport: null, channel: null, pc: null, rtc: null, rtcFailures: 0, decoded: 0, drawn: 0, rxBytes: 0 };
+  transport: null, channel: null, pc: null, rtc: null, rtcFailures: 0, decoded: 0, drawn: 0, rxBytes: 0, posesHeld: 0 };
 
 // ---- transports ------------------------------------------------------------------------------
 function onStatus(m) {
@@ -282,18 +282,26 @@ function drawPreview() {
 
 // ---- poses -----------------------------------------------------------------------------------
 const jointBuf = new Float32Array(16 * 25), radiiBuf = new Float32Array(25);
+// Poses go as numbers rounded to 1e-5 (10 um; a rotation entry's error stays 100x inside the
+// server's rigidity check): a float32 printed in full takes 19 characters, and a pose message of
+// 17 kB is 15 packets on a data channel that never retransmits, each one able to lose it
+// (benchmarks/RESULTS.md, the WAN run). Rounded, it is about 7 kB.
+const round5 = (x) => Math.round(x * 1e5) / 1e5;
+// More than this many bytes still queued on the data channel: the next pose waits for the one
+// after (newest only, as the video does); a congested link must not queue poses seconds deep.
+const POSE_BACKLOG = 16 * 1024;
 function handMessage(frame, source, ref) {
   if (source.hand) {
     const spaces = JOINTS.map((n) => source.hand.get(n));
     const okPoses = frame.fillPoses(spaces, ref, jointBuf);
     const okRadii = frame.fillJointRadii(spaces, radiiBuf);
     if (!okPoses) return { tracked: false, joints: new Array(400).fill(null), radii: null, pinch: null };
-    return { tracked: true, joints: Array.from(jointBuf), radii: okRadii ? Array.from(radiiBuf) : null, pinch: null };
+    return { tracked: true, joints: Array.from(jointBuf, round5), radii: okRadii ? Array.from(radiiBuf, round5) : null, pinch: null };
   }
   // a controller stands in: grip pose as the wrist (and every joint), trigger as the pinch
   const grip = source.gripSpace && frame.getPose(source.gripSpace, ref);
   if (!grip) return { tracked: false, joints: new Array(400).fill(null), radii: null, pinch: null };
-  const m = Array.from(grip.transform.matrix);
+  const m = Array.from(grip.transform.matrix, round5);
   const trigger = source.gamepad && source.gamepad.buttons[0] ? source.gamepad.buttons[0].value : 0;
   return { tracked: true, joints: Array(25).fill(m).flat(), radii: null, pinch: trigger };
 }
@@ -326,11 +334,12 @@ function sendPose(frame, ref, viewer) {
     if (source.handedness === "left" || source.handedness === "right") hands[source.handedness] = handMessage(frame, source, ref);
   }
   updateEngage(hands, performance.now());
+  if (state.channel && state.channel.bufferedAmount > POSE_BACKLOG) { state.posesHeld += 1; return; }
   state.seq += 1;
   const t = performance.now();
   state.sentAt.set(state.seq, t);
   if (state.sentAt.size > 240) state.sentAt.delete(state.sentAt.keys().next().value);
-  send({ v: SCHEMA, type: "pose", seq: state.seq, t, engaged: state.engaged, head: Array.from(viewer.transform.matrix), hands });
+  send({ v: SCHEMA, type: "pose", seq: state.seq, t, engaged: state.engaged, head: Array.from(viewer.transform.matrix, round5), hands });
   state.poses += 1;
 }
 
