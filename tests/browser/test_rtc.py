@@ -277,12 +277,20 @@ def test_the_ui_feed_panel_draws_the_video_track_and_its_socket_sends_no_frames(
             "document.getElementById('sf-state').textContent === 'live (webrtc)'", timeout=60000
         )
         # this page's peer (and, on a starved machine, an attempt it gave up on that the server
-        # still counts until the peer's silence ends it: rtc.SILENT_S)
+        # still counts until the peer's silence ends it: rtc.SILENT_S). At load 12 on 2 cores the
+        # viser page was seen to block its main thread 20 s while it built the scene: no ping, the
+        # peer dropped, the panel on the websocket until a new peer, 40 s later
         rtc = server.wait(
-            lambda: (r := server.get("api/stats")["rtc"])["watchers"] >= before["watchers"] + 1 and r,
-            what="a watcher",
+            lambda: (
+                (r := server.get("api/stats")["rtc"])["watchers"] >= before["watchers"] + 1
+                and r["watcher_frames"] > before["watcher_frames"] + 2
+                and via_webrtc(page)
+                and r
+            ),
+            timeout=120,
+            what="a watcher whose acknowledgements arrive",
         )
-        assert rtc["watcher_frames"] > before["watcher_frames"] + 2 and rtc["watcher_rejected"] == {}, rtc
+        assert rtc["watcher_rejected"] == {}, rtc
         assert _headsets(server) == []  # a watcher is no headset: no identity, no control
         for _ in range(3):  # the socket keeps quiet while the track is live
             sessions = page.evaluate("window.studioFeed.rtcSessions")
