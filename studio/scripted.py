@@ -165,6 +165,12 @@ class ClothGrasp:
     drop: float = 0.0  # and where it lets go, lowered from there (m)
     # where the move leaves the folded towel's near corners: this far inside the table's edge (m)
     inside: float = 0.0
+    # how many times the move slides the folded towel: after the first (its near corners to
+    # `inside`), each looks where the towel's centroid lies and, if it is more than `settle` (m)
+    # inside the table's edge, presses again by the near corners and slides them by what is left
+    # and `inside` more (past the edge, for a negative `inside`)
+    slides: int = 1
+    settle: float = 0.07
     # how far past its target (the way the fold goes) each fold carries its held points, the
     # first fold and the second: they hang back from the pinch and the towel slides after them as
     # they go down (m)
@@ -622,7 +628,8 @@ class FoldingOperator(PlannedOperator):
     aimed: the towel folded once is too small to stay put under a hand moving over it.
     """
 
-    #: the plan's parts, in order; the fold's points: (held, target) per fold, (left, right) each
+    #: the plan's parts, in order (with one "move"; ``slides`` repeats it); the fold's points:
+    #: (held, target) per fold, (left, right) each
     steps: ClassVar[tuple[str, ...]] = (
         "lift", "carry", "aim", "aim", "release", "move", "lift", "carry", "release",
     )  # fmt: skip
@@ -637,16 +644,30 @@ class FoldingOperator(PlannedOperator):
     _uv: tuple[np.ndarray, np.ndarray] = field(default=(np.eye(3)[0], np.eye(3)[1]), kw_only=True)
     _toward: float = field(default=1.0, kw_only=True)  # +1: the fold carries toward the robot (-u)
 
+    def _steps(self) -> tuple[str, ...]:
+        """The plan's parts, in order: :attr:`steps` with its move made ``slides`` times."""
+        k = self.steps.index("move")
+        return self.steps[:k] + ("move",) * self.grasp.slides + self.steps[k + 1 :]
+
+    @property
+    def n_parts(self) -> int:
+        return len(self._steps())
+
+    def _second(self, part: int) -> bool:
+        """Part ``part`` belongs to the second fold (it comes after the move)."""
+        steps = self._steps()
+        return part > len(steps) - 1 - steps[::-1].index("move")
+
     def _fold(self) -> tuple[tuple[str, str], tuple[str, str]]:
         """The current fold's held points and their targets (the second once the towel has moved)."""
-        return self.folds[int(self._part >= self.steps.index("move"))]
+        return self.folds[int(self._part >= self._steps().index("move"))]
 
     def _frame(self) -> tuple[np.ndarray, np.ndarray]:
         """The towel's x (from its near corners to its far side: the far corners, once folded the
         fold's ends) and y (right to left) directions (3,) as it lies now (looked at before a fold
         and the move, and kept through it: held points in the air say little about how it lies)."""
         p = self.run.cloth_point
-        folded = self._part >= self.steps.index("move")
+        folded = self._part >= self._steps().index("move")
         far = ("mid_left", "mid_right") if folded else ("far_left", "far_right")
         u = p(far[0]) + p(far[1]) - p("near_left") - p("near_right")
         u[2] = 0.0
@@ -662,7 +683,7 @@ class FoldingOperator(PlannedOperator):
         s = 1.0 if k == 0 else -1.0  # the towel lies toward -v of a left corner, +v of a right one
         R = np.column_stack([u, v, np.cross(u, v)]) @ rot("y", math.radians(g.pitch))
         # the towel folded once is half as deep: the second fold holds nearer the edge
-        back = g.inset_again if self._part > self.steps.index("move") else g.inset[0]
+        back = g.inset_again if self._second(self._part) else g.inset[0]
         pinch = corner + into * back * u - s * g.inset[1] * v - np.array([0.0, 0.0, g.press])
         off = np.array([g.offset[0], s * g.offset[1], g.offset[2]])
         return pinch - R @ off, R
@@ -688,7 +709,7 @@ class FoldingOperator(PlannedOperator):
         look = self.run.position(self.run.cloth.spec.flex)  # type: ignore[union-attr]
         g = self.grasp
         C = g.closure
-        (held, to), step = self._fold(), self.steps[part]
+        (held, to), step = self._fold(), self._steps()[part]
         if step in ("lift", "move"):
             self._uv = self._frame()
         u, v = self._uv
@@ -696,7 +717,7 @@ class FoldingOperator(PlannedOperator):
             self._toward = 1.0 if float((p(held[0]) + p(held[1]) - p(to[0]) - p(to[1])) @ u) > 0 else -1.0
         w = self._toward
         # where each hand lets go: its held point over its target, past it by the overshoot
-        past = g.overshoot[int(part > self.steps.index("move"))]
+        past = g.overshoot[int(self._second(part))]
         at = [self._pose(k, p(to[k]) - w * past * u, w, u, v) for k in range(2)]
         hover = np.array([0.0, 0.0, g.press + g.hover])
         if step == "lift":  # pinch the held points, lift them over the fold's line
@@ -708,7 +729,7 @@ class FoldingOperator(PlannedOperator):
             for k in range(2):
                 a, R = phases[-1][1][k][0], phases[-1][1][k][1]
                 half = 0.5 * float(np.linalg.norm((at[k][0] - a)[:2]))
-                rise = g.arc[int(part > self.steps.index("move"))] * half
+                rise = g.arc[int(self._second(part))] * half
                 top[k] = (0.5 * (a + at[k][0] + hover) + np.array([0.0, 0.0, rise]), R, C)
             return [*phases, (1.6, top, look)]
         if step == "carry":  # down to the target
@@ -723,7 +744,7 @@ class FoldingOperator(PlannedOperator):
             down = [hands[k][0] - np.array([0.0, 0.0, g.hover - g.drop]) for k in range(2)]
             # while the fingers open, each hand moves along the way the fold went, outward (away
             # from the towel's middle) and up: an opening finger sweeps the cloth it lets go of
-            second = int(part > self.steps.index("move"))
+            second = int(self._second(part))
             along, out, rise = g.let_go[second]
             opened = [
                 down[k] - w * along * u + (1.0 if k == 0 else -1.0) * out * v + np.array([0.0, 0.0, rise])
@@ -743,7 +764,7 @@ class FoldingOperator(PlannedOperator):
                 (g.opening[second], {k: (opened[k], turned[k], 0.0) for k in range(2)}, look),
                 (0.6, {k: (opened[k] + up, turned[k], 0.0) for k in range(2)}, look),
             ]
-            if part < len(self.steps) - 1:
+            if part < self.n_parts - 1:
                 return phases
             home = {k: (self._home[k][:3, 3], self._home[k][:3, :3], 0.0) for k in range(2)}
             # home, and a moment's wait there while the towel settles (as a person looks at it)
@@ -756,8 +777,15 @@ class FoldingOperator(PlannedOperator):
         n = np.array([*check.outward, 0.0]) / np.linalg.norm(check.outward)
         near = [p("near_left"), p("near_right")]
         at = [self._pose(k, near[k], 1.0, u, v) for k in range(2)]
-        # each corner's way still to go, to `inside` within the edge
-        drag = [float((np.array([*check.edge, 0.0]) - near[k]) @ n) - g.inside for k in range(2)]
+        edge = np.array([*check.edge, 0.0])
+        if part == self._steps().index("move"):  # each corner's way still to go, to `inside` within the edge
+            drag = [float((edge - near[k]) @ n) - g.inside for k in range(2)]
+        else:  # a second look: the centroid's way still to go, to `settle` within the edge
+            left = float((edge - look) @ n) - g.settle
+            if left <= 0.0:  # near enough: leave it be
+                return [(0.3, {k: (hands[k][0], hands[k][1], C) for k in range(2)}, look)]
+            # the fingertips slip: they slide past where the towel is to stop, as the first slide does
+            drag = [left - g.inside, left - g.inside]
         slid = [at[k][0] + drag[k] * n for k in range(2)]
         return [
             (1.6, {k: (at[k][0] + up, at[k][1], C) for k in range(2)}, look),
