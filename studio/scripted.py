@@ -171,6 +171,8 @@ class ClothGrasp:
     # and `inside` more (past the edge, for a negative `inside`)
     slides: int = 1
     settle: float = 0.07
+    # the second fold one corner at a time, the other hand's fingertips pressing the towel down
+    hold: bool = False
     # how far past its target (the way the fold goes) each fold carries its held points, the
     # first fold and the second: they hang back from the pinch and the towel slides after them as
     # they go down (m)
@@ -625,7 +627,10 @@ class FoldingOperator(PlannedOperator):
     fingertips onto the folded towel by its near corners and slides each corner to the table's
     edge; the second fold takes the near corners of the folded towel (both layers) over to the
     fold's ends, away from the robot (toward it, the towel would go over the table's edge), not
-    aimed: the towel folded once is too small to stay put under a hand moving over it.
+    aimed: the towel folded once is too small to stay put under a hand moving over it. With the
+    grasp's ``slides`` the move looks again and slides once more; with its ``hold`` the second
+    fold turns one corner at a time (``corner``, the left first) while the other hand's closed
+    fingertips press the towel down by its own target.
     """
 
     #: the plan's parts, in order (with one "move"; ``slides`` repeats it); the fold's points:
@@ -647,7 +652,10 @@ class FoldingOperator(PlannedOperator):
     def _steps(self) -> tuple[str, ...]:
         """The plan's parts, in order: :attr:`steps` with its move made ``slides`` times."""
         k = self.steps.index("move")
-        return self.steps[:k] + ("move",) * self.grasp.slides + self.steps[k + 1 :]
+        if self.grasp.hold:  # the second fold one corner at a time, the other hand holding
+            return (*self.steps[:k], *("move",) * self.grasp.slides, "corner", "corner")
+        steps = self.steps[:k] + ("move",) * self.grasp.slides + self.steps[k + 1 :]
+        return steps
 
     @property
     def n_parts(self) -> int:
@@ -704,16 +712,58 @@ class FoldingOperator(PlannedOperator):
         """Where each hand's plan so far ends (position, orientation)."""
         return [(self._targets[k][:3, 3].copy(), self._targets[k][:3, :3].copy()) for k in range(2)]
 
+    def _corner(
+        self, part: int, at: list[tuple[np.ndarray, np.ndarray]], hover: np.ndarray, look: np.ndarray
+    ) -> list[_Phase]:
+        """One hand folds its corner (held point) over to its target while the other presses its
+        closed fingertips onto the towel between the fold's line and its own target, holding the
+        towel (and, for the second corner, the flap just laid) in place: the left corner first."""
+        g, C, w = self.grasp, self.grasp.closure, self._toward
+        u, v = self._uv
+        p = self.run.cloth_point
+        (held, to) = self._fold()
+        k = self._steps().index("corner")
+        k = part - k  # 0: the left hand folds, 1: the right
+        o = 1 - k
+        up = np.array([0.0, 0.0, g.above])
+        # the holding hand: its fingertips as far in from its target as a pinch is from a corner
+        spot = p(to[o]) + w * g.inset[0] * u
+        press, Ro = self._pose(o, spot - w * g.inset_again * u, w, u, v)
+        a, Rk = self._pose(k, p(held[k]), -w, u, v)
+        half = 0.5 * float(np.linalg.norm((at[k][0] - a)[:2]))
+        top = 0.5 * (a + at[k][0] + hover) + np.array([0.0, 0.0, g.arc[1] * half])
+        down = at[k][0] + hover - np.array([0.0, 0.0, g.hover - g.drop])
+        along, out, rise = g.let_go[1]
+        s = 1.0 if k == 0 else -1.0
+        opened = down - w * along * u + s * out * v + np.array([0.0, 0.0, rise])
+        phases: list[_Phase] = [
+            (1.6, {o: (press + up, Ro, C)}, look),
+            (0.9, {o: (press, Ro, C)}, look),
+            (1.6, {k: (a + up, Rk, 0.0)}, look),
+            (0.9, {k: (a, Rk, 0.0)}, look),
+            (0.9, {k: (a, Rk, C)}, look),
+            (1.6, {k: (top, Rk, C)}, look),
+            (1.6, {k: (at[k][0] + hover, Rk, C)}, look),
+            (0.5, {k: (down, Rk, C)}, look),
+            (g.opening[1], {k: (opened, Rk, 0.0)}, look),
+            (0.6, {k: (opened + up, Rk, 0.0)}, look),
+            (0.6, {o: (press + up, Ro, C)}, look),
+        ]
+        if part < self.n_parts - 1:
+            return phases
+        home = {j: (self._home[j][:3, 3], self._home[j][:3, :3], 0.0) for j in range(2)}
+        return [*phases, (1.2, home, self._rest_look), (1.0, home, look)]
+
     def _plan_part(self, t: float, part: int) -> list[_Phase]:
         p = self.run.cloth_point
         look = self.run.position(self.run.cloth.spec.flex)  # type: ignore[union-attr]
         g = self.grasp
         C = g.closure
         (held, to), step = self._fold(), self._steps()[part]
-        if step in ("lift", "move"):
+        if step in ("lift", "move", "corner"):
             self._uv = self._frame()
         u, v = self._uv
-        if step == "lift":  # which way the fold goes: toward the robot (-u) or away from it
+        if step in ("lift", "corner"):  # which way the fold goes: toward the robot (-u) or away from it
             self._toward = 1.0 if float((p(held[0]) + p(held[1]) - p(to[0]) - p(to[1])) @ u) > 0 else -1.0
         w = self._toward
         # where each hand lets go: its held point over its target, past it by the overshoot
@@ -732,6 +782,8 @@ class FoldingOperator(PlannedOperator):
                 rise = g.arc[int(self._second(part))] * half
                 top[k] = (0.5 * (a + at[k][0] + hover) + np.array([0.0, 0.0, rise]), R, C)
             return [*phases, (1.6, top, look)]
+        if step == "corner":
+            return self._corner(part, at, hover, look)
         if step == "carry":  # down to the target
             return [(1.6, {k: (at[k][0] + hover, at[k][1], C) for k in range(2)}, look)]
         hands = self._held()
