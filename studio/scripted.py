@@ -187,6 +187,12 @@ class ClothGrasp:
     opening: tuple[float, float] = (0.6, 0.6)
     turn_up: tuple[float, float] = (0.0, 0.0)
 
+    def __post_init__(self) -> None:
+        if self.slides < 1:
+            raise ValueError(
+                f"grasp slides {self.slides} must be 1 or more (the move slides the towel at least once)"
+            )
+
     def curl_pinch(self, closure: float) -> tuple[float, float]:
         """The synthetic hand's curl and pinch (0..1) for a hand closed this much: thumb and index."""
         return 0.0, closure

@@ -277,3 +277,24 @@ def test_the_towel_is_seen_by_the_head_camera_and_meshed_for_the_ui(run: TaskRun
     towel_blue = (blue > 150) & (red < 110) & (blue > green + 20)
     for k in range(2):  # both eyes
         assert towel_blue[k].mean() > 0.03, f"eye {k}: {towel_blue[k].mean():.3f} of the image is towel"
+
+
+def test_the_folding_plan_can_slide_twice_and_fold_again_one_corner_at_a_time(run: TaskRun):
+    """``slides`` repeats the move (a second look and slide), ``hold`` turns the second fold
+    into one corner at a time; the default plan is the class's own, and a move is never left out."""
+    import dataclasses
+
+    from studio.evaluate import scripted_operator
+    from studio.scripted import ClothGrasp, FoldingOperator
+    from studio.teleop import TeleopLoop
+
+    op = scripted_operator(run, TeleopLoop(run.backend.spec, run.backend))
+    assert isinstance(op, FoldingOperator)
+    assert op._steps() == FoldingOperator.steps and op.n_parts == len(FoldingOperator.steps)
+    op.grasp = dataclasses.replace(op.grasp, slides=2)
+    assert op._steps().count("move") == 2 and op.n_parts == len(FoldingOperator.steps) + 1
+    assert [op._second(k) for k in range(op.n_parts)] == [False] * 7 + [True] * 3
+    op.grasp = dataclasses.replace(op.grasp, hold=True)
+    assert op._steps()[-4:] == ("move", "move", "corner", "corner")
+    with pytest.raises(ValueError, match="slides"):
+        ClothGrasp(offset=(0.1, 0.0, 0.0), slides=0)
