@@ -5,10 +5,11 @@ Starts `studio serve` (the default robot and scene, 640 x 480 per eye at 30 Hz),
 headset emulated in Python to `/xr/ws` (the scripted operator's poses, the real message schema,
 every frame acknowledged as the page does), and, as an API client, records episodes of
 ``--episode`` seconds back to back (take control, start, hand control to the headset, ..., take
-control, stop). Every 5 s it samples the server's memory (resident set of its process group) and
+control, stop). Every 5 s it samples the memory of each process in the server's group and
 `/api/stats`. Prints one JSON object:
 
-- ``rss_mb``: at the end of warm-up and at the end, and the growth between them;
+- ``rss_mb``: per process, at the end of warm-up and at the end, and the growth between them;
+  ``rss_mb_server_by_minute``: the server process's resident memory once a minute;
 - ``tick_ms_max`` and ``period_ms_max`` after warm-up: the worst tick's compute time and the
   longest gap between two ticks (the period is 16.7 ms at 60 Hz);
 - ``frame_age_ms``: capture to receipt of every frame delivered to this reader (same machine:
@@ -44,9 +45,10 @@ from studio.teleop import TeleopLoop
 from tests.browser.conftest import start_server, stop_server
 
 
-def group_rss_mb(pgid: int) -> float:
-    """Resident memory of every process in the group (the server and its render process), MB."""
-    total = 0
+def group_rss_mb(pgid: int) -> dict[str, float]:
+    """Resident memory of each process in the group (the server, its render process, the
+    recorder's save process), MB, keyed by "pid name"."""
+    out: dict[str, float] = {}
     for d in Path("/proc").iterdir():
         if not d.name.isdigit():
             continue
@@ -54,12 +56,27 @@ def group_rss_mb(pgid: int) -> float:
             stat = (d / "stat").read_text()
             if int(stat.rsplit(")", 1)[1].split()[2]) != pgid:
                 continue
+            name = stat[stat.index("(") + 1 : stat.rindex(")")]
             for line in (d / "status").read_text().splitlines():
                 if line.startswith("VmRSS:"):
-                    total += int(line.split()[1])
+                    out[f"{d.name} {name}"] = int(line.split()[1]) / 1024
         except (OSError, ValueError, IndexError):
             continue
-    return total / 1024
+    return out
+
+
+def rss_growth(first: dict[str, float], last: dict[str, float]) -> dict[str, dict[str, float | None]]:
+    """Per process: MB at the end of warm-up (None if it started later), at the end (None if it
+    ended), and the growth of those present at both."""
+    out: dict[str, dict[str, float | None]] = {}
+    for k in sorted(set(first) | set(last)):
+        a, b = first.get(k), last.get(k)
+        out[k] = {
+            "after_warmup": None if a is None else round(a, 1),
+            "end": None if b is None else round(b, 1),
+            "growth": None if a is None or b is None else round(b - a, 1),
+        }
+    return out
 
 
 async def headset(url: str, spec_name: str, stop: asyncio.Event, ages: list[tuple[float, float]]) -> dict:
@@ -176,10 +193,16 @@ async def main() -> None:
             "robot": args.robot,
             "minutes": args.minutes,
             "warmup_s": args.warmup,
-            "rss_mb": {
-                "after_warmup": round(warm[0]["rss"], 1),
-                "end": round(samples[-1]["rss"], 1),
-                "growth": round(samples[-1]["rss"] - warm[0]["rss"], 1),
+            "rss_mb": rss_growth(warm[0]["rss"], samples[-1]["rss"]),
+            "rss_mb_server_by_minute": [
+                round(v, 1)
+                for s in samples[::12]
+                for k, v in s["rss"].items()
+                if k.split()[0] == str(server.proc.pid)
+            ],
+            "rss_mb_group": {
+                "after_warmup": round(sum(warm[0]["rss"].values()), 1),
+                "end": round(sum(samples[-1]["rss"].values()), 1),
             },
             "tick_ms_max": max(s["tick_ms_max"] for s in warm),
             "period_ms_max": max(s["period_ms_max"] for s in warm),

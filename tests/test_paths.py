@@ -9,9 +9,10 @@ from pathlib import Path
 
 import pytest
 
+from studio.config import ServeConfig
 from studio.errors import InputError, StudioError
 from studio.paths import DataRoot, choose
-from studio.server.app import ServeConfig, StudioServer
+from studio.server.actions import Studio
 from studio.server.commands import PolicyCommand, RecordCommand
 from studio.session import SessionConfig
 
@@ -84,9 +85,9 @@ def test_the_operators_dataset_must_be_under_the_operators_root(tmp_path: Path):
 
 # -- through the server's one place for actions (no HTTP: see tests/browser/test_gate.py) ---
 @pytest.fixture(scope="module")
-def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[StudioServer]:
+def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Studio]:
     root = tmp_path_factory.mktemp("paths")
-    app = StudioServer(
+    app = Studio(
         SessionConfig(robot="h1_standin", scene="can_sorting", dataset=str(root / "ds"), width=64, height=48),
         ServeConfig(),
     )
@@ -94,7 +95,7 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[StudioServer]:
     app.session.recorder.close()
 
 
-def test_the_server_refuses_bad_datasets_and_the_status_stays(server: StudioServer):
+def test_the_server_refuses_bad_datasets_and_the_status_stays(server: Studio):
     actor = server.control.issue("api", "API client {n}")
     server.control.take(actor)
     before = server.record(actor, RecordCommand.STATUS)
@@ -110,7 +111,7 @@ def test_the_server_refuses_bad_datasets_and_the_status_stays(server: StudioServ
     assert st["dataset"] == str(server.session.data_root.root / "other") == str(server.session.recorder.root)
 
 
-def test_the_server_switches_only_to_listed_robots_and_scenes(server: StudioServer, tmp_path: Path):
+def test_the_server_switches_only_to_listed_robots_and_scenes(server: Studio, tmp_path: Path):
     actor = server.control.issue("api", "API client {n}")
     server.control.take(actor)
     xml = tmp_path / "scene.xml"
@@ -130,7 +131,7 @@ def test_the_server_switches_only_to_listed_robots_and_scenes(server: StudioServ
     assert "can_sorting" in server.scenes and "h1_standin" in server.robots
 
 
-def test_a_policy_starts_only_from_a_listed_checkpoint(server: StudioServer, tmp_path: Path):
+def test_a_policy_starts_only_from_a_listed_checkpoint(server: Studio, tmp_path: Path):
     actor = server.control.issue("api", "API client {n}")
     server.control.take(actor)
     for bad in ("/etc/passwd", str(tmp_path / "last.pt"), "../policies/x/last.pt"):

@@ -16,7 +16,7 @@ host candidates are gathered: enough on one machine or a LAN; across NATs a TURN
 tunnel) is needed, see the README.
 
 A :class:`Link` is what the server behind a peer is: the headset's identity, validation and
-control path are the websocket's (:class:`studio.server.app.StudioServer` builds both).
+control path are the websocket's (:mod:`studio.server.headset` builds both).
 """
 
 from __future__ import annotations

@@ -30,7 +30,7 @@ from studio.server.control import Action, Actor, Holder, Refused
 from studio.session import Session
 
 if TYPE_CHECKING:
-    from studio.server.app import StudioServer
+    from studio.server.actions import Studio
 
 log = logging.getLogger(__name__)
 UPDATE_HZ = 30.0
@@ -83,11 +83,11 @@ class _ClientPanel:
         with gui.add_folder("Robot and scene"):
             # by name, from the server's lists (STUDIO_ROBOTS_PATH's and the built-in robots, the
             # scenes, and the ones the studio started with): it takes nothing else
-            s = ui.app.session
-            self.robot = gui.add_dropdown("Robot", list(ui.app.robots), initial_value=s.spec.name)
-            self.scene = gui.add_dropdown("Scene", list(ui.app.scenes), initial_value=str(s.config.scene))
+            s = ui.studio.session
+            self.robot = gui.add_dropdown("Robot", list(ui.studio.robots), initial_value=s.spec.name)
+            self.scene = gui.add_dropdown("Scene", list(ui.studio.scenes), initial_value=str(s.config.scene))
         with gui.add_folder("Record"):
-            rec = ui.app.session.recorder.status
+            rec = ui.studio.session.recorder.status
             self.rec_status = gui.add_markdown("")
             self.rec_task = gui.add_text("Task", rec.task)
             self.rec_dataset = gui.add_text("Dataset", rec.dataset)
@@ -96,7 +96,7 @@ class _ClientPanel:
                 "Keys: **R** start / stop and save, **X** discard, **N** discard and record again. "
                 "On a headset: hold both palms up, hands open, for a second to end and save."
             )
-        with gui.add_folder("Replay", expand_by_default=ui.app.session.replayer is not None):
+        with gui.add_folder("Replay", expand_by_default=ui.studio.session.replayer is not None):
             self.rep_episode = gui.add_number("Episode", 0, min=0, step=1)
             self.rep_buttons = gui.add_button_group("Replay", ["Load", "Play", "Pause", "Close"])
             self.rep_frame = gui.add_slider("Frame", 0, 1, 1, 0)
@@ -105,10 +105,10 @@ class _ClientPanel:
                 np.zeros((24, 64, 3), np.uint8), label="Recorded feed", format="jpeg"
             )
             self.rep_shown = -1
-            if ui.app.session.replayer is not None:
-                self.rep_frame.max = max(1, len(ui.app.session.replayer) - 1)
+            if ui.studio.session.replayer is not None:
+                self.rep_frame.max = max(1, len(ui.studio.session.replayer) - 1)
         with gui.add_folder("Policy", expand_by_default=False):
-            ckpts = ui.app.checkpoints()
+            ckpts = ui.studio.checkpoints()
             self.pol_ckpt = gui.add_dropdown(
                 "Checkpoint", ckpts or ["(none)"], initial_value=(ckpts or ["(none)"])[0]
             )
@@ -147,7 +147,7 @@ class _ClientPanel:
                 aspect=2.0,
             )
         self.pair: tuple[Any, Any] | None = None
-        if ui.app.pairing is not None:
+        if ui.studio.pairing is not None:
             with gui.add_folder("Headset (LAN)", expand_by_default=False):
                 url = ui.pairing_url()
                 self.pair = (
@@ -157,11 +157,11 @@ class _ClientPanel:
 
         @self.take.on_click
         def _(_: Any) -> None:
-            self._guarded(lambda: ui.app.control.take(actor))
+            self._guarded(lambda: ui.studio.control.take(actor))
 
         @self.reset_look.on_click
         def _(_: Any) -> None:
-            self._guarded(lambda: ui.app.set_look(actor, 0.0, 0.0))
+            self._guarded(lambda: ui.studio.set_look(actor, 0.0, 0.0))
 
         for side, slider in self.grips.items():
             slider.on_update(lambda ev, side=side: self._grip(side, ev))
@@ -173,7 +173,7 @@ class _ClientPanel:
         self.pol_refresh.on_click(lambda _: self.show_checkpoints())
         self.robot.on_update(lambda _: self._switch(robot=self.robot.value))
         self.scene.on_update(lambda _: self._switch(scene=self.scene.value))
-        self.refresh(ui.app.control.holder)
+        self.refresh(ui.studio.control.holder)
 
     def show_pairing(self, url: str) -> None:
         if self.pair is not None:
@@ -184,7 +184,7 @@ class _ClientPanel:
         """Run ``fn`` if the gate lets this client do ``action`` (or what ``fn`` asks the gate)."""
         try:
             if action is not None:
-                self.ui.app.control.allow(self.actor, action)
+                self.ui.studio.control.allow(self.actor, action)
             fn()
         except Refused:
             self.client.add_notification(
@@ -200,8 +200,8 @@ class _ClientPanel:
         if ev.client is None:  # our own programmatic update
             return
         value = float(self.grips[side].value)
-        if not self._guarded(lambda: self.ui.app.session.loop.set_grip(side, value), Action.GRIP):
-            current = self.ui.app.session.loop.grip(side)
+        if not self._guarded(lambda: self.ui.studio.session.loop.set_grip(side, value), Action.GRIP):
+            current = self.ui.studio.session.loop.grip(side)
             self.grips[side].value = 0.0 if current is None else current
 
     def _record(self, ev: Any) -> None:
@@ -212,9 +212,9 @@ class _ClientPanel:
             "Re-record": RecordCommand.RERECORD,
         }[ev.target.value]
         task, dataset = self.rec_task.value, self.rec_dataset.value
-        rec = self.ui.app.session.recorder.status
+        rec = self.ui.studio.session.recorder.status
         self._guarded(
-            lambda: self.ui.app.record(
+            lambda: self.ui.studio.record(
                 self.actor,
                 cmd,
                 task=task if task != rec.task else None,
@@ -224,7 +224,7 @@ class _ClientPanel:
         self.rec_dataset.value = rec.dataset  # type: ignore[misc]  # where it records now
 
     def _replay(self, ev: Any) -> None:
-        s = self.ui.app.session
+        s = self.ui.studio.session
         what = ev.target.value
 
         def run() -> None:
@@ -242,7 +242,7 @@ class _ClientPanel:
         self._guarded(run, Action.REPLAY)
 
     def _policy(self, what: str) -> None:
-        app = self.ui.app
+        studio = self.ui.studio
         ckpt = None if self.pol_ckpt.value == "(none)" else str(self.pol_ckpt.value)
         cmd = {
             "Start policy": PolicyCommand.START,
@@ -252,12 +252,12 @@ class _ClientPanel:
             "Stop training": PolicyCommand.TRAIN_STOP,
         }[what]
         self._guarded(
-            lambda: app.policy(self.actor, cmd, ckpt, float(self.pol_m.value), int(self.pol_steps.value))
+            lambda: studio.policy(self.actor, cmd, ckpt, float(self.pol_m.value), int(self.pol_steps.value))
         )
-        self.show_policy(app.policy_status())
+        self.show_policy(studio.policy_status())
 
     def show_checkpoints(self) -> None:
-        ckpts = self.ui.app.checkpoints() or ["(none)"]
+        ckpts = self.ui.studio.checkpoints() or ["(none)"]
         current = self.pol_ckpt.value
         self.pol_ckpt.options = ckpts
         if current not in ckpts:
@@ -287,7 +287,7 @@ class _ClientPanel:
             lines.append(f"{state}: step {t['step']} / {t['steps']}{loss} · `{t['out']}`")
             if t["error"] and not t["running"] and t["exit_code"]:
                 lines.append(f"**Error:** {t['error']}")
-            job = self.ui.app.training
+            job = self.ui.studio.training
             key = (id(job), t["step"])
             if job is not None and key != self.pol_shown:
                 self.pol_shown = key
@@ -303,7 +303,7 @@ class _ClientPanel:
         self.pol_status.content = "  \n".join(lines) if lines else "No policy running."
 
     def _scrub(self, ev: Any) -> None:
-        s = self.ui.app.session
+        s = self.ui.studio.session
         if ev.client is None or s.replayer is None:
             return
         index = int(self.rep_frame.value)
@@ -312,7 +312,7 @@ class _ClientPanel:
 
     def show_replay(self) -> None:
         """Follow the replay: frame slider and the recorded image beside the live feed."""
-        s = self.ui.app.session
+        s = self.ui.studio.session
         rep = s.replayer
         if rep is None or rep.index == self.rep_shown or not s.replay_feed:
             return
@@ -342,7 +342,7 @@ class _ClientPanel:
             )
 
     def _switch(self, robot: str | None = None, scene: str | None = None) -> None:
-        s = self.ui.app.session
+        s = self.ui.studio.session
         if (robot is None or robot == s.spec.name) and (scene is None or scene == str(s.config.scene)):
             return
         if not self._guarded(lambda: None, Action.SWITCH):
@@ -355,7 +355,7 @@ class _ClientPanel:
             with_close_button=False,
         )
         try:
-            self.ui.app.switch(self.actor, robot=robot, scene=scene)
+            self.ui.studio.switch(self.actor, robot=robot, scene=scene)
         except StudioError as e:
             self.client.add_notification("Could not switch", str(e), color="red", auto_close_seconds=10.0)
             self._show(s)
@@ -387,14 +387,14 @@ def _pair_text(url: str) -> str:
 class StudioUI:
     """Builds the shared scene, the per-client panels, and keeps both live."""
 
-    def __init__(self, server: viser.ViserServer, app: StudioServer) -> None:
-        self.server, self.app = server, app
+    def __init__(self, server: viser.ViserServer, studio: Studio) -> None:
+        self.server, self.studio = server, studio
         self.panels: dict[int, _ClientPanel] = {}
         self.actors: dict[int, Actor] = {}  # viser client id -> the identity the gate issued
         self.errors = _Errors()  # what failed in the updates, logged and counted
         self._pair_code: str | None = None
-        if app.pairing is not None:
-            app.pairing.on_redeem(self._paired)
+        if studio.pairing is not None:
+            studio.pairing.on_redeem(self._paired)
         self._lock = threading.RLock()
         self._handles: list[Any] = []
         self._gizmo_active: dict[str, float] = {}
@@ -405,7 +405,7 @@ class StudioUI:
         server.scene.add_grid("/grid", width=6, height=6, cell_size=0.25, section_size=1.0)
         server.on_client_connect(self._connect)
         server.on_client_disconnect(self._disconnect)
-        app.control.on_change(self._control_changed)
+        studio.control.on_change(self._control_changed)
         self._stop = threading.Event()
         threading.Thread(target=self._update_loop, name="viser-update", daemon=True).start()
 
@@ -413,8 +413,8 @@ class StudioUI:
     def _connect(self, client: viser.ClientHandle) -> None:
         client.camera.position = (1.9, -1.4, 1.9)
         client.camera.look_at = (0.35, 0.0, 1.05)
-        actor = self.app.control.issue("ui", "browser {n}", client.client_id)
-        self.app.control.claim_if_free(actor)
+        actor = self.studio.control.issue("ui", "browser {n}", client.client_id)
+        self.studio.control.claim_if_free(actor)
         with self._lock:
             self.actors[client.client_id] = actor
             self.panels[client.client_id] = _ClientPanel(self, client, actor)
@@ -424,15 +424,15 @@ class StudioUI:
             self.panels.pop(client.client_id, None)
             actor = self.actors.pop(client.client_id, None)
         if actor is not None:
-            self.app.control.forget(actor)
+            self.studio.control.forget(actor)
 
     def pairing_url(self) -> str:
         """The headset page's URL with the pairing code every panel shows (one at a time)."""
-        assert self.app.pairing is not None
+        assert self.studio.pairing is not None
         with self._lock:
             if self._pair_code is None:
-                self._pair_code = self.app.pairing.code()
-            return f"{self.app.url}xr/?token={self._pair_code}"
+                self._pair_code = self.studio.pairing.code()
+            return f"{self.studio.url}xr/?token={self._pair_code}"
 
     def _paired(self, code: str) -> None:
         """A code was spent: if it was the panels' one, they show a fresh one."""
@@ -515,9 +515,9 @@ class StudioUI:
     def _gizmo(self, side: str, ev: Any) -> None:
         if ev.client is None:
             return
-        loop = self.app.session.loop
+        loop = self.studio.session.loop
         k = SIDES.index(side)
-        if not self.app.control.may(self.actors.get(ev.client.client_id), Action.ARMS):
+        if not self.studio.control.may(self.actors.get(ev.client.client_id), Action.ARMS):
             if ev.phase == "start":
                 ev.client.add_notification(
                     "Watching", "Take control to move the arms.", auto_close_seconds=3.0, color="yellow"
@@ -591,7 +591,7 @@ class StudioUI:
                     p.rep_info.content = "Replay closed: teleoperation resumed."
 
     def _update_replay(self) -> None:
-        if self.app.session.replayer is None:
+        if self.studio.session.replayer is None:
             return
         now = time.perf_counter()
         if now - self._replay_shown_at < 0.1:  # the recorded image at 10 Hz
@@ -603,20 +603,20 @@ class StudioUI:
             p.show_replay()
 
     def _update_status(self) -> None:
-        rec = self.app.session.recorder
+        rec = self.studio.session.recorder
         rst, msgs = rec.status.as_dict(), rec.take_messages()
         with self._lock:
             panels = list(self.panels.values())
         for p in panels:
             with self.errors("show_recorder"):
                 p.show_recorder(rst, msgs)
-        if self.app.rollout is not None or self.app.training is not None:
-            pst = self.app.policy_status()
+        if self.studio.rollout is not None or self.studio.training is not None:
+            pst = self.studio.policy_status()
             for p in panels:
                 with self.errors("show_policy"):
                     p.show_policy(pst)
-        st = self.app.session.stats()
-        lat = [c.stats()["latency_ms_p50"] for c in self.app.clients.values()]
+        st = self.studio.session.stats()
+        lat = [c.stats()["latency_ms_p50"] for c in self.studio.feeds.values()]
         lat_v = (
             float(np.median([x for x in lat if x is not None])) if any(x is not None for x in lat) else 0.0
         )
@@ -625,9 +625,9 @@ class StudioUI:
         data = (h[:, 0], h[:, 1], h[:, 2])
         text = (
             f"loop **{st['loop_hz']} Hz**, tick p50 {st['tick_ms_p50']} ms, p99 {st['tick_ms_p99']} ms  \n"
-            f"camera {st['render_hz']} Hz; feed clients {len(self.app.clients)}, latency p50 {lat_v:.1f} ms  \n"
+            f"camera {st['render_hz']} Hz; feed clients {len(self.studio.feeds)}, latency p50 {lat_v:.1f} ms  \n"
             f"rejected inputs: {sum(st['rejected_inputs'].values()) if st['rejected_inputs'] else 0}, "
-            f"messages: {self.app.rejected.total()}"
+            f"messages: {self.studio.rejected.total()}"
         )
         with self._lock:
             panels = list(self.panels.values())

@@ -204,6 +204,33 @@ def test_visers_internal_port_takes_no_websocket_but_the_proxys(server):
     assert "Traceback" not in "".join(server.output)
 
 
+def test_the_proxy_takes_viser_sized_messages_from_a_browser_only(server):
+    """A browser's message to viser over 1 MiB ends that socket (1009, or 1006 when the close
+    overtakes the rest of the upload), counted under ``viser``; the next socket works."""
+    before = _rejected(server, "viser").get("too_large", 0)
+
+    async def go() -> tuple[int | None, aiohttp.WSMsgType]:
+        url = f"http://127.0.0.1:{_port(server)}/"
+        async with aiohttp.ClientSession() as sess:
+            async with sess.ws_connect(url, protocols=["viser-v1.1.1"], max_msg_size=0) as ws:
+                await ws.send_bytes(b"\0" * (2 << 20))
+                for _ in range(1000):  # viser's own messages may come first
+                    if (await ws.receive(timeout=10)).type in (
+                        aiohttp.WSMsgType.CLOSE,
+                        aiohttp.WSMsgType.CLOSED,
+                    ):
+                        break
+                code = ws.close_code
+            async with sess.ws_connect(url, protocols=["viser-v1.1.1"], max_msg_size=0) as ws2:
+                return code, (await ws2.receive(timeout=10)).type
+
+    code, next_kind = run_async(go())
+    assert code in (1009, 1006)
+    assert next_kind == aiohttp.WSMsgType.BINARY  # viser's first messages to a new client
+    assert _rejected(server, "viser").get("too_large", 0) == before + 1
+    assert "Traceback" not in "".join(server.output)
+
+
 def test_serving_beyond_loopback_without_lan_is_refused():
     exe = [sys.executable, "-m", "studio.cli"]
     for host in ("0.0.0.0", "::"):

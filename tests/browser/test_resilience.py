@@ -7,7 +7,7 @@ import time
 
 import pytest
 
-from studio.server.app import FeedClient
+from studio.server.feed import FeedClient
 from tests.browser.conftest import open_page, start_server, stop_server
 
 pytestmark = pytest.mark.browser

@@ -1,0 +1,275 @@
+"""The studio's actions: everything a client can ask of the running studio, in one place.
+
+:class:`Studio` holds the session (robot, scene, loop, camera, recorder) and what goes with it:
+switching robot or scene, recording, policies and training, control and its handovers, and the
+look pad. Each action names who asks (an :class:`~studio.server.control.Actor`, or None for a
+client that proved nothing) and passes :class:`~studio.server.control.Control`'s gate before it
+changes anything; names a client gives (a robot, a scene, a dataset, a checkpoint) are checked
+against their lists first, a refusal counted under ``names``. The API, the sockets and the UI
+panels all call these methods, and nothing else of each other: this is the narrow interface
+between the web side and the rest.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import replace
+from typing import TYPE_CHECKING, Any, TypeVar
+
+from studio import gcpauses
+from studio.config import ServeConfig, SessionConfig
+from studio.errors import InputError, StudioError
+from studio.paths import choose
+from studio.robot import list_robots
+from studio.server import wire
+from studio.server.commands import ControlCommand, PolicyCommand, RecordCommand
+from studio.server.control import Action, Actor, Control
+from studio.session import Session
+from studio.sim import list_scenes
+
+if TYPE_CHECKING:
+    from studio.server.feed import FeedClient
+    from studio.server.pairing import Pairing
+    from studio.server.ui import StudioUI
+
+T = TypeVar("T")
+
+
+class Studio:
+    """The running studio: its session and every action on it (see the module's docstring)."""
+
+    def __init__(self, session_config: SessionConfig, serve: ServeConfig) -> None:
+        self.serve_config = serve
+        self.session_config = session_config
+        self.control = Control()
+        self.session: Session = Session(session_config)
+        # what a client may switch to: a listed robot or scene by name, or the one the operator
+        # started with (its name -> the folder or path it came from)
+        self.robots = {n: n for n in list_robots()}
+        self.robots.setdefault(self.session.spec.name, str(self.session.spec.root))
+        self.scenes = {n: n for n in list_scenes()}
+        self.scenes.setdefault(str(session_config.scene), str(session_config.scene))
+        self._session_lock = threading.RLock()
+        #: Every page or headset reading the feed, by client id (the feed's registry).
+        self.feeds: dict[int, FeedClient] = {}
+        #: Every message a socket or endpoint rejected, by channel ("xr", "ui", "api/record", ...).
+        self.rejected = wire.Rejections()
+        self.look: list[float] | None = None  # yaw, pitch from drag-to-look (rad); None: not used yet
+        self.rollout: Any = None  # studio.rollout.Rollout while a policy is loaded
+        self.training: Any = None  # studio.policy.train.TrainingJob started from the panel
+        self.ui: StudioUI | None = None
+        # how devices reach the studio (set by the front server): its address, LAN mode's codes
+        self.url = ""
+        self.pairing: Pairing | None = None
+        self._next_client = 0
+        self.gc = gcpauses.Pauses()  # the collector's pauses in this process, for /api/stats
+
+    def new_client_id(self) -> int:
+        """A number for a new page or headset, unique in this run."""
+        n = self._next_client
+        self._next_client += 1
+        return n
+
+    # -- lifecycle ------------------------------------------------------------------------
+    def start(self) -> None:
+        """Start the session. Sessions (their loop and camera threads) start from one worker,
+        created here before the caller lowers its priority, so every loop keeps the normal one."""
+        self._starter = concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix="session")
+        self._starter.submit(lambda: None).result()
+        self._starter.submit(self.session.start).result()
+        self._attach(self.session)
+
+    def switch(self, actor: Actor | None, robot: str | None = None, scene: str | None = None) -> None:
+        """Stop the current session and start one with another robot and/or scene, each named
+        from ``robots`` / ``scenes`` (InputError ``robot_unknown`` / ``scene_unknown`` otherwise)."""
+        self.control.allow(actor, Action.SWITCH)
+        with self._session_lock:
+            cfg = replace(
+                self.session_config,
+                robot=self._named("robot", robot, self.robots) or self.session_config.robot,
+                scene=self._named("scene", scene, self.scenes) or self.session_config.scene,
+            )
+            new = Session(cfg)  # raises before anything stops if the robot or scene is bad
+            self._drop_rollout()
+            self.session.stop()
+            self.session = self._starter.submit(new.start).result()
+            self._attach(self.session)
+            self.session_config = cfg
+            self.look = None
+            if self.ui is not None:
+                self.ui.build_scene(self.session)
+            gcpauses.settle()  # the new session's long-lived objects out of the collector's way
+
+    def stop(self) -> None:
+        self.gc.close()
+        self._drop_rollout()
+        if self.training is not None:
+            self.training.stop()
+        self.session.stop()
+
+    def _attach(self, session: Session) -> None:
+        """Let the session's loop rest while nobody looks and nothing records or replays."""
+        session.loop.may_rest = lambda: (
+            not self.feeds
+            and not (self.ui is not None and self.ui.panels)
+            and not session.busy
+            and not (self.rollout is not None and self.rollout.state != "stopped")
+        )
+
+    def _named(self, kind: str, name: str | None, choices: dict[str, str]) -> str | None:
+        """``choose`` a name a client gave (None: none given); a refusal is counted under
+        ``names`` by its reason, whichever socket, endpoint or panel it came from."""
+        return None if name is None else self._checked(lambda: choose(kind, name, choices))
+
+    def _checked(self, check: Callable[[], T]) -> T:
+        """``check()``; an InputError it raises (a name refused) is counted under ``names``."""
+        try:
+            return check()
+        except InputError as e:
+            self.rejected.add("names", wire.reason(e))
+            raise
+
+    # -- control --------------------------------------------------------------------------
+    def control_command(self, actor: Actor | None, cmd: ControlCommand, to: str | None) -> dict[str, Any]:
+        """Take, release or hand over control; a take without a credential is a new API client
+        (the answer holds its ``credential``)."""
+        out: dict[str, Any] = {}
+        if cmd is ControlCommand.TAKE:
+            if actor is None:
+                actor = self.control.issue("api", "API client {n}")
+            self.control.take(actor)
+            out = {"key": actor.key, "credential": actor.credential}
+        elif cmd is ControlCommand.RELEASE:
+            self.control.allow(actor, Action.RELEASE)
+            assert actor is not None
+            self.control.release(actor)
+        else:
+            assert to is not None
+            self.control.hand_over(actor, to)
+        return {**out, "control": self.holder()}
+
+    def holder(self) -> dict[str, str] | None:
+        """Who controls (key and label), or None."""
+        h = self.control.holder
+        return None if h is None else {"key": h.key, "label": h.label}
+
+    # -- recording ------------------------------------------------------------------------
+    def record(
+        self, actor: Actor | None, cmd: RecordCommand, task: str | None = None, dataset: str | None = None
+    ) -> dict[str, Any]:
+        """Record panel, keyboard and API: status (anyone), start | stop | discard | rerecord |
+        toggle, a task or a dataset (control); returns the status."""
+        if cmd is not RecordCommand.STATUS or task is not None:
+            self.control.allow(actor, Action.RECORD)
+        if dataset is not None:
+            self.control.allow(actor, Action.DATASET)
+        s = self.session
+        rec = s.recorder
+        # the name checked before anything changes: a refusal leaves the status as it was
+        path = None if dataset is None else self._checked(lambda: s.data_root.dataset(dataset))
+        if task is not None:
+            rec.set_task(str(task)[:200])
+        if path is not None and path != rec.root.resolve():
+            rec.set_dataset(path)
+        if cmd is RecordCommand.START:
+            s.record_start()
+        elif cmd is RecordCommand.STOP:
+            rec.stop()
+        elif cmd is RecordCommand.DISCARD:
+            rec.discard()
+        elif cmd is RecordCommand.RERECORD:
+            rec.discard()
+            s.record_start()
+        elif cmd is RecordCommand.TOGGLE:
+            if rec.status.state == "recording":
+                rec.stop()
+            else:
+                s.record_start()
+        return rec.status.as_dict()
+
+    # -- policies -------------------------------------------------------------------------
+    def _drop_rollout(self) -> None:
+        if self.rollout is not None:
+            self.rollout.stop()
+            self.rollout = None
+
+    def checkpoints(self) -> list[str]:
+        from studio.policy.train import list_checkpoints
+
+        return [str(p) for p in list_checkpoints(self.serve_config.policies)]
+
+    def policy(
+        self,
+        actor: Actor | None,
+        cmd: PolicyCommand,
+        checkpoint: str | None = None,
+        m: float | None = None,
+        steps: int | None = None,
+    ) -> dict[str, Any]:
+        """Policy panel and API: status (anyone), start | stop | reset | train | train_stop (control)."""
+        if cmd is not PolicyCommand.STATUS:
+            training = cmd in (PolicyCommand.TRAIN, PolicyCommand.TRAIN_STOP)
+            self.control.allow(actor, Action.TRAIN if training else Action.POLICY)
+        if cmd is PolicyCommand.START:
+            if checkpoint is None and self.rollout is None:
+                raise StudioError("choose a checkpoint to start")
+            if checkpoint is not None:
+                checkpoint = self._named("checkpoint", checkpoint, {c: c for c in self.checkpoints()})
+            if checkpoint is not None and (
+                self.rollout is None
+                or self.rollout.checkpoint != checkpoint
+                or (m is not None and m != self.rollout.runner.aggregator.m)
+            ):
+                from studio.rollout import Rollout
+
+                self._drop_rollout()
+                self.rollout = Rollout(self.session, checkpoint, m=m)
+            self.rollout.start()
+        elif cmd is PolicyCommand.STOP:
+            if self.rollout is not None:
+                self.rollout.stop()
+        elif cmd is PolicyCommand.RESET:
+            if self.rollout is not None:
+                self.rollout.reset()
+        elif cmd is PolicyCommand.TRAIN:
+            from studio.policy.train import TrainingJob
+
+            if self.training is not None and self.training.running:
+                raise StudioError(f"already training into {self.training.out}")
+            dataset = self.session.recorder.root
+            out = self.serve_config.policies / f"{dataset.name}-{time.strftime('%Y%m%d-%H%M%S')}"
+            self.training = TrainingJob(dataset, out, int(steps or 2000))
+        elif cmd is PolicyCommand.TRAIN_STOP and self.training is not None:
+            self.training.stop()
+        return self.policy_status()
+
+    def policy_status(self) -> dict[str, Any]:
+        return {
+            "checkpoints": self.checkpoints(),
+            "rollout": self.rollout.status() if self.rollout is not None else None,
+            "training": self.training.status() if self.training is not None else None,
+        }
+
+    # -- the look pad ---------------------------------------------------------------------
+    def current_look(self) -> tuple[float, float]:
+        """Where the neck points now (yaw, pitch), so the first drag starts from there."""
+        loop = self.session.loop
+        yaw, pitch, _ = loop.neck.look(loop.neck_angles())
+        return yaw, pitch
+
+    def set_look(self, actor: Actor | None, yaw: float, pitch: float) -> None:
+        """Drag-to-look: head yaw (left positive) and pitch (down positive), rad, within the neck's reach."""
+        self.control.allow(actor, Action.LOOK)
+        loop = self.session.loop
+        # keep the accumulated angles inside what the neck can do, so dragging back responds at once
+        yaw, pitch, _ = loop.neck.look(loop.set_look(yaw, pitch))
+        self.look = [yaw, pitch]
+
+    def drag_look(self, actor: Actor | None, dx: float, dy: float) -> None:
+        """A drag on the feed of (dx, dy) pixels turns the neck by ``look_gain`` rad a pixel."""
+        g = self.serve_config.look_gain
+        yaw, pitch = self.look if self.look is not None else self.current_look()
+        self.set_look(actor, yaw - g * dx, pitch + g * dy)

@@ -1,0 +1,193 @@
+"""The headset's connections: the websocket ``/xr/ws`` and WebRTC (``/api/rtc``, ``/api/rtc/offer``).
+
+Either way a headset gets an identity of its own from the server (control too, if nobody holds
+it), and its messages (:mod:`studio.server.xr`'s schema) take one path: decoded, validated
+(``seq`` must advance, poses in range), counted by reason when rejected, and put on the control
+loop's input only while it holds control. Over the websocket it also reads the feed (a
+:class:`~studio.server.feed.FeedClient`) and gets its status four times a second; over WebRTC the
+video track and the data channel (:mod:`studio.server.rtc`) carry them.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from aiohttp import WSMsgType, web
+
+from studio.errors import InputError
+from studio.server import rtc, wire
+from studio.server.actions import Studio
+from studio.server.control import Action, Actor
+from studio.server.feed import Feed, FeedClient
+from studio.server.replies import HEARTBEAT_S, bad_request, read_body, socket_error
+from studio.server.xr import MAX_MESSAGE_BYTES, XRClientStats, check_sample, parse_pose
+
+#: How often a websocket headset gets its status (s): often enough for the ending gesture's progress.
+STATUS_S = 0.25
+
+
+@dataclass(frozen=True)
+class _Link:
+    """A WebRTC headset as :class:`studio.server.rtc.Peers` sees it."""
+
+    receive: Callable[[str], None]
+    status: Callable[[], dict[str, Any]]
+    close: Callable[[], None]
+
+
+class Headsets:
+    """Every connected headset, on either transport."""
+
+    def __init__(self, studio: Studio, feed: Feed) -> None:
+        self.studio = studio
+        self.feed = feed
+        self.clients: dict[int, XRClientStats] = {}
+        self.rtc = rtc.Peers(
+            tuple(rtc.IceServer.parse(u) for u in studio.serve_config.ice_server),
+            lambda: studio.session.camera.latest(),
+            lambda: studio.session.camera.demand(),
+        )
+
+    def stats(self) -> dict[str, Any]:
+        return {str(k): v.as_dict() for k, v in self.clients.items()}
+
+    async def shutdown(self) -> None:
+        await self.rtc.close()
+
+    def _join(self, transport: str) -> tuple[int, Actor, XRClientStats]:
+        """A new headset: an identity of its own, control if nobody holds it."""
+        xid = self.studio.new_client_id()
+        actor = self.studio.control.issue("xr", "headset {n}", xid)  # the socket or peer is its proof
+        stats = XRClientStats(transport=transport)
+        self.clients[xid] = stats
+        self.studio.control.claim_if_free(actor)
+        return xid, actor, stats
+
+    def _leave(self, xid: int, actor: Actor) -> None:
+        self.feed.leave(xid)
+        self.clients.pop(xid, None)
+        control = self.studio.control
+        if control.is_holder(actor):
+            self.studio.session.loop.inputs.clear()  # hold now, not after the staleness timeout
+        control.forget(actor)
+
+    def _reject(self, stats: XRClientStats, why: str | None) -> None:
+        if why is not None:
+            stats.rejected[why] += 1
+            self.studio.rejected.add("xr", why)
+
+    # -- the websocket --------------------------------------------------------------------
+    async def socket(self, request: web.Request) -> web.StreamResponse:
+        """``/xr/ws``: poses in (validated, counted), frames out (one window in flight), control."""
+        ws = web.WebSocketResponse(heartbeat=HEARTBEAT_S, max_msg_size=MAX_MESSAGE_BYTES)
+        await ws.prepare(request)
+        xid, actor, stats = self._join("websocket")
+        client = FeedClient(ws, tab=actor.key, actor=actor)
+        sender = self.feed.serve(xid, client)
+        status = asyncio.create_task(self._send_status(ws, actor))
+        try:
+            async for msg in ws:
+                if msg.type == WSMsgType.ERROR:  # over the size limit, or a text frame not UTF-8
+                    self._reject(stats, socket_error(msg))
+                    break  # aiohttp closes the socket (RFC 6455 says so)
+                if msg.type != WSMsgType.TEXT:
+                    self._reject(stats, "not_text")
+                else:
+                    self._reject(stats, self._on_text(client, stats, actor, msg.data))
+        finally:
+            sender.cancel()
+            status.cancel()
+            self._leave(xid, actor)
+        return ws
+
+    async def _send_status(self, ws: web.WebSocketResponse, actor: Actor) -> None:
+        with contextlib.suppress(ConnectionResetError, asyncio.CancelledError):
+            while not ws.closed:
+                await ws.send_json(self.status_message(actor))
+                await asyncio.sleep(STATUS_S)
+
+    # -- WebRTC ---------------------------------------------------------------------------
+    async def rtc_config(self, request: web.Request) -> web.Response:
+        return web.json_response(self.rtc.config())
+
+    async def rtc_offer(self, request: web.Request) -> web.Response:
+        """A headset over WebRTC: its offer in, the answer out; then it is a headset like the
+        websocket's (the same identity, validation, counting and control path)."""
+        rejected = self.studio.rejected
+        try:
+            offer = rtc.parse_offer(await read_body(request))
+        except InputError as e:
+            return bad_request(rejected, request, e)
+        xid, actor, stats = self._join("webrtc")
+        link = _Link(
+            receive=lambda text: self._reject(stats, self._on_text(None, stats, actor, text)),
+            status=lambda: self.status_message(actor),
+            close=lambda: self._leave(xid, actor),
+        )
+        try:
+            answer = await self.rtc.answer(offer, link)
+        except InputError as e:
+            return bad_request(rejected, request, e)
+        return web.json_response({"type": answer.type, "sdp": answer.sdp, "actor": actor.key})
+
+    # -- one message, either transport ----------------------------------------------------
+    def _on_text(
+        self, client: FeedClient | None, stats: XRClientStats, actor: Actor, data: str
+    ) -> str | None:
+        """Handle one message of a headset (``client``: its websocket feed, None over WebRTC,
+        where the video track paces itself); returns the reason it was rejected, or None."""
+        if len(data) > MAX_MESSAGE_BYTES:
+            return "too_large"
+        control = self.studio.control
+        try:
+            m = wire.decode(data)
+            kind = m.get("type")
+            if kind == "pose":
+                inp = parse_pose(m, time.perf_counter(), source=actor.key)
+            elif kind == "ack":
+                if client is not None:
+                    client.on_ack(m)
+                else:
+                    wire.integer(m, "seq")
+                stats.frames += 1
+                return None
+            elif kind == "control":
+                control.take(actor)
+                return None
+            elif kind == "ping":  # still here (WebRTC: a closed tab says nothing)
+                return None
+            else:
+                return "type"
+        except InputError as e:
+            return wire.reason(e)
+        if inp.seq <= stats.last_seq:
+            return "seq"  # a replayed or reordered pose must not move the robot back
+        bad = check_sample(inp)
+        if bad is not None:
+            return bad
+        stats.on_pose(inp)
+        if not control.may(actor, Action.DRIVE):
+            return "not_in_control"
+        self.studio.session.loop.inputs.put(inp)
+        return None
+
+    def status_message(self, actor: Actor) -> dict[str, Any]:
+        studio = self.studio
+        h = studio.control.holder
+        loop = studio.session.loop
+        cam = studio.session.spec.camera
+        return {
+            "type": "status",
+            "controls": studio.control.is_holder(actor),
+            "controller": None if h is None else h.label,
+            "robot": studio.session.spec.name,
+            "held": list(loop.last_held),
+            "loop_hz": round(loop.rate(), 1),
+            "recording": studio.session.recorder.status.as_dict(),
+            "fov": [cam.fovx_deg, cam.fovy_deg],  # one eye's image (deg): the quad's size
+        }

@@ -1,0 +1,39 @@
+"""The collector's pauses: the start-up's objects frozen out of its walks, every pass timed."""
+
+from __future__ import annotations
+
+import gc
+
+from studio import gcpauses
+
+
+def test_settle_takes_what_lives_on_out_of_the_oldest_generation():
+    kept = [[i] for i in range(20_000)]  # long-lived objects the collector tracks
+    gc.collect()
+    assert any(o is kept[0] for o in gc.get_objects(generation=2))
+    try:
+        gcpauses.settle()
+        assert gc.get_freeze_count() >= len(kept)
+        assert not any(o is kept[0] for o in gc.get_objects(generation=2))  # no pass walks them
+        later = [[i] for i in range(1000)]
+        gc.collect()
+        assert any(o is later[0] for o in gc.get_objects(generation=2))  # what came after still is
+    finally:
+        gc.unfreeze()
+
+
+def test_every_pass_is_timed_by_generation():
+    pauses = gcpauses.Pauses()
+    try:
+        before = pauses.stats()
+        assert before["gc_passes"] == [0, 0, 0] and before["gc_ms_max"] == 0.0
+        gc.collect()
+        gc.collect(0)
+        st = pauses.stats()
+        assert st["gc_passes"][2] == 1 and st["gc_passes"][0] >= 1
+        assert st["gc_ms_longest"][2] > 0.0 and st["gc_ms_max"] >= st["gc_ms_longest"][2]
+    finally:
+        pauses.close()
+    assert pauses._on_gc not in gc.callbacks
+    gc.collect()
+    assert pauses.stats()["gc_passes"][2] == 1  # closed: no longer counting
