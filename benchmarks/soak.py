@@ -10,6 +10,7 @@ control, stop). Every 5 s it samples the memory of each process in the server's 
 
 - ``rss_mb``: per process, at the end of warm-up and at the end, and the growth between them;
   ``rss_mb_server_by_minute``: the server process's resident memory once a minute;
+- ``gc_ms_max``: the garbage collector's longest pass after warm-up (it stops every thread);
 - ``tick_ms_max`` and ``period_ms_max`` after warm-up: the worst tick's compute time and the
   longest gap between two ticks (the period is 16.7 ms at 60 Hz);
 - ``frame_age_ms``: capture to receipt of every frame delivered to this reader (same machine:
@@ -207,6 +208,9 @@ async def main() -> None:
             "tick_ms_max": max(s["tick_ms_max"] for s in warm),
             "period_ms_max": max(s["period_ms_max"] for s in warm),
             "loop_hz_min": min(s["loop_hz"] for s in warm),
+            "gc_ms_max": max(s["gc_ms_max"] for s in warm),  # the collector's longest pass
+            "gc_passes": samples[-1]["gc_passes"],
+            "frames_skipped_late": sum(c.get("stale", 0) for c in samples[-1]["clients"]),
             "frames_read": len(ages),
             "frame_age_ms": {
                 "p50": round(float(np.median(age)), 1),

@@ -9,7 +9,9 @@ state, with no alignment to do and no render competing with the live feed while 
 Images that come from elsewhere (a real camera) are taken with their state instead
 (``on_frame``). Every frame goes to disk as it comes (its columns as a row of a spool file, its
 images, if any, to another), so a take of any length holds no more memory than a short one; a
-studio killed mid-episode loses that episode and nothing else (the next start removes its spool).
+studio killed mid-episode loses that episode and nothing else (the next start removes its spool),
+and episodes that were finished but still queued for saving when it died are saved at the next
+start (each finished episode's spool has a manifest beside it).
 
 When an episode ends, a separate process (low priority, off the control loop's core, out of
 its interpreter) renders if needed, encodes the videos and writes the episode into a LeRobot
@@ -27,6 +29,8 @@ from __future__ import annotations
 import contextlib
 import errno
 import functools
+import json
+import logging
 import multiprocessing
 import os
 import queue
@@ -36,7 +40,7 @@ import time
 import uuid
 from collections.abc import Callable
 from concurrent.futures import Future, ProcessPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -48,6 +52,8 @@ from studio.gestures import EndingGesture
 from studio.operator import OperatorInput
 from studio.sim import qpos_of_state
 from studio.teleop import TickSample
+
+log = logging.getLogger(__name__)
 
 SPOOL_DIR = ".spool"
 #: Free space a dataset's disk must have for a recording to start (an episode's videos and
@@ -93,6 +99,45 @@ class SpooledEpisode:
     layout: tuple[tuple[str, tuple[int, ...]], ...]
     images: str | None
     n: int
+    manifest: str | None = None  # this description on disk (see write_manifest)
+
+    def write_manifest(self, path: Path, task: str, meta: dict[str, Any] | None) -> SpooledEpisode:
+        """Write this description, the task and the metadata beside the spool (flushed to disk)
+        so that an episode whose save never finished (the studio killed with saves queued) is
+        saved at the next start instead of lost; returns the episode with its manifest."""
+        out = replace(self, manifest=str(path))
+        body = {
+            "columns": out.columns,
+            "layout": [[k, list(shape)] for k, shape in out.layout],
+            "images": out.images,
+            "n": out.n,
+            "task": task,
+            "meta": meta,
+        }
+        tmp = path.with_suffix(".tmp")
+        with open(tmp, "w") as f:
+            json.dump(body, f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+        return out
+
+    @classmethod
+    def read_manifest(cls, path: Path) -> tuple[SpooledEpisode, str, dict[str, Any] | None]:
+        """An episode a stopped studio had not saved yet, its task and its metadata (ValueError,
+        OSError or KeyError when the manifest or the files it names are not whole)."""
+        body = json.loads(path.read_text())
+        ep = cls(
+            str(body["columns"]),
+            tuple((str(k), tuple(int(x) for x in shape)) for k, shape in body["layout"]),
+            None if body["images"] is None else str(body["images"]),
+            int(body["n"]),
+            str(path),
+        )
+        for f in (ep.columns, ep.images):
+            if f is not None and not Path(f).is_file():
+                raise FileNotFoundError(f)
+        return ep, str(body["task"]), body.get("meta")
 
     def read_columns(self) -> dict[str, np.ndarray]:
         width = sum(int(np.prod(shape)) for _, shape in self.layout)
@@ -106,7 +151,7 @@ class SpooledEpisode:
         return out
 
     def remove(self) -> None:
-        for p in (self.columns, self.images):
+        for p in (self.columns, self.images, self.manifest):
             if p is not None:
                 with contextlib.suppress(OSError):
                     os.unlink(p)
@@ -350,16 +395,36 @@ class Recorder:
                     ds = LeRobotDataset(root, self.features, self.fps)
                     ds.repair()
                     episodes = ds.num_episodes
-                # spools of a recorder that was killed: their episodes were never saved
-                for p in (root / SPOOL_DIR).glob("episode-*"):
-                    if str(p.with_suffix("")) not in self._saving:
-                        with contextlib.suppress(OSError):
-                            p.unlink()
+                recovered = self._unsaved(root)
             except OSError as e:
                 raise DatasetError(f"cannot use {root} as a dataset: {_why(e)}") from e
             # only now, all checked: the status says what the recorder records into
             self.root = root
             self.status.dataset, self.status.episodes = str(root), episodes
+            for spooled, task, meta in recovered:
+                self._submit(spooled, task, meta)
+            if recovered:
+                self._say(f"saving {len(recovered)} episode(s) a stopped studio had not saved")
+
+    def _unsaved(self, root: Path) -> list[tuple[SpooledEpisode, str, dict[str, Any] | None]]:
+        """The spool of a recorder that stopped (killed, or closed with saves queued): episodes
+        that were finished (a whole manifest) are returned to be saved; the rest (an episode
+        being recorded when it died, a torn manifest) is removed."""
+        out, keep = [], set(self._saving)
+        for m in sorted((root / SPOOL_DIR).glob("episode-*.json")):
+            stem = str(m.with_suffix(""))
+            if stem in keep:
+                continue
+            try:
+                out.append(SpooledEpisode.read_manifest(m))
+                keep.add(stem)
+            except (OSError, ValueError, KeyError, TypeError):
+                log.warning("an unsaved episode's spool %s is not whole: removed", m)
+        for p in (root / SPOOL_DIR).glob("episode-*"):
+            if str(p.with_suffix("")) not in keep:
+                with contextlib.suppress(OSError):
+                    p.unlink()
+        return out
 
     def set_task(self, task: str) -> None:
         task = task.strip()
@@ -413,29 +478,37 @@ class Recorder:
                 buf.discard()
                 self._say("nothing recorded: episode dropped")
                 return None
-            if self._pool is None:
-                self._pool = ProcessPoolExecutor(
-                    1, mp_context=multiprocessing.get_context("spawn"), initializer=_worker_init
-                )
-            fut = self._pool.submit(
-                save_episode,
-                str(self.root),
-                self.features,
-                self.fps,
-                self.robot_type,
-                self.extra_info,
-                spooled,
-                self.hw,
-                self.status.task,
-                self.model if spooled.images is None else None,
-                dict(self._meta) or None,
+            meta = dict(self._meta) or None
+            spooled = spooled.write_manifest(buf.path.with_suffix(".json"), self.status.task, meta)
+            return self._submit(spooled, self.status.task, meta)
+
+    def _submit(
+        self, spooled: SpooledEpisode, task: str, meta: dict[str, Any] | None
+    ) -> Future[tuple[int, float]]:
+        """Queue one spooled episode for the save process (with the lock held)."""
+        if self._pool is None:
+            self._pool = ProcessPoolExecutor(
+                1, mp_context=multiprocessing.get_context("spawn"), initializer=_worker_init
             )
-            self.status.saving += 1
-            self._futures.append(fut)
-            stem = str(buf.path.with_suffix(""))
-            self._saving.add(stem)
-            fut.add_done_callback(functools.partial(self._saved, stem))
-            return fut
+        fut = self._pool.submit(
+            save_episode,
+            str(self.root),
+            self.features,
+            self.fps,
+            self.robot_type,
+            self.extra_info,
+            spooled,
+            self.hw,
+            task,
+            self.model if spooled.images is None else None,
+            meta,
+        )
+        self.status.saving += 1
+        self._futures.append(fut)
+        stem = str(Path(spooled.columns).with_suffix(""))
+        self._saving.add(stem)
+        fut.add_done_callback(functools.partial(self._saved, stem))
+        return fut
 
     def discard(self) -> None:
         """Drop the episode being recorded."""

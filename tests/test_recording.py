@@ -220,6 +220,66 @@ def test_sigkill_mid_episode_keeps_earlier_episodes_and_appends(tmp_path: Path, 
     assert not list((root / ".spool").glob("episode-*"))
 
 
+_KILL_QUEUED_SCRIPT = textwrap.dedent(
+    """
+    import os, sys, time
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    from studio.robot import load_robot
+    from studio.operator import ScriptedOperator
+    sys.path[:0] = [{tests!r}, os.path.dirname({tests!r})]  # test_recording, and the tests package
+    from test_recording import _setup
+
+    def main():
+        spec = load_robot("h1_standin")
+        backend, loop, rec, renderer = _setup(spec, {root!r})
+        op = ScriptedOperator.for_loop(loop)
+        rec.start()
+        rec.annotate(operator="scripted")
+        for i in range(30):
+            loop.inputs.put(op(i / 60))
+            loop.tick(now=loop.inputs.get().stamp)
+            rec.on_sample(loop.samples.get())
+        time.sleep(0.5)
+        rec.stop()  # finished: queued for a save process that is still starting
+        print("stopped", flush=True)
+        time.sleep(60)
+
+    if __name__ == "__main__":
+        main()
+    """
+)
+
+
+def test_an_episode_still_queued_for_saving_when_killed_is_saved_at_the_next_start(
+    tmp_path: Path, spec: RobotSpec
+):
+    if spec.name != "h1_standin":
+        pytest.skip("one robot is enough")
+    root = tmp_path / "ds"
+    script = tmp_path / "kill.py"
+    script.write_text(_KILL_QUEUED_SCRIPT.format(tests=str(Path(__file__).parent), root=str(root)))
+    p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert p.stdout is not None and p.stdout.readline().strip() == "stopped"
+    finally:
+        os.kill(p.pid, signal.SIGKILL)
+        p.wait()
+    assert not (root / "meta" / "info.json").exists(), "the save had not begun when it was killed"
+    assert {m.suffix for m in (root / ".spool").glob("episode-*")} == {".cols", ".json"}
+    _backend, _loop, rec, renderer = _setup(spec, root)
+    try:
+        assert rec.status.saving == 1 and "had not saved" in rec.status.messages[-1]
+        rec.wait_saved()
+    finally:
+        rec.close()
+        renderer.close()
+    ds = LeRobotDataset(root)
+    assert ds.num_episodes == 1 and ds.num_frames == 15  # every second tick of 30
+    assert ds.video(0, IMAGE_KEYS[0]).shape[0] == 15
+    assert ds.episodes()[0]["studio/operator"] == "scripted"  # its metadata came along
+    assert not list((root / ".spool").glob("episode-*"))
+
+
 def test_interrupted_save_leaves_nothing_counted(tmp_path: Path, spec: RobotSpec):
     if spec.name != "h1_standin":
         pytest.skip("one robot is enough")
