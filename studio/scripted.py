@@ -165,6 +165,14 @@ class ClothGrasp:
     drop: float = 0.0  # and where it lets go, lowered from there (m)
     # where the move leaves the folded towel's near corners: this far inside the table's edge (m)
     inside: float = 0.0
+    # how many times the move slides the folded towel: after the first (its near corners to
+    # `inside`), each looks where the towel's centroid lies and, if it is more than `settle` (m)
+    # inside the table's edge, presses again by the near corners and slides them by what is left
+    # and `inside` more (past the edge, for a negative `inside`)
+    slides: int = 1
+    settle: float = 0.07
+    # the second fold one corner at a time, the other hand's fingertips pressing the towel down
+    hold: bool = False
     # how far past its target (the way the fold goes) each fold carries its held points, the
     # first fold and the second: they hang back from the pinch and the towel slides after them as
     # they go down (m)
@@ -178,6 +186,12 @@ class ClothGrasp:
     # open on the table are stopped by it and spring open as the hand rises, flicking the cloth
     opening: tuple[float, float] = (0.6, 0.6)
     turn_up: tuple[float, float] = (0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        if self.slides < 1:
+            raise ValueError(
+                f"grasp slides {self.slides} must be 1 or more (the move slides the towel at least once)"
+            )
 
     def curl_pinch(self, closure: float) -> tuple[float, float]:
         """The synthetic hand's curl and pinch (0..1) for a hand closed this much: thumb and index."""
@@ -619,10 +633,14 @@ class FoldingOperator(PlannedOperator):
     fingertips onto the folded towel by its near corners and slides each corner to the table's
     edge; the second fold takes the near corners of the folded towel (both layers) over to the
     fold's ends, away from the robot (toward it, the towel would go over the table's edge), not
-    aimed: the towel folded once is too small to stay put under a hand moving over it.
+    aimed: the towel folded once is too small to stay put under a hand moving over it. With the
+    grasp's ``slides`` the move looks again and slides once more; with its ``hold`` the second
+    fold turns one corner at a time (``corner``, the left first) while the other hand's closed
+    fingertips press the towel down by its own target.
     """
 
-    #: the plan's parts, in order; the fold's points: (held, target) per fold, (left, right) each
+    #: the plan's parts, in order (with one "move"; ``slides`` repeats it); the fold's points:
+    #: (held, target) per fold, (left, right) each
     steps: ClassVar[tuple[str, ...]] = (
         "lift", "carry", "aim", "aim", "release", "move", "lift", "carry", "release",
     )  # fmt: skip
@@ -637,16 +655,33 @@ class FoldingOperator(PlannedOperator):
     _uv: tuple[np.ndarray, np.ndarray] = field(default=(np.eye(3)[0], np.eye(3)[1]), kw_only=True)
     _toward: float = field(default=1.0, kw_only=True)  # +1: the fold carries toward the robot (-u)
 
+    def _steps(self) -> tuple[str, ...]:
+        """The plan's parts, in order: :attr:`steps` with its move made ``slides`` times."""
+        k = self.steps.index("move")
+        if self.grasp.hold:  # the second fold one corner at a time, the other hand holding
+            return (*self.steps[:k], *("move",) * self.grasp.slides, "corner", "corner")
+        steps = self.steps[:k] + ("move",) * self.grasp.slides + self.steps[k + 1 :]
+        return steps
+
+    @property
+    def n_parts(self) -> int:
+        return len(self._steps())
+
+    def _second(self, part: int) -> bool:
+        """Part ``part`` belongs to the second fold (it comes after the move)."""
+        steps = self._steps()
+        return part > len(steps) - 1 - steps[::-1].index("move")
+
     def _fold(self) -> tuple[tuple[str, str], tuple[str, str]]:
         """The current fold's held points and their targets (the second once the towel has moved)."""
-        return self.folds[int(self._part >= self.steps.index("move"))]
+        return self.folds[int(self._part >= self._steps().index("move"))]
 
     def _frame(self) -> tuple[np.ndarray, np.ndarray]:
         """The towel's x (from its near corners to its far side: the far corners, once folded the
         fold's ends) and y (right to left) directions (3,) as it lies now (looked at before a fold
         and the move, and kept through it: held points in the air say little about how it lies)."""
         p = self.run.cloth_point
-        folded = self._part >= self.steps.index("move")
+        folded = self._part >= self._steps().index("move")
         far = ("mid_left", "mid_right") if folded else ("far_left", "far_right")
         u = p(far[0]) + p(far[1]) - p("near_left") - p("near_right")
         u[2] = 0.0
@@ -662,7 +697,7 @@ class FoldingOperator(PlannedOperator):
         s = 1.0 if k == 0 else -1.0  # the towel lies toward -v of a left corner, +v of a right one
         R = np.column_stack([u, v, np.cross(u, v)]) @ rot("y", math.radians(g.pitch))
         # the towel folded once is half as deep: the second fold holds nearer the edge
-        back = g.inset_again if self._part > self.steps.index("move") else g.inset[0]
+        back = g.inset_again if self._second(self._part) else g.inset[0]
         pinch = corner + into * back * u - s * g.inset[1] * v - np.array([0.0, 0.0, g.press])
         off = np.array([g.offset[0], s * g.offset[1], g.offset[2]])
         return pinch - R @ off, R
@@ -683,20 +718,62 @@ class FoldingOperator(PlannedOperator):
         """Where each hand's plan so far ends (position, orientation)."""
         return [(self._targets[k][:3, 3].copy(), self._targets[k][:3, :3].copy()) for k in range(2)]
 
+    def _corner(
+        self, part: int, at: list[tuple[np.ndarray, np.ndarray]], hover: np.ndarray, look: np.ndarray
+    ) -> list[_Phase]:
+        """One hand folds its corner (held point) over to its target while the other presses its
+        closed fingertips onto the towel between the fold's line and its own target, holding the
+        towel (and, for the second corner, the flap just laid) in place: the left corner first."""
+        g, C, w = self.grasp, self.grasp.closure, self._toward
+        u, v = self._uv
+        p = self.run.cloth_point
+        (held, to) = self._fold()
+        k = self._steps().index("corner")
+        k = part - k  # 0: the left hand folds, 1: the right
+        o = 1 - k
+        up = np.array([0.0, 0.0, g.above])
+        # the holding hand: its fingertips as far in from its target as a pinch is from a corner
+        spot = p(to[o]) + w * g.inset[0] * u
+        press, Ro = self._pose(o, spot - w * g.inset_again * u, w, u, v)
+        a, Rk = self._pose(k, p(held[k]), -w, u, v)
+        half = 0.5 * float(np.linalg.norm((at[k][0] - a)[:2]))
+        top = 0.5 * (a + at[k][0] + hover) + np.array([0.0, 0.0, g.arc[1] * half])
+        down = at[k][0] + hover - np.array([0.0, 0.0, g.hover - g.drop])
+        along, out, rise = g.let_go[1]
+        s = 1.0 if k == 0 else -1.0
+        opened = down - w * along * u + s * out * v + np.array([0.0, 0.0, rise])
+        phases: list[_Phase] = [
+            (1.6, {o: (press + up, Ro, C)}, look),
+            (0.9, {o: (press, Ro, C)}, look),
+            (1.6, {k: (a + up, Rk, 0.0)}, look),
+            (0.9, {k: (a, Rk, 0.0)}, look),
+            (0.9, {k: (a, Rk, C)}, look),
+            (1.6, {k: (top, Rk, C)}, look),
+            (1.6, {k: (at[k][0] + hover, Rk, C)}, look),
+            (0.5, {k: (down, Rk, C)}, look),
+            (g.opening[1], {k: (opened, Rk, 0.0)}, look),
+            (0.6, {k: (opened + up, Rk, 0.0)}, look),
+            (0.6, {o: (press + up, Ro, C)}, look),
+        ]
+        if part < self.n_parts - 1:
+            return phases
+        home = {j: (self._home[j][:3, 3], self._home[j][:3, :3], 0.0) for j in range(2)}
+        return [*phases, (1.2, home, self._rest_look), (1.0, home, look)]
+
     def _plan_part(self, t: float, part: int) -> list[_Phase]:
         p = self.run.cloth_point
         look = self.run.position(self.run.cloth.spec.flex)  # type: ignore[union-attr]
         g = self.grasp
         C = g.closure
-        (held, to), step = self._fold(), self.steps[part]
-        if step in ("lift", "move"):
+        (held, to), step = self._fold(), self._steps()[part]
+        if step in ("lift", "move", "corner"):
             self._uv = self._frame()
         u, v = self._uv
-        if step == "lift":  # which way the fold goes: toward the robot (-u) or away from it
+        if step in ("lift", "corner"):  # which way the fold goes: toward the robot (-u) or away from it
             self._toward = 1.0 if float((p(held[0]) + p(held[1]) - p(to[0]) - p(to[1])) @ u) > 0 else -1.0
         w = self._toward
         # where each hand lets go: its held point over its target, past it by the overshoot
-        past = g.overshoot[int(part > self.steps.index("move"))]
+        past = g.overshoot[int(self._second(part))]
         at = [self._pose(k, p(to[k]) - w * past * u, w, u, v) for k in range(2)]
         hover = np.array([0.0, 0.0, g.press + g.hover])
         if step == "lift":  # pinch the held points, lift them over the fold's line
@@ -708,9 +785,11 @@ class FoldingOperator(PlannedOperator):
             for k in range(2):
                 a, R = phases[-1][1][k][0], phases[-1][1][k][1]
                 half = 0.5 * float(np.linalg.norm((at[k][0] - a)[:2]))
-                rise = g.arc[int(part > self.steps.index("move"))] * half
+                rise = g.arc[int(self._second(part))] * half
                 top[k] = (0.5 * (a + at[k][0] + hover) + np.array([0.0, 0.0, rise]), R, C)
             return [*phases, (1.6, top, look)]
+        if step == "corner":
+            return self._corner(part, at, hover, look)
         if step == "carry":  # down to the target
             return [(1.6, {k: (at[k][0] + hover, at[k][1], C) for k in range(2)}, look)]
         hands = self._held()
@@ -723,7 +802,7 @@ class FoldingOperator(PlannedOperator):
             down = [hands[k][0] - np.array([0.0, 0.0, g.hover - g.drop]) for k in range(2)]
             # while the fingers open, each hand moves along the way the fold went, outward (away
             # from the towel's middle) and up: an opening finger sweeps the cloth it lets go of
-            second = int(part > self.steps.index("move"))
+            second = int(self._second(part))
             along, out, rise = g.let_go[second]
             opened = [
                 down[k] - w * along * u + (1.0 if k == 0 else -1.0) * out * v + np.array([0.0, 0.0, rise])
@@ -743,7 +822,7 @@ class FoldingOperator(PlannedOperator):
                 (g.opening[second], {k: (opened[k], turned[k], 0.0) for k in range(2)}, look),
                 (0.6, {k: (opened[k] + up, turned[k], 0.0) for k in range(2)}, look),
             ]
-            if part < len(self.steps) - 1:
+            if part < self.n_parts - 1:
                 return phases
             home = {k: (self._home[k][:3, 3], self._home[k][:3, :3], 0.0) for k in range(2)}
             # home, and a moment's wait there while the towel settles (as a person looks at it)
@@ -756,8 +835,15 @@ class FoldingOperator(PlannedOperator):
         n = np.array([*check.outward, 0.0]) / np.linalg.norm(check.outward)
         near = [p("near_left"), p("near_right")]
         at = [self._pose(k, near[k], 1.0, u, v) for k in range(2)]
-        # each corner's way still to go, to `inside` within the edge
-        drag = [float((np.array([*check.edge, 0.0]) - near[k]) @ n) - g.inside for k in range(2)]
+        edge = np.array([*check.edge, 0.0])
+        if part == self._steps().index("move"):  # each corner's way still to go, to `inside` within the edge
+            drag = [float((edge - near[k]) @ n) - g.inside for k in range(2)]
+        else:  # a second look: the centroid's way still to go, to `settle` within the edge
+            left = float((edge - look) @ n) - g.settle
+            if left <= 0.0:  # near enough: leave it be
+                return [(0.3, {k: (hands[k][0], hands[k][1], C) for k in range(2)}, look)]
+            # the fingertips slip: they slide past where the towel is to stop, as the first slide does
+            drag = [left - g.inside, left - g.inside]
         slid = [at[k][0] + drag[k] * n for k in range(2)]
         return [
             (1.6, {k: (at[k][0] + up, at[k][1], C) for k in range(2)}, look),

@@ -22,7 +22,7 @@ host candidates are gathered: enough on one machine or a LAN; across NATs a TURN
 tunnel) is needed, see the README.
 
 A :class:`Link` is what the server behind a peer is: the headset's identity, validation and
-control path are the websocket's (:class:`studio.server.app.StudioServer` builds both).
+control path are the websocket's (:mod:`studio.server.headset` builds both).
 The laptop UI's feed panel only watches: ``POST /api/rtc/watch`` (:meth:`Peers.add_routes`)
 answers an offer with the same track and a channel that takes acknowledgements and pings, and no
 headset, no identity, no control; its look pad and shortcuts stay on ``/ui/ws`` (reliable and in
@@ -57,6 +57,7 @@ from aiortc.exceptions import InvalidStateError
 from studio.camera import StereoFrame
 from studio.errors import InputError
 from studio.server import wire
+from studio.server.replies import read_body
 
 log = logging.getLogger("studio.server.rtc")
 #: The RTP clock of video (Hz).
@@ -292,7 +293,7 @@ class Peers:
 
         async def watch(request: web.Request) -> web.Response:
             try:
-                offer = parse_offer(wire.decode(await request.read()))
+                offer = parse_offer(await read_body(request))
                 answer = await self.answer(offer, _Watcher(self))
             except InputError as e:
                 return refuse(request, e)
