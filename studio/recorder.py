@@ -487,8 +487,13 @@ class Recorder:
     ) -> Future[tuple[int, float]]:
         """Queue one spooled episode for the save process (with the lock held)."""
         if self._pool is None:
+            # a fresh save process for every episode: one that saved eleven in a row had grown
+            # from 514 to 726 MB (the soak in RESULTS); starting one costs a second or two
             self._pool = ProcessPoolExecutor(
-                1, mp_context=multiprocessing.get_context("spawn"), initializer=_worker_init
+                1,
+                mp_context=multiprocessing.get_context("spawn"),
+                initializer=_worker_init,
+                max_tasks_per_child=1,
             )
         fut = self._pool.submit(
             save_episode,
