@@ -170,7 +170,8 @@ def _commit(tmp: Path, final: Path) -> None:
     _fsync_dir(final.parent)
 
 
-def _write_json_atomic(path: Path, obj: Any) -> None:
+def write_json_atomic(path: Path, obj: Any) -> None:
+    """Write ``obj`` as JSON to ``path``: whole or not at all, and on disk when this returns."""
     tmp = path.with_name(path.name + _PARTIAL)
     tmp.write_text(json.dumps(obj, indent=4))
     _commit(tmp, path)
@@ -742,7 +743,7 @@ class LeRobotDataset:
             pq.write_table(_tasks_table(tasks), tmp)
             _commit(tmp, final)
         all_stats = [self._episode_stats(r) for r in self.episodes()] + [stats]
-        _write_json_atomic(self.root / "meta" / "stats.json", aggregate_stats(all_stats))
+        write_json_atomic(self.root / "meta" / "stats.json", aggregate_stats(all_stats))
         info = dict(self.info)
         info |= {
             "total_episodes": ep + 1,
@@ -750,7 +751,7 @@ class LeRobotDataset:
             "total_tasks": len(tasks),
             "splits": {"train": f"0:{ep + 1}"},
         }
-        _write_json_atomic(self.root / "meta" / "info.json", info)
+        write_json_atomic(self.root / "meta" / "info.json", info)
         self.info = info
         return ep
 

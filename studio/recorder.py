@@ -47,7 +47,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from studio.dataset import DatasetError, EpisodeData, FeatureSpec, LeRobotDataset
+from studio.dataset import DatasetError, EpisodeData, FeatureSpec, LeRobotDataset, write_json_atomic
 from studio.gestures import EndingGesture
 from studio.operator import OperatorInput
 from studio.sim import qpos_of_state
@@ -114,12 +114,7 @@ class SpooledEpisode:
             "task": task,
             "meta": meta,
         }
-        tmp = path.with_suffix(".tmp")
-        with open(tmp, "w") as f:
-            json.dump(body, f)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
+        write_json_atomic(path, body)
         return out
 
     @classmethod

@@ -3,6 +3,7 @@ full disk, and replayed to the recorded trajectory."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
@@ -11,6 +12,7 @@ import subprocess
 import sys
 import textwrap
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -163,52 +165,64 @@ def test_writes_the_layout_lerobot_writes(tmp_path: Path, spec: RobotSpec):
         assert meta_a[k] == meta_b[k]
 
 
-_KILL_SCRIPT = textwrap.dedent(
-    """
-    import os, sys, time
-    os.environ.setdefault("MUJOCO_GL", "egl")
-    from studio.robot import load_robot
-    from studio.operator import ScriptedOperator
-    from studio.recorder import record_headless
-    sys.path[:0] = [{tests!r}, os.path.dirname({tests!r})]  # test_recording, and the tests package
-    from test_recording import _setup
+_KILL_SCRIPT = """
+import os, sys, time
+os.environ.setdefault("MUJOCO_GL", "egl")
+from studio.robot import load_robot
+from studio.operator import ScriptedOperator
+from studio.recorder import record_headless
+sys.path[:0] = [{tests!r}, os.path.dirname({tests!r})]  # test_recording, and the tests package
+from test_recording import _setup
 
-    def main():
-        spec = load_robot("h1_standin")
-        backend, loop, rec, renderer = _setup(spec, {root!r})
-        op = ScriptedOperator.for_loop(loop)
-        record_headless(loop, op, rec, 0.5)
-        rec.wait_saved()
-        rec.start()  # episode 1: frames spooled, never saved
-        for i in range(40):
-            loop.inputs.put(op(1 + i / 60))
-            loop.tick(now=loop.inputs.get().stamp)
-            s = loop.samples.get()
-            rec.on_frame(s, renderer.render(backend.qpos_of(s.sim_state)), time.time())
-        time.sleep(0.5)
-        print("recording", flush=True)
-        time.sleep(60)
+def main():
+    spec = load_robot("h1_standin")
+    backend, loop, rec, renderer = _setup(spec, {root!r})
+    op = ScriptedOperator.for_loop(loop)
+{body}
+    print("ready", flush=True)
+    time.sleep(60)
 
-    if __name__ == "__main__":
-        main()
-    """
-)
+if __name__ == "__main__":
+    main()
+"""
+
+
+@contextlib.contextmanager
+def _kill_when_ready(tmp_path: Path, root: Path, body: str) -> Iterator[None]:
+    """Run a recorder in a process that does ``body`` (code inside ``main``), then SIGKILL it."""
+    script = tmp_path / "kill.py"
+    script.write_text(
+        _KILL_SCRIPT.format(
+            tests=str(Path(__file__).parent), root=str(root), body=textwrap.indent(body, "    ")
+        )
+    )
+    p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert p.stdout is not None and p.stdout.readline().strip() == "ready"
+        yield
+    finally:
+        os.kill(p.pid, signal.SIGKILL)
+        p.wait()
 
 
 def test_sigkill_mid_episode_keeps_earlier_episodes_and_appends(tmp_path: Path, spec: RobotSpec):
     if spec.name != "h1_standin":
         pytest.skip("one robot is enough")
     root = tmp_path / "ds"
-    script = tmp_path / "kill.py"
-    script.write_text(_KILL_SCRIPT.format(tests=str(Path(__file__).parent), root=str(root)))
-    p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
-    try:
-        assert p.stdout is not None and p.stdout.readline().strip() == "recording"
+    body = """
+record_headless(loop, op, rec, 0.5)
+rec.wait_saved()
+rec.start()  # episode 1: frames spooled, never saved
+for i in range(40):
+    loop.inputs.put(op(1 + i / 60))
+    loop.tick(now=loop.inputs.get().stamp)
+    s = loop.samples.get()
+    rec.on_frame(s, renderer.render(backend.qpos_of(s.sim_state)), time.time())
+time.sleep(0.5)
+"""
+    with _kill_when_ready(tmp_path, root, body):
         spooled = {p.suffix for p in (root / ".spool").glob("episode-*")}
         assert spooled == {".raw", ".cols"}, "the episode in progress is spooled, images and columns"
-    finally:
-        os.kill(p.pid, signal.SIGKILL)
-        p.wait()
     ds = LeRobotDataset(root)
     assert ds.num_episodes == 1 and ds.num_frames == 15
     assert ds.video(0, IMAGE_KEYS[0]).shape[0] == 15
@@ -220,50 +234,24 @@ def test_sigkill_mid_episode_keeps_earlier_episodes_and_appends(tmp_path: Path, 
     assert not list((root / ".spool").glob("episode-*"))
 
 
-_KILL_QUEUED_SCRIPT = textwrap.dedent(
-    """
-    import os, sys, time
-    os.environ.setdefault("MUJOCO_GL", "egl")
-    from studio.robot import load_robot
-    from studio.operator import ScriptedOperator
-    sys.path[:0] = [{tests!r}, os.path.dirname({tests!r})]  # test_recording, and the tests package
-    from test_recording import _setup
-
-    def main():
-        spec = load_robot("h1_standin")
-        backend, loop, rec, renderer = _setup(spec, {root!r})
-        op = ScriptedOperator.for_loop(loop)
-        rec.start()
-        rec.annotate(operator="scripted")
-        for i in range(30):
-            loop.inputs.put(op(i / 60))
-            loop.tick(now=loop.inputs.get().stamp)
-            rec.on_sample(loop.samples.get())
-        time.sleep(0.5)
-        rec.stop()  # finished: queued for a save process that is still starting
-        print("stopped", flush=True)
-        time.sleep(60)
-
-    if __name__ == "__main__":
-        main()
-    """
-)
-
-
 def test_an_episode_still_queued_for_saving_when_killed_is_saved_at_the_next_start(
     tmp_path: Path, spec: RobotSpec
 ):
     if spec.name != "h1_standin":
         pytest.skip("one robot is enough")
     root = tmp_path / "ds"
-    script = tmp_path / "kill.py"
-    script.write_text(_KILL_QUEUED_SCRIPT.format(tests=str(Path(__file__).parent), root=str(root)))
-    p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
-    try:
-        assert p.stdout is not None and p.stdout.readline().strip() == "stopped"
-    finally:
-        os.kill(p.pid, signal.SIGKILL)
-        p.wait()
+    body = """
+rec.start()
+rec.annotate(operator="scripted")
+for i in range(30):
+    loop.inputs.put(op(i / 60))
+    loop.tick(now=loop.inputs.get().stamp)
+    rec.on_sample(loop.samples.get())
+time.sleep(0.5)
+rec.stop()  # finished: queued for a save process that is still starting
+"""
+    with _kill_when_ready(tmp_path, root, body):
+        pass
     assert not (root / "meta" / "info.json").exists(), "the save had not begun when it was killed"
     assert {m.suffix for m in (root / ".spool").glob("episode-*")} == {".cols", ".json"}
     _backend, _loop, rec, renderer = _setup(spec, root)
