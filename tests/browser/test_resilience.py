@@ -33,7 +33,8 @@ def _stalled_websocket(port: int, path: str, protocol: str | None = None) -> soc
 
 def test_reloading_disconnecting_and_stalled_clients_disturb_nothing(server, browser):
     port = int(server.url.rstrip("/").rsplit(":", 1)[1])
-    ctx, _watcher = open_page(browser, server.url)
+    # the watcher takes the feed on /ui/ws (not WebRTC's track), whose flow control is on trial here
+    ctx, _watcher = open_page(browser, server.url + "?transport=ws")
     stalled: list[socket.socket] = []
     try:
         server.wait(
