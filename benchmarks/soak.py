@@ -114,6 +114,30 @@ async def headset(url: str, spec_name: str, stop: asyncio.Event, ages: list[tupl
     return {"poses_sent": sent}
 
 
+def slow_ticks_report(warm: list[dict], events: list[tuple[float, str]], key: str) -> list[dict]:
+    """Every tick over the period (``key`` "slow_ticks") or gap between ticks over two periods
+    ("long_gaps") seen after warm-up (each ``/api/stats`` holds the last 50):
+    its compute and CPU ms, seconds since the last episode start or stop, and how many processes
+    the server's group had at the nearest memory sample (3 while a save process works)."""
+    seen: dict[float, dict] = {}
+    for s in warm:
+        for t in s.get(key, []):
+            if t["at"] >= warm[0]["wall"]:
+                seen[t["at"]] = t
+    out = []
+    for at, t in sorted(seen.items()):
+        before = [(w, e) for w, e in events if w <= at]
+        near = min(warm, key=lambda s: abs(s["wall"] - at))
+        out.append(
+            {
+                **t,
+                "after": f"{before[-1][1]} +{at - before[-1][0]:.1f} s" if before else None,
+                "processes": len(near["rss"]),  # the server, its renderer, and any save process
+            }
+        )
+    return out
+
+
 def post(url: str, path: str, body: dict, credential: str | None = None) -> dict:
     import urllib.request
 
@@ -164,6 +188,7 @@ async def main() -> None:
         t0 = time.perf_counter()
         t_warm, t_end = t0 + args.warmup, t0 + args.minutes * 60
         samples: list[dict] = []
+        events: list[tuple[float, str]] = []  # (wall clock, what): episode starts and stops
         started, credential, episode_end = 0, None, 0.0
         while time.perf_counter() < t_end:
             now = time.perf_counter()
@@ -172,13 +197,15 @@ async def main() -> None:
                     "credential", credential
                 )
                 if started:
+                    events.append((time.time(), "stop"))
                     await asyncio.to_thread(post, url, "api/record", {"cmd": "stop"}, credential)
+                events.append((time.time(), "start"))
                 post(url, "api/record", {"cmd": "start"}, credential)
                 started += 1
                 post(url, "api/control", {"cmd": "hand_over", "to": xr_key}, credential)
                 episode_end = now + args.episode
             st = await asyncio.to_thread(get, url, "api/stats")
-            samples.append({"t": now - t0, "rss": group_rss_mb(server.proc.pid), **st})
+            samples.append({"t": now - t0, "wall": time.time(), "rss": group_rss_mb(server.proc.pid), **st})
             await asyncio.sleep(5.0)
         credential = post(url, "api/control", {"cmd": "take"}, credential).get("credential", credential)
         post(url, "api/record", {"cmd": "stop"}, credential)
@@ -225,6 +252,8 @@ async def main() -> None:
                 "last_save_s": rec["last_save_s"],
                 "error": rec["error"],
             },
+            "slow_ticks": slow_ticks_report(warm, events, "slow_ticks"),
+            "long_gaps": slow_ticks_report(warm, events, "long_gaps"),
             **sent,
         }
         print(json.dumps(out, indent=1))

@@ -12,7 +12,6 @@ import contextlib
 import copy
 import math
 import multiprocessing
-import os
 import threading
 import time
 from collections import deque
@@ -27,6 +26,7 @@ import mujoco
 import numpy as np
 
 from studio import timing
+from studio.cpus import background_cpus
 from studio.sim import EYES, eye_camera_name
 
 
@@ -64,14 +64,19 @@ class StereoRenderer:
         *,
         shadows: bool = False,
         reflections: bool = False,
+        prefix: str = "",
     ) -> None:
         self.model = model = copy.copy(model)  # its geom groups change with what the eyes see
         self.data = mujoco.MjData(model)
         self.width, self.height = width, height
         self._renderer = mujoco.Renderer(model, height=height, width=width)
-        self._cams = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, eye_camera_name(e)) for e in EYES]
+        self._cams = [
+            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, eye_camera_name(e, prefix)) for e in EYES
+        ]
         if min(self._cams) < 0:
-            raise ValueError("model has no left_eye/right_eye cameras; compose it with studio.sim.build_spec")
+            raise ValueError(
+                f"model has no {prefix}left_eye/{prefix}right_eye cameras; compose it with studio.sim.build_spec"
+            )
         self._groups = model.geom_group.copy()
         # a bounded geom may be culled; planes (rbound 0) and geoms already hidden stay as they are
         self._cullable = (model.geom_rbound > 0) & (self._groups < 3)
@@ -173,6 +178,7 @@ def _render_worker(
     nice: int,
     cpus: set[int] | None,
     eye_markers: bool = False,
+    prefix: str = "",
 ) -> None:
     """Child process: render on request into shared memory, send back the JPEG and timings."""
     import os as _os
@@ -189,7 +195,7 @@ def _render_worker(
     qpos = np.ndarray((nq,), dtype=np.float64, buffer=shm.buf)
     images = np.ndarray((2, height, width, 3), dtype=np.uint8, buffer=shm.buf, offset=nq * 8)
     try:
-        renderer = StereoRenderer(model, width, height)
+        renderer = StereoRenderer(model, width, height, prefix=prefix)
     except Exception as e:  # no GL: say so, the parent raises it
         conn.send(("error", f"{type(e).__name__}: {e}"))
         return
@@ -213,16 +219,6 @@ def _render_worker(
         renderer.close()
         del qpos, images
         shm.close()
-
-
-def render_cpus() -> set[int] | None:
-    """CPUs for the render process: all but the first (which the control loop uses), if there
-    are at least two; None leaves the scheduler free."""
-    try:
-        cpus = sorted(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        return None
-    return set(cpus[1:]) if len(cpus) >= 2 else None
 
 
 class CameraStream:
@@ -250,6 +246,7 @@ class CameraStream:
         eye_markers: bool = False,
         on_demand: bool = False,
         paced: bool = False,
+        prefix: str = "",
     ) -> None:
         if not (0.1 <= rate <= 240.0):
             raise ValueError(f"render rate {rate} Hz must be within 0.1..240")
@@ -258,6 +255,7 @@ class CameraStream:
         self.jpeg_quality = jpeg_quality
         self.nice = nice
         self.eye_markers = eye_markers
+        self.prefix = prefix  # whose eyes: the robot's names in the model (sim.robot_prefix)
         # on demand: render only while someone asked for frames in the last second (an idle
         # studio then draws nothing); the first frame is always drawn
         self.on_demand = on_demand
@@ -302,8 +300,9 @@ class CameraStream:
                 self._shm.name,
                 child,
                 self.nice,
-                render_cpus(),
+                background_cpus(),
                 self.eye_markers,
+                self.prefix,
             ),
         )
         self._proc.start()

@@ -34,6 +34,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from studio.cpus import LOOP_RT_PRIORITY
 from studio.errors import StudioError
 
 CODEBASE_VERSION = "v3.0"
@@ -251,19 +252,24 @@ def aggregate_stats(per_episode: list[dict[str, dict[str, np.ndarray]]]) -> dict
 
 
 def _realtime_threads() -> list[int]:
-    """Ids of this process's threads that run under a real-time policy (Linux; else none)."""
+    """Ids of this process's threads that run real-time above the control loop's priority (a
+    loop thread in this process keeps its own; Linux, else none)."""
     out = []
     with contextlib.suppress(OSError):
         for tid in os.listdir("/proc/self/task"):
             with contextlib.suppress(OSError):
-                if os.sched_getscheduler(int(tid)) in (os.SCHED_FIFO, os.SCHED_RR):
-                    out.append(int(tid))
+                t = int(tid)
+                if (
+                    os.sched_getscheduler(t) in (os.SCHED_FIFO, os.SCHED_RR)
+                    and os.sched_getparam(t).sched_priority > LOOP_RT_PRIORITY
+                ):
+                    out.append(t)
     return out
 
 
 def _leave_realtime(policy: int) -> None:
-    """Put every real-time thread of this process back under ``policy`` (a thread keeps its nice
-    value). SVT-AV1, when it may (run as root, or with CAP_SYS_NICE), makes its worker threads and
+    """Put every thread of this process real-time above the loop back under ``policy`` (a thread
+    keeps its nice value). SVT-AV1, when it may (run as root, or with CAP_SYS_NICE), makes its worker threads and
     the thread that first encodes SCHED_FIFO at priority 99: above the control loop, which then
     waits on a video encode. Lowering a policy needs no privilege."""
     for tid in _realtime_threads():
@@ -274,13 +280,22 @@ def _leave_realtime(policy: int) -> None:
 class VideoWriter:
     """One AV1 mp4 stream (libsvtav1, yuv420p, LeRobot's settings), written frame by frame, at
     the priority of the thread that opened it (the encoder's own bid for real-time priority is
-    undone)."""
+    undone).
+
+    ``threads``: the encoder's worker threads (None: as many as it likes, about 25 a stream
+    here). The recorder's save process sets 1: it works beside a live studio on one core, where
+    fifty threads at nice 19 together outweigh the camera's renderer."""
+
+    threads: int | None = None
 
     def __init__(self, path: Path, fps: int, hw: tuple[int, int]) -> None:
         os.environ.setdefault("SVT_LOG", "1")  # the encoder's banner and warnings: errors only
         self._policy = os.sched_getscheduler(0) if hasattr(os, "sched_getscheduler") else None
+        options = dict(VIDEO_OPTIONS)
+        if self.threads is not None:
+            options["svtav1-params"] = f"lp={self.threads}"
         self._c = av.open(str(path), mode="w", format="mp4")
-        self._s = self._c.add_stream("libsvtav1", rate=Fraction(fps), options=dict(VIDEO_OPTIONS))
+        self._s = self._c.add_stream("libsvtav1", rate=Fraction(fps), options=options)
         self._s.height, self._s.width = hw
         self._s.pix_fmt = "yuv420p"
         self.frames = 0

@@ -243,15 +243,24 @@ def probe_writable(root: Path) -> None:
 
 
 def _worker_init() -> None:
-    """The save process: nice 19 on any core (it runs mostly on time the control loop and the
-    feed's renderer leave, and a waking loop preempts it; unlike SCHED_IDLE it still gets a
-    share when the machine is never idle, so an episode is saved in the end), ended with the
-    studio however the studio ends."""
+    """The save process: SCHED_IDLE (nice 19 where that is not there) on any core, with one
+    encoder and one GL worker thread, ended with the studio however the studio ends.
+
+    It runs on the time the control loop, the web threads and the feed's renderer leave. At
+    nice 19 it still took its share beside them: a web thread it preempted while that thread
+    held the interpreter lock kept the control loop waiting on the lock 20-40 ms (the soak in
+    RESULTS); a hundred encoder and GL threads at nice 19 together outweighed the renderer."""
     from studio.camera import die_with_parent
+    from studio.dataset import VideoWriter
 
     die_with_parent()
-    with contextlib.suppress(OSError):
-        os.nice(19)
+    try:
+        os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))  # threads started later inherit it
+    except (AttributeError, OSError):
+        with contextlib.suppress(OSError):
+            os.nice(19)
+    VideoWriter.threads = 1
+    os.environ.setdefault("LP_NUM_THREADS", "1")  # Mesa's llvmpipe, read when the renderer starts
 
 
 def save_episode(
@@ -263,12 +272,12 @@ def save_episode(
     spooled: SpooledEpisode,
     hw: tuple[int, int],
     task: str,
-    model: mujoco.MjModel | None = None,
+    model_file: str | None = None,
     meta: dict[str, Any] | None = None,
 ) -> tuple[int, float]:
     """Encode and write one episode (runs in the save process); returns its index and the
     seconds it took. Images come from the spool, or are rendered from each frame's simulator
-    state with ``model``. ``meta``: the episode's metadata (:class:`EpisodeData`). The spool is
+    state with the model in ``model_file`` (MuJoCo's binary format). ``meta``: the episode's metadata (:class:`EpisodeData`). The spool is
     removed once the episode is committed."""
     t0 = time.perf_counter()
     ds = LeRobotDataset(root, features, fps, robot_type, extra_info)
@@ -278,8 +287,9 @@ def save_episode(
         index = ds.append(EpisodeData(columns, images, task, meta=meta))
         del images
     else:
-        if model is None or "sim.state" not in columns:
+        if model_file is None or "sim.state" not in columns:
             raise DatasetError("an episode without images needs the simulator states and model")
+        model = mujoco.MjModel.from_binary_path(model_file)
         from studio.camera import StereoRenderer
 
         renderer = StereoRenderer(model, hw[1], hw[0])
@@ -370,6 +380,7 @@ class Recorder:
         self._pool: ProcessPoolExecutor | None = None
         self._futures: list[Future[tuple[int, float]]] = []
         self._saving: set[str] = set()  # spools of episodes being saved (never cleaned up)
+        self._model_at: Path | None = None  # where this recorder wrote its model (_model_file)
         self.set_dataset(root)
         self._thread = threading.Thread(target=self._run, name="recorder", daemon=True)
         self._thread.start()
@@ -438,6 +449,7 @@ class Recorder:
                 probe_writable(self.root)
                 spool = self.root / SPOOL_DIR / f"episode-{uuid.uuid4().hex[:12]}.raw"
                 self._buffer = EpisodeBuffer(spool, self.hw)
+                self._model_file()
             except OSError as e:
                 self._fail(f"cannot record into {self.root}: {_why(e)}")
                 raise DatasetError(self.status.error or "") from e
@@ -449,6 +461,21 @@ class Recorder:
             self._meta = dict(meta or {})
             if self.gesture is not None:
                 self.gesture.reset()
+
+    def _model_file(self) -> str | None:
+        """The model as a file in the spool (written once per dataset; MuJoCo lets other threads
+        run meanwhile), for the save process to render from. Sending the model itself pickled it
+        at every save: 70 ms with the interpreter lock held, a gap in the control loop's ticks."""
+        if self.model is None:
+            return None
+        path = self.root / SPOOL_DIR / "model.mjb"
+        if self._model_at != path or not path.exists():
+            path.parent.mkdir(parents=True, exist_ok=True)
+            part = path.with_name(f"model-{uuid.uuid4().hex[:8]}.part")
+            mujoco.mj_saveModel(self.model, str(part), None)
+            os.replace(part, path)
+            self._model_at = path
+        return str(path)
 
     def annotate(self, **meta: Any) -> None:
         """Add values to the episode being recorded, stored in its row of meta/episodes as
@@ -500,7 +527,7 @@ class Recorder:
             spooled,
             self.hw,
             task,
-            self.model if spooled.images is None else None,
+            self._model_file() if spooled.images is None else None,
             meta,
         )
         self.status.saving += 1

@@ -9,6 +9,7 @@ from __future__ import annotations
 import sys
 import threading
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -23,7 +24,7 @@ from studio.geometry import BodyMesh, FlexMesh, body_meshes, flex_meshes
 from studio.recorder import Recorder
 from studio.replay import Replayer
 from studio.robot import SIDES, RobotSpec, load_robot
-from studio.sim import MujocoBackend
+from studio.sim import MujocoBackend, World, scene_robots
 from studio.teleop import LoopConfig, TeleopLoop, TickSample
 
 
@@ -35,12 +36,30 @@ def _pose(T: np.ndarray) -> dict[str, list[float]]:
 
 
 class Session:
-    """Robot, backend, loop and camera, started and stopped together."""
+    """Robot, backend, loop and camera, started and stopped together.
 
-    def __init__(self, config: SessionConfig) -> None:
+    ``world``, ``index``: the session of one robot of a scene that holds several (see
+    :func:`open_sessions`); its backend is that robot's in the shared world, and ``meshes`` and
+    ``cloths`` (the whole scene's) come from ``shared``, the first robot's session.
+    """
+
+    def __init__(
+        self,
+        config: SessionConfig,
+        *,
+        world: World | None = None,
+        index: int = 0,
+        shared: Session | None = None,
+    ) -> None:
         self.config = config
-        self.spec: RobotSpec = load_robot(config.robot)
-        self.backend = MujocoBackend(self.spec, config.scene)
+        self.index = index
+        if world is None:
+            self.spec: RobotSpec = load_robot(config.robot)
+            self.backend = MujocoBackend(self.spec, config.scene)
+        else:
+            self.spec = world.robots[index]
+            self.backend = world.backend(index)
+        self.world = self.backend.world
         self.loop = TeleopLoop(self.spec, self.backend, LoopConfig(rate=config.rate))
         self.camera = CameraStream(
             self.backend.model,
@@ -52,12 +71,13 @@ class Session:
             eye_markers=config.eye_markers,
             on_demand=True,
             paced=True,
+            prefix=self.backend.prefix,
         )
         # A frame every `frame_every` control ticks, rendered from that tick's exact state.
         self.frame_every = max(1, round(config.rate / config.render_rate))
         self._frame_tick = -1
-        self.meshes: list[BodyMesh] = body_meshes(self.backend.model)
-        self.cloths: list[FlexMesh] = flex_meshes(self.backend.model)
+        self.meshes: list[BodyMesh] = body_meshes(self.backend.model) if shared is None else shared.meshes
+        self.cloths: list[FlexMesh] = flex_meshes(self.backend.model) if shared is None else shared.cloths
         self.started_at = time.time()
         self.record_fps = config.rate / self.frame_every
         if abs(self.record_fps - round(self.record_fps)) > 1e-9:
@@ -146,6 +166,8 @@ class Session:
         """Stop teleoperation and put an episode on the robot (at its first frame, paused)."""
         if self.recorder.status.state == "recording":
             raise StudioError("stop recording before replaying")
+        if len(self.world.robots) > 1:  # a replay sets the whole scene, and stops this robot's clock
+            raise StudioError("replaying is for scenes of one robot; this scene holds several")
         root = Path(dataset) if dataset is not None else self.recorder.root
         self.replay_close(restart=False)
         try:
@@ -221,8 +243,10 @@ class Session:
             return [xs[c.vert_adr : c.vert_adr + c.n_vertices].copy() for c in self.cloths]
 
     def site_pose(self, name: str) -> np.ndarray:
+        """World pose (4, 4) of this robot's site ``name`` (its own name, without the prefix a
+        scene of several robots gives it)."""
         with self.backend.lock:
-            s = self.backend.data.site(name)
+            s = self.backend.data.site(self.backend.prefix + name)
             T = np.eye(4)
             T[:3, :3] = s.xmat.reshape(3, 3)
             T[:3, 3] = s.xpos
@@ -265,6 +289,17 @@ class Session:
             "tick_ms_max": round(float(ticks.max()), 3),  # over the last 600 ticks
             "period_ms_max": round(float(np.diff(np.asarray(loop.tick_times)).max(initial=0.0)) * 1e3, 3),
             "ticks": loop.ticks,
+            "loop_scheduling": loop.scheduling,
+            "long_gaps": [{"at": round(at, 3), "ms": round(ms, 2)} for at, ms in loop.long_gaps],
+            "slow_ticks": [  # the last ticks over the period: when, how long, of it CPU, of it waiting
+                {  # for a CPU (the rest: waiting on the interpreter lock)
+                    "at": round(at, 3),
+                    "ms": round(ms, 2),
+                    "cpu_ms": round(cpu, 2),
+                    "cpu_wait_ms": None if np.isnan(wait) else round(wait, 2),
+                }
+                for at, ms, cpu, wait in loop.slow_ticks
+            ],
             "render_hz": round(cam.rate_estimate(), 2),
             "render_ms": round(latest.render_ms, 2) if latest else None,
             "encode_ms": round(latest.encode_ms, 2) if latest else None,
@@ -273,3 +308,26 @@ class Session:
             "rejected_inputs": dict(loop.rejected),
             "safety": loop.safety.counters.as_dict(),
         }
+
+
+def open_sessions(config: SessionConfig) -> list[Session]:
+    """The sessions ``config`` asks for: one, or one per robot if its scene holds several
+    (``robots.toml``, :func:`studio.sim.scene_robots`; ``config.robot`` is then not used). The
+    robots share one world; each records into a dataset of its own, ``<dataset>-<k>-<robot>``
+    (default ``<data root>/<scene>-<k>-<robot>``), on the same simulated clock."""
+    placed = scene_robots(config.scene)
+    if placed is None:
+        return [Session(config)]
+    world = World([(load_robot(name), place) for name, place in placed], config.scene)
+    root = config.dataset_root().root
+    base = Path(config.dataset).expanduser() if config.dataset else root / config.scene_name
+    out: list[Session] = []
+    for k, (name, _) in enumerate(placed):
+        cfg = replace(
+            config,
+            robot=name,
+            dataset=str(base.parent / f"{base.name}-{k}-{Path(name).name}"),
+            data_root=str(root),
+        )
+        out.append(Session(cfg, world=world, index=k, shared=out[0] if out else None))
+    return out

@@ -12,7 +12,7 @@ from __future__ import annotations
 import contextlib
 import threading
 import warnings
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
@@ -22,7 +22,7 @@ import numpy as np
 
 from studio.config import DEFAULT_SCENE
 from studio.errors import SceneError, unknown
-from studio.robot import RobotSpec
+from studio.robot import RobotSpec, tomllib
 
 SCENES_DIR = Path(__file__).resolve().parent.parent / "scenes"
 EYES = ("left", "right")
@@ -74,17 +74,80 @@ def scene_path(name_or_path: str | Path, scenes_dir: Path = SCENES_DIR) -> Path:
     return q
 
 
+#: a scene that holds more than one robot lists them beside its scene.xml (see scene_robots)
+ROBOTS_FILE = "robots.toml"
+
+
+def scene_robots(scene: str | Path | None) -> list[tuple[str, Placement]] | None:
+    """The robots a scene holds, from its ``robots.toml`` (None: the scene takes whichever one
+    robot it is given). Each ``[[robots]]`` entry names a robot (``name``) and, except the
+    first (at the origin facing +x, as scenes are authored), where it stands: ``position``
+    (m, world) and ``yaw`` (degrees)."""
+    if scene is None:
+        return None
+    path = scene_path(scene).parent / ROBOTS_FILE
+    if not path.exists():
+        return None
+    try:
+        entries = tomllib.loads(path.read_text())["robots"]
+        out = []
+        for k, e in enumerate(entries):
+            if not isinstance(e, dict) or not isinstance(e.get("name"), str):
+                raise SceneError(f"robot {k}: give its name")
+            if k == 0 and ("position" in e or "yaw" in e):
+                raise SceneError("the first robot stands at the origin facing +x: give it no position or yaw")
+            pos = tuple(float(x) for x in e.get("position", (0.0, 0.0, 0.0)))
+            yaw = float(e.get("yaw", 0.0))
+            if len(pos) != 3 or not np.all(np.isfinite([*pos, yaw])):
+                raise SceneError(f"robot {k}: position must be three finite numbers and yaw finite")
+            out.append((e["name"], Placement((pos[0], pos[1], pos[2]), yaw)))
+        if not out:
+            raise SceneError("no robots listed")
+        return out
+    except (OSError, KeyError, TypeError, ValueError, tomllib.TOMLDecodeError) as e:
+        raise SceneError(f"{path}: {e}") from e
+    except SceneError as e:
+        raise SceneError(f"{path}: {e}") from e
+
+
 def qpos_of_state(model: mujoco.MjModel, state: np.ndarray) -> np.ndarray:
     """The configuration (nq,) inside a state vector (MuJoCo lays out time, then qpos)."""
     return np.asarray(state, dtype=float)[1 : 1 + model.nq]
 
 
-def eye_camera_name(eye: str) -> str:
-    return f"{eye}_eye"
+def eye_camera_name(eye: str, prefix: str = "") -> str:
+    return f"{prefix}{eye}_eye"
 
 
-def build_spec(robot: RobotSpec, scene: str | Path | None = DEFAULT_SCENE) -> mujoco.MjSpec:
-    """Compose the scene and the robot into one MjSpec (robot root at the world origin)."""
+@dataclass(frozen=True)
+class Placement:
+    """Where a robot stands in a scene: its root at ``position`` (m, world), turned ``yaw``
+    (degrees, about the vertical) from facing +x. The first robot of a scene stands at the
+    origin facing +x, as every scene is authored."""
+
+    position: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    yaw: float = 0.0
+
+    def quat(self) -> np.ndarray:
+        h = np.radians(self.yaw) / 2
+        return np.array([np.cos(h), 0.0, 0.0, np.sin(h)])
+
+
+def robot_prefix(index: int) -> str:
+    """How the names of a scene's ``index``-th robot begin in the composed model: the first keeps
+    its own names (every one-robot scene), the others get ``r<index>/``."""
+    return "" if index == 0 else f"r{index}/"
+
+
+def build_spec(
+    robot: RobotSpec,
+    scene: str | Path | None = DEFAULT_SCENE,
+    *,
+    others: Sequence[tuple[RobotSpec, Placement]] = (),
+) -> mujoco.MjSpec:
+    """Compose the scene and the robot into one MjSpec (robot root at the world origin), with
+    ``others`` (more robots, each where its placement says; names per :func:`robot_prefix`).
+    The scene's work moves for the first robot only."""
     if scene is None:
         spec = mujoco.MjSpec()
         spec.option.timestep = 0.002
@@ -100,8 +163,9 @@ def build_spec(robot: RobotSpec, scene: str | Path | None = DEFAULT_SCENE) -> mu
             raise SceneError(f"{path}: {e}") from e
     spec.visual.quality.shadowsize = 0
     spec.visual.quality.offsamples = 0
-    spec.visual.global_.offwidth = max(spec.visual.global_.offwidth, robot.camera.width)
-    spec.visual.global_.offheight = max(spec.visual.global_.offheight, robot.camera.height)
+    for r in (robot, *(o for o, _ in others)):
+        spec.visual.global_.offwidth = max(spec.visual.global_.offwidth, r.camera.width)
+        spec.visual.global_.offheight = max(spec.visual.global_.offheight, r.camera.height)
 
     shift = work_shift(robot, spec, task)
     if shift.any():
@@ -109,6 +173,14 @@ def build_spec(robot: RobotSpec, scene: str | Path | None = DEFAULT_SCENE) -> mu
     # what the tasks read back (MujocoBackend.work_shift)
     spec.add_numeric(name=SHIFT_NUMERIC, data=shift.tolist())
 
+    for k, (r, place) in enumerate(((robot, Placement()), *others)):
+        _add_robot(spec, r, robot_prefix(k), place)
+    return spec
+
+
+def _add_robot(spec: mujoco.MjSpec, robot: RobotSpec, prefix: str, place: Placement) -> None:
+    """Attach one robot (gravity compensated, kept from colliding with itself or another robot),
+    its position actuators in action order, its hand couplings and its two eye cameras."""
     rspec = mujoco.MjSpec.from_file(str(robot.xml_path))
     root = rspec.worldbody.first_body()
     for b in _descendants(root):
@@ -119,28 +191,30 @@ def build_spec(robot: RobotSpec, scene: str | Path | None = DEFAULT_SCENE) -> mu
             if g.contype == 0 and g.conaffinity == 0:
                 continue
             g.contype, g.conaffinity = _ROBOT_CONTYPE, _ROBOT_CONAFFINITY
-    frame = spec.worldbody.add_frame()
+    frame = spec.worldbody.add_frame(pos=list(place.position), quat=place.quat().tolist())
     with attach_quiet():
-        frame.attach_body(root)
+        frame.attach_body(root, prefix)
 
     for name, kp, kv, lo, hi in zip(
         robot.action_names, robot.kp, robot.kv, robot.lower, robot.upper, strict=True
     ):
-        act = spec.add_actuator(name=f"{name}_pos", target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        act = spec.add_actuator(
+            name=f"{prefix}{name}_pos", target=prefix + name, trntype=mujoco.mjtTrn.mjTRN_JOINT
+        )
         act.set_to_position(kp=float(kp), kv=float(kv))
         act.ctrllimited = 1
         act.ctrlrange = [float(lo), float(hi)]
     for c in robot.couplings():
         spec.add_equality(
             type=mujoco.mjtEq.mjEQ_JOINT,
-            name1=c.joint,
-            name2=c.source,
+            name1=prefix + c.joint,
+            name2=prefix + c.source,
             data=[c.offset, c.ratio] + [0.0] * 10,
             solref=[0.005, 1.0],
         )
 
     cam = robot.camera
-    site = spec.site(cam.site)
+    site = spec.site(prefix + cam.site)
     body = site.parent
     R_flat = np.zeros(9)
     mujoco.mju_quat2Mat(R_flat, np.asarray(site.quat, dtype=float))
@@ -151,7 +225,7 @@ def build_spec(robot: RobotSpec, scene: str | Path | None = DEFAULT_SCENE) -> mu
     mujoco.mju_mat2Quat(q_cam, R_cam.reshape(-1))
     for eye, sign in zip(EYES, (1.0, -1.0), strict=True):
         pos = np.asarray(site.pos) + R_site[:, 1] * sign * cam.baseline / 2
-        c = body.add_camera(name=eye_camera_name(eye), pos=pos, quat=q_cam)
+        c = body.add_camera(name=eye_camera_name(eye, prefix), pos=pos, quat=q_cam)
         c.fovy = cam.fovy_deg
         c.resolution = [cam.width, cam.height]
         # non-square pixels so that both the horizontal and the vertical field of view hold
@@ -159,7 +233,6 @@ def build_spec(robot: RobotSpec, scene: str | Path | None = DEFAULT_SCENE) -> mu
         fx = (cam.width / 2) / np.tan(np.radians(cam.fovx_deg) / 2)
         fy = (cam.height / 2) / np.tan(np.radians(cam.fovy_deg) / 2)
         c.focal_length = [float(fx), float(fy)]
-    return spec
 
 
 #: a scene states where its work is for a robot: ``<custom><numeric name="studio_work"
@@ -237,13 +310,18 @@ def attach_quiet() -> Iterator[None]:
         mujoco.set_mju_user_warning(previous)
 
 
-def compile_model(robot: RobotSpec, scene: str | Path | None = DEFAULT_SCENE) -> mujoco.MjModel:
-    """Compose and compile; errors name the robot and the scene."""
+def compile_model(
+    robot: RobotSpec,
+    scene: str | Path | None = DEFAULT_SCENE,
+    others: Sequence[tuple[RobotSpec, Placement]] = (),
+) -> mujoco.MjModel:
+    """Compose and compile; errors name the robots and the scene."""
     try:
         with attach_quiet():
-            return build_spec(robot, scene).compile()
+            return build_spec(robot, scene, others=others).compile()
     except ValueError as e:
-        raise SceneError(f"cannot compose robot {robot.name!r} with scene {scene!r}: {e}") from e
+        names = ", ".join(repr(r.name) for r in (robot, *(o for o, _ in others)))
+        raise SceneError(f"cannot compose robot {names} with scene {scene!r}: {e}") from e
 
 
 def _descendants(body: mujoco.MjsBody) -> list[mujoco.MjsBody]:
@@ -253,49 +331,115 @@ def _descendants(body: mujoco.MjsBody) -> list[mujoco.MjsBody]:
     return out
 
 
+class World:
+    """A scene and the robots in it, simulated together: one model and its data under one lock.
+
+    Each robot's backend (:meth:`backend`, or a :class:`MujocoBackend` made alone) keeps its own
+    clock; physics steps as far as the robot furthest behind has come. Two control loops that
+    each advance their own robot by a tick so move time on by one tick, not two, and neither
+    robot's time runs ahead of the other's.
+
+    Args:
+        robots: each robot with where it stands (the first at the origin facing +x).
+        scene: scene name, path, or None for an empty floor.
+    """
+
+    def __init__(
+        self, robots: Sequence[tuple[RobotSpec, Placement]], scene: str | Path | None = DEFAULT_SCENE
+    ) -> None:
+        if not robots:
+            raise SceneError("a world needs a robot")
+        (first, _), others = robots[0], robots[1:]
+        self.robots = [r for r, _ in robots]
+        self.placements = [p for _, p in robots]
+        self.scene = scene
+        self.model = compile_model(first, scene, others)
+        self.data = mujoco.MjData(self.model)
+        self.lock = threading.RLock()
+        self.timestep = float(self.model.opt.timestep)
+        self._until = [0.0] * len(robots)
+        self._backends: dict[int, MujocoBackend] = {}
+
+    def backend(self, index: int) -> MujocoBackend:
+        """The ``index``-th robot's backend (made once)."""
+        if index not in self._backends:
+            MujocoBackend(self.robots[index], world=self, index=index)
+        return self._backends[index]
+
+    def advance(self, index: int, dt: float) -> None:
+        """Robot ``index``'s clock moves on by ``dt``; physics steps to the slowest clock, in
+        whole timesteps (a 60 Hz tick is 8 or 9 steps of 2 ms)."""
+        with self.lock:
+            self._until[index] += dt
+            n = round((min(self._until) - self.data.time) / self.timestep)
+            if n > 0:
+                mujoco.mj_step(self.model, self.data, nstep=n)
+
+    def sync_clocks(self) -> None:
+        """Every robot's clock at the simulation's time (after a reset or a restored state)."""
+        with self.lock:
+            self._until = [float(self.data.time)] * len(self._until)
+
+
 class MujocoBackend:
     """A simulated robot in a scene. Thread-safe: ``lock`` guards ``data``.
 
     Args:
         spec: the robot.
-        scene: scene name, path, or None for an empty floor.
+        scene: scene name, path, or None for an empty floor (a world of its own).
+        world: the world it is one of several robots in (then ``scene`` is the world's).
+        index: which of the world's robots it is.
     """
 
-    def __init__(self, spec: RobotSpec, scene: str | Path | None = DEFAULT_SCENE) -> None:
-        self.spec = spec
-        self.scene = scene
-        self.model = compile_model(spec, scene)
+    def __init__(
+        self,
+        spec: RobotSpec,
+        scene: str | Path | None = DEFAULT_SCENE,
+        *,
+        world: World | None = None,
+        index: int = 0,
+    ) -> None:
+        self.world = world if world is not None else World([(spec, Placement())], scene)
+        self.world._backends[index] = self
+        self.spec, self.index = spec, index
+        self.scene = self.world.scene
+        self.model, self.data, self.lock = self.world.model, self.world.data, self.world.lock
         #: how far the scene's work was moved for this robot (m, world; sim.work_shift)
         self.work_shift = np.array(self.model.numeric(SHIFT_NUMERIC).data, dtype=float)
         #: how far it was raised for this robot's shoulders (m; sim.work_lift)
         self.work_lift = float(self.work_shift[2])
-        self.data = mujoco.MjData(self.model)
-        self.lock = threading.RLock()
-        self._qadr = np.array([self.model.jnt_qposadr[self.model.joint(n).id] for n in spec.action_names])
-        self._vadr = np.array([self.model.jnt_dofadr[self.model.joint(n).id] for n in spec.action_names])
+        #: how this robot's names begin in the model (sim.robot_prefix)
+        self.prefix = prefix = robot_prefix(index)
+        joint = [self.model.joint(prefix + n).id for n in spec.action_names]
+        self._qadr = np.array([self.model.jnt_qposadr[j] for j in joint])
+        self._vadr = np.array([self.model.jnt_dofadr[j] for j in joint])
+        self._ctrl = np.array([self.model.actuator(f"{prefix}{n}_pos").id for n in spec.action_names])
         self._coupled = [
             (
-                self.model.jnt_qposadr[self.model.joint(c.joint).id],
-                self.model.jnt_qposadr[self.model.joint(c.source).id],
+                self.model.jnt_qposadr[self.model.joint(prefix + c.joint).id],
+                self.model.jnt_qposadr[self.model.joint(prefix + c.source).id],
                 c.ratio,
                 c.offset,
             )
             for c in spec.couplings()
         ]
-        self.timestep = float(self.model.opt.timestep)
+        self.timestep = self.world.timestep
         self.reset()
 
     def reset(self, q: np.ndarray | None = None) -> None:
-        """Scene at its initial state, robot at ``q`` (home by default), at rest."""
+        """Scene at its initial state, robot at ``q`` (home by default), at rest. In a world of
+        several robots only this robot is put back, the others and the scene stay."""
         with self.lock:
-            mujoco.mj_resetData(self.model, self.data)
+            if len(self.world.robots) == 1:
+                mujoco.mj_resetData(self.model, self.data)
             q0 = self.spec.home if q is None else np.asarray(q, dtype=float)
             self.data.qpos[self._qadr] = q0
+            self.data.qvel[self._vadr] = 0.0
             for dst, src, ratio, offset in self._coupled:
                 self.data.qpos[dst] = ratio * self.data.qpos[src] + offset
-            self.data.ctrl[:] = q0
+            self.data.ctrl[self._ctrl] = q0
             mujoco.mj_forward(self.model, self.data)
-            self._until = float(self.data.time)
+            self.world.sync_clocks()
 
     def read(self) -> JointState:
         with self.lock:
@@ -308,16 +452,13 @@ class MujocoBackend:
         if q.shape != (self.spec.nu,) or not np.all(np.isfinite(q)):
             raise ValueError(f"command must be finite with shape ({self.spec.nu},)")
         with self.lock:
-            self.data.ctrl[:] = q
+            self.data.ctrl[self._ctrl] = q
 
     def advance(self, dt: float) -> None:
-        """Step physics for ``dt`` seconds. Whole timesteps only, so the count varies (a 60 Hz
-        tick is 8 or 9 steps of 2 ms) to keep simulated time in step with the control clock."""
-        with self.lock:
-            self._until += dt
-            n = round((self._until - self.data.time) / self.timestep)
-            if n > 0:
-                mujoco.mj_step(self.model, self.data, nstep=n)
+        """Let ``dt`` seconds pass for this robot (:meth:`World.advance`: whole timesteps, so a
+        60 Hz tick is 8 or 9 steps of 2 ms, keeping simulated time in step with the control
+        clock; with other robots, as far as the slowest has come)."""
+        self.world.advance(self.index, dt)
 
     def qpos(self) -> np.ndarray:
         """A copy of the full simulator configuration (for renderers and recorders)."""
@@ -347,4 +488,4 @@ class MujocoBackend:
         with self.lock:
             mujoco.mj_setState(self.model, self.data, state, STATE_SPEC)
             mujoco.mj_forward(self.model, self.data)
-            self._until = float(self.data.time)
+            self.world.sync_clocks()

@@ -7,7 +7,6 @@ it cannot use is rejected and counted by reason, and the affected part holds sti
 
 from __future__ import annotations
 
-import os
 import threading
 import time
 from collections import Counter, deque
@@ -18,6 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from studio import timing
+from studio.cpus import RunDelay, claim_loop_cpu
 from studio.frames import rot, wrist_target, xr_to_robot
 from studio.hands import keypoints_in_wrist, synthetic_hand
 from studio.ik import BimanualIK, IKConfig
@@ -102,16 +102,6 @@ class SampleSlot:
             return self._value if ok else None
 
 
-def _pin_to_first_cpu() -> None:
-    """Keep the calling thread (the loop) on the first CPU; the render process avoids it."""
-    try:
-        cpus = sorted(os.sched_getaffinity(0))
-        if len(cpus) >= 2:
-            os.sched_setaffinity(0, {cpus[0]})  # Linux: pid 0 is the calling thread
-    except (AttributeError, OSError):
-        pass
-
-
 class TeleopLoop:
     """Drives a backend from an :class:`InputSlot` at a fixed rate on its own thread.
 
@@ -148,6 +138,15 @@ class TeleopLoop:
         self._thread: threading.Thread | None = None
         self.tick_ms: deque[float] = deque(maxlen=600)
         self.tick_times: deque[float] = deque(maxlen=600)
+        # Ticks whose compute took longer than the period: (wall clock, compute ms, of which the
+        # loop thread's own CPU ms, and its wait for a CPU in ms: NaN unknown). The rest of a
+        # slow tick is spent waiting on the interpreter lock.
+        self.slow_ticks: deque[tuple[float, float, float, float]] = deque(maxlen=50)
+        self.long_gaps: deque[tuple[float, float]] = deque(maxlen=50)  # (wall clock, ms) over 2 periods
+        self._cpu0 = 0.0
+        self._wait0: float | None = None
+        self._run_delay: RunDelay | None = None  # the loop thread's, while it runs
+        self.scheduling = "normal"  # the loop thread's: "fifo" where it may run real-time (cpus)
         self.ticks = 0
         self.applied_seq = -1
         self.samples = SampleSlot()
@@ -291,6 +290,8 @@ class TeleopLoop:
     def tick(self, inp: OperatorInput | None = None, now: float | None = None) -> TickInfo:
         """One control tick from ``inp`` (the slot's latest sample by default)."""
         t0 = time.perf_counter()
+        self._cpu0 = time.thread_time()
+        self._wait0 = self._run_delay.ms() if self._run_delay is not None else None
         now = t0 if now is None else now
         inp = self.inputs.get() if inp is None else inp
         self._ticked_input = inp
@@ -414,6 +415,10 @@ class TeleopLoop:
         for fn in self.listeners:
             fn(sample)
         ms = (time.perf_counter() - t0) * 1e3
+        if ms > self.dt * 1e3:
+            w1 = self._run_delay.ms() if self._run_delay is not None else None
+            wait = w1 - self._wait0 if w1 is not None and self._wait0 is not None else float("nan")
+            self.slow_ticks.append((time.time(), ms, (time.thread_time() - self._cpu0) * 1e3, wait))
         if self.step_backend:
             self.backend.advance(self.dt)
         self.ticks += 1
@@ -439,7 +444,15 @@ class TeleopLoop:
             self._thread = None
 
     def _run(self) -> None:
-        _pin_to_first_cpu()
+        self.scheduling = claim_loop_cpu()
+        self._run_delay = RunDelay()
+        try:
+            self._ticking()
+        finally:
+            self._run_delay.close()
+            self._run_delay = None
+
+    def _ticking(self) -> None:
         next_t = time.perf_counter()
         while not self._stop.is_set():
             if self._should_rest():
@@ -453,7 +466,10 @@ class TeleopLoop:
             with self.lock:
                 info = self.tick()
             self.tick_ms.append(info.compute_ms)
-            self.tick_times.append(time.perf_counter())
+            now = time.perf_counter()
+            if self.tick_times and now - self.tick_times[-1] > 2 * self.dt:
+                self.long_gaps.append((time.time(), (now - self.tick_times[-1]) * 1e3))
+            self.tick_times.append(now)
             next_t += self.dt
             delay = next_t - time.perf_counter()
             if delay > 0:

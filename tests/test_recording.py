@@ -450,10 +450,17 @@ def test_video_encoding_never_runs_above_the_control_loop(tmp_path: Path):
 
 
 def test_the_save_process_runs_at_the_lowest_priority():
-    """The process that renders and encodes saved episodes runs at nice 19, never real-time."""
-    code = "import os; from studio.recorder import _worker_init; _worker_init(); print(os.nice(0), os.sched_getscheduler(0) == os.SCHED_OTHER)"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
-    assert out.returncode == 0 and out.stdout.split() == ["19", "True"], out.stdout + out.stderr
+    """The process that renders and encodes saved episodes runs SCHED_IDLE (nice 19 where that is
+    not there), never real-time, with one encoder thread and one GL worker thread."""
+    code = (
+        "import os; from studio.recorder import _worker_init; from studio.dataset import VideoWriter; "
+        "_worker_init(); p = os.sched_getscheduler(0); "
+        "print(p == os.SCHED_IDLE or (p == os.SCHED_OTHER and os.nice(0) == 19), "
+        "VideoWriter.threads, os.environ['LP_NUM_THREADS'])"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "LP_NUM_THREADS"}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, env=env)
+    assert out.returncode == 0 and out.stdout.split() == ["True", "1", "1"], out.stdout + out.stderr
 
 
 def _tiny_dataset(root: Path, backend: MujocoBackend, robot: str, action_names: list[str]) -> None:

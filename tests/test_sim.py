@@ -7,7 +7,7 @@ from conftest import TINY_ARM, TINY_XML, write_tiny_robot
 
 from studio.camera import CameraStream, StereoRenderer
 from studio.robot import RobotSpec, load_robot
-from studio.sim import MujocoBackend, list_scenes
+from studio.sim import MujocoBackend, Placement, World, list_scenes
 
 
 @pytest.mark.parametrize("scene", [*list_scenes(), None])
@@ -117,3 +117,48 @@ def test_the_camera_leaves_out_what_its_eyes_cannot_see_and_draws_the_same(robot
     r._cull = lambda: None  # type: ignore[method-assign]  # draw everything
     r.model.geom_group[:] = before
     assert np.array_equal(r.render(d.qpos.copy()), culled)
+
+
+def test_two_robots_share_one_world_each_driven_only_by_its_own_commands():
+    """The H1 and the GR-1 across a table: one model, each backend commands and reads its own
+    joints, each robot's eyes are its own, and time moves as far as the slower robot's clock."""
+    h1, gr1 = load_robot("h1_inspire"), load_robot("gr1_gripper")
+    world = World([(h1, Placement()), (gr1, Placement((1.3, 0.0, 0.0), 180.0))], "can_sorting")
+    a, b = world.backend(0), world.backend(1)
+    assert world.backend(1) is b and b.prefix == "r1/" and a.prefix == ""
+    np.testing.assert_allclose(a.read().q, h1.home, atol=1e-12)
+    np.testing.assert_allclose(b.read().q, gr1.home, atol=1e-12)
+    # the second robot's root stands where it was placed, turned to face the first
+    pelvis = int(world.model.jnt_bodyid[world.model.joint("r1/" + gr1.action_names[0]).id])
+    while world.model.body_parentid[pelvis] != 0:
+        pelvis = int(world.model.body_parentid[pelvis])
+    assert world.data.xpos[pelvis][0] == pytest.approx(1.3, abs=1e-6)
+    np.testing.assert_allclose(world.data.xmat[pelvis].reshape(3, 3)[:, 0], [-1, 0, 0], atol=1e-6)
+
+    # only robot b's right arm is asked to move: a stays where it is
+    target = gr1.home.copy()
+    arm = gr1.indices("right_arm")
+    target[arm[0]] += 0.4
+    a.command(h1.home)
+    b.command(target)
+    for _ in range(60):  # both loops' ticks: physics moves on once per pair
+        a.advance(1 / 60)
+        b.advance(1 / 60)
+    assert world.data.time == pytest.approx(1.0, abs=world.timestep)
+    assert abs(b.read().q[arm[0]] - target[arm[0]]) < 0.05
+    np.testing.assert_allclose(a.read().q, h1.home, atol=0.02)
+    # one robot ahead of the other does not move time on
+    t = world.data.time
+    a.advance(0.5)
+    assert world.data.time == pytest.approx(t)
+    b.advance(0.5)
+    assert world.data.time == pytest.approx(t + 0.5, abs=world.timestep)
+
+    # each robot's eyes: both render, and they see different things
+    views = []
+    for backend in (a, b):
+        r = StereoRenderer(world.model, 96, 72, prefix=backend.prefix)
+        views.append(r.render(backend.qpos())[0].astype(int))
+        r.close()
+    assert min(v.mean() for v in views) > 30
+    assert np.abs(views[0] - views[1]).mean() > 10

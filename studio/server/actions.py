@@ -27,7 +27,7 @@ from studio.robot import list_robots
 from studio.server import wire
 from studio.server.commands import ControlCommand, PolicyCommand, RecordCommand
 from studio.server.control import Action, Actor, Control
-from studio.session import Session
+from studio.session import Session, open_sessions
 from studio.sim import list_scenes
 
 if TYPE_CHECKING:
@@ -45,11 +45,14 @@ class Studio:
         self.serve_config = serve
         self.session_config = session_config
         self.control = Control()
-        self.session: Session = Session(session_config)
+        #: one session per robot of the scene (most scenes: one); ``session`` is the first's
+        self.sessions: list[Session] = open_sessions(session_config)
+        self.session: Session = self.sessions[0]
         # what a client may switch to: a listed robot or scene by name, or the one the operator
         # started with (its name -> the folder or path it came from)
         self.robots = {n: n for n in list_robots()}
-        self.robots.setdefault(self.session.spec.name, str(self.session.spec.root))
+        for s in self.sessions:
+            self.robots.setdefault(s.spec.name, str(s.spec.root))
         self.scenes = {n: n for n in list_scenes()}
         self.scenes.setdefault(str(session_config.scene), str(session_config.scene))
         self._session_lock = threading.RLock()
@@ -57,7 +60,7 @@ class Studio:
         self.feeds: dict[int, FeedClient] = {}
         #: Every message a socket or endpoint rejected, by channel ("xr", "ui", "api/record", ...).
         self.rejected = wire.Rejections()
-        self.look: list[float] | None = None  # yaw, pitch from drag-to-look (rad); None: not used yet
+        self.looks: dict[int, list[float]] = {}  # yaw, pitch from drag-to-look (rad), by robot
         self.rollout: Any = None  # studio.rollout.Rollout while a policy is loaded
         self.training: Any = None  # studio.policy.train.TrainingJob started from the panel
         self.ui: StudioUI | None = None
@@ -79,8 +82,9 @@ class Studio:
         created here before the caller lowers its priority, so every loop keeps the normal one."""
         self._starter = concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix="session")
         self._starter.submit(lambda: None).result()
-        self._starter.submit(self.session.start).result()
-        self._attach(self.session)
+        for s in self.sessions:
+            self._starter.submit(s.start).result()
+            self._attach(s)
 
     def switch(self, actor: Actor | None, robot: str | None = None, scene: str | None = None) -> None:
         """Stop the current session and start one with another robot and/or scene, each named
@@ -92,13 +96,16 @@ class Studio:
                 robot=self._named("robot", robot, self.robots) or self.session_config.robot,
                 scene=self._named("scene", scene, self.scenes) or self.session_config.scene,
             )
-            new = Session(cfg)  # raises before anything stops if the robot or scene is bad
+            new = open_sessions(cfg)  # raises before anything stops if the robot or scene is bad
             self._drop_rollout()
-            self.session.stop()
-            self.session = self._starter.submit(new.start).result()
-            self._attach(self.session)
+            for s in self.sessions:
+                s.stop()
+            for s in new:
+                self._starter.submit(s.start).result()
+                self._attach(s)
+            self.sessions, self.session = new, new[0]
             self.session_config = cfg
-            self.look = None
+            self.looks = {}
             if self.ui is not None:
                 self.ui.build_scene(self.session)
             gcpauses.settle()  # the new session's long-lived objects out of the collector's way
@@ -108,10 +115,24 @@ class Studio:
         self._drop_rollout()
         if self.training is not None:
             self.training.stop()
-        self.session.stop()
+        for s in self.sessions:
+            s.stop()
+
+    def robot(self, robot: int) -> Session:
+        """The session of the scene's ``robot``-th robot (InputError ``robot_index`` if none)."""
+        if not 0 <= robot < len(self.sessions):
+            self.rejected.add("names", "robot_index")
+            raise InputError(
+                f"robot_index: robot {robot} is not in this scene (it holds {len(self.sessions)})"
+            )
+        return self.sessions[robot]
 
     def _attach(self, session: Session) -> None:
-        """Let the session's loop rest while nobody looks and nothing records or replays."""
+        """Let the session's loop rest while nobody looks and nothing records or replays. With
+        several robots no loop rests: the world's time moves only as far as every robot's clock."""
+        if len(self.sessions) > 1:
+            session.loop.may_rest = None
+            return
         session.loop.may_rest = lambda: (
             not self.feeds
             and not (self.ui is not None and self.ui.panels)
@@ -133,40 +154,48 @@ class Studio:
             raise
 
     # -- control --------------------------------------------------------------------------
-    def control_command(self, actor: Actor | None, cmd: ControlCommand, to: str | None) -> dict[str, Any]:
-        """Take, release or hand over control; a take without a credential is a new API client
-        (the answer holds its ``credential``)."""
+    def control_command(
+        self, actor: Actor | None, cmd: ControlCommand, to: str | None, robot: int = 0
+    ) -> dict[str, Any]:
+        """Take, release or hand over control of ``robot``; a take without a credential is a new
+        API client (the answer holds its ``credential``)."""
+        self.robot(robot)
         out: dict[str, Any] = {}
         if cmd is ControlCommand.TAKE:
             if actor is None:
                 actor = self.control.issue("api", "API client {n}")
-            self.control.take(actor)
+            self.control.take(actor, robot)
             out = {"key": actor.key, "credential": actor.credential}
         elif cmd is ControlCommand.RELEASE:
-            self.control.allow(actor, Action.RELEASE)
+            self.control.allow(actor, Action.RELEASE, robot)
             assert actor is not None
-            self.control.release(actor)
+            self.control.release(actor, robot)
         else:
             assert to is not None
-            self.control.hand_over(actor, to)
-        return {**out, "control": self.holder()}
+            self.control.hand_over(actor, to, robot)
+        return {**out, "control": self.holder(robot)}
 
-    def holder(self) -> dict[str, str] | None:
-        """Who controls (key and label), or None."""
-        h = self.control.holder
+    def holder(self, robot: int = 0) -> dict[str, str] | None:
+        """Who controls ``robot`` (key and label), or None."""
+        h = self.control.holder_of(robot)
         return None if h is None else {"key": h.key, "label": h.label}
 
     # -- recording ------------------------------------------------------------------------
     def record(
-        self, actor: Actor | None, cmd: RecordCommand, task: str | None = None, dataset: str | None = None
+        self,
+        actor: Actor | None,
+        cmd: RecordCommand,
+        task: str | None = None,
+        dataset: str | None = None,
+        robot: int = 0,
     ) -> dict[str, Any]:
         """Record panel, keyboard and API: status (anyone), start | stop | discard | rerecord |
-        toggle, a task or a dataset (control); returns the status."""
+        toggle, a task or a dataset (control of ``robot``); returns the status."""
+        s = self.robot(robot)
         if cmd is not RecordCommand.STATUS or task is not None:
-            self.control.allow(actor, Action.RECORD)
+            self.control.allow(actor, Action.RECORD, robot)
         if dataset is not None:
-            self.control.allow(actor, Action.DATASET)
-        s = self.session
+            self.control.allow(actor, Action.DATASET, robot)
         rec = s.recorder
         # the name checked before anything changes: a refusal leaves the status as it was
         path = None if dataset is None else self._checked(lambda: s.data_root.dataset(dataset))
@@ -254,22 +283,23 @@ class Studio:
         }
 
     # -- the look pad ---------------------------------------------------------------------
-    def current_look(self) -> tuple[float, float]:
-        """Where the neck points now (yaw, pitch), so the first drag starts from there."""
-        loop = self.session.loop
+    def current_look(self, robot: int = 0) -> tuple[float, float]:
+        """Where ``robot``'s neck points now (yaw, pitch), so the first drag starts from there."""
+        loop = self.robot(robot).loop
         yaw, pitch, _ = loop.neck.look(loop.neck_angles())
         return yaw, pitch
 
-    def set_look(self, actor: Actor | None, yaw: float, pitch: float) -> None:
+    def set_look(self, actor: Actor | None, yaw: float, pitch: float, robot: int = 0) -> None:
         """Drag-to-look: head yaw (left positive) and pitch (down positive), rad, within the neck's reach."""
-        self.control.allow(actor, Action.LOOK)
-        loop = self.session.loop
+        loop = self.robot(robot).loop
+        self.control.allow(actor, Action.LOOK, robot)
         # keep the accumulated angles inside what the neck can do, so dragging back responds at once
         yaw, pitch, _ = loop.neck.look(loop.set_look(yaw, pitch))
-        self.look = [yaw, pitch]
+        self.looks[robot] = [yaw, pitch]
 
-    def drag_look(self, actor: Actor | None, dx: float, dy: float) -> None:
+    def drag_look(self, actor: Actor | None, dx: float, dy: float, robot: int = 0) -> None:
         """A drag on the feed of (dx, dy) pixels turns the neck by ``look_gain`` rad a pixel."""
         g = self.serve_config.look_gain
-        yaw, pitch = self.look if self.look is not None else self.current_look()
-        self.set_look(actor, yaw - g * dx, pitch + g * dy)
+        look = self.looks.get(robot)
+        yaw, pitch = look if look is not None else self.current_look(robot)
+        self.set_look(actor, yaw - g * dx, pitch + g * dy, robot)

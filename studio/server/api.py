@@ -5,7 +5,8 @@ policies, who controls); POST routes act (``/api/record``, ``/api/policy``, ``/a
 the body goes through the one decoder into typed arguments (400 with the reason otherwise), then
 to :class:`~studio.server.actions.Studio`'s action as the actor whose credential the request
 carries (header ``X-Studio-Credential``), off the event loop: 403 when the gate refuses, 400
-"refused" when the action or the disk does.
+"refused" when the action or the disk does. In a scene of several robots, ``robot`` (a query
+parameter of the GETs, a field of the POSTs; 0 by default) says which one.
 """
 
 from __future__ import annotations
@@ -62,14 +63,31 @@ class Api:
             }
         )
 
+    def _robot(self, request: web.Request) -> int:
+        """``?robot=K`` (InputError ``robot_index`` unless the scene holds it)."""
+        try:
+            k = int(request.query.get("robot", "0"))
+        except ValueError:
+            k = -1
+        return self.studio.robot(k).index
+
     async def state(self, request: web.Request) -> web.Response:
-        st = self.studio.session.state()
-        st["control"] = self.studio.holder()
+        try:
+            k = self._robot(request)
+        except InputError as e:
+            return bad_request(self.studio.rejected, request, e)
+        st = self.studio.sessions[k].state()
+        st["control"] = self.studio.holder(k)
+        st["robot_index"] = k
+        st["robots"] = [s.spec.name for s in self.studio.sessions]
         return web.json_response(st)
 
     async def stats(self, request: web.Request) -> web.Response:
         studio = self.studio
-        st = studio.session.stats()
+        try:
+            st = studio.sessions[self._robot(request)].stats()
+        except InputError as e:
+            return bad_request(studio.rejected, request, e)
         st["clients"] = [c.stats() for c in studio.feeds.values()]
         st["xr"] = self.headsets.stats()
         st["rejected"] = studio.rejected.as_dict()
@@ -114,13 +132,18 @@ class Api:
     async def record(self, request: web.Request) -> web.Response:
         """GET: the recorder's status. POST {"cmd": ..., "task"?: ..., "dataset"?: ...}."""
         if request.method == "GET":
-            return web.json_response(self.studio.session.recorder.status.as_dict())
+            try:
+                k = self._robot(request)
+            except InputError as e:
+                return bad_request(self.studio.rejected, request, e)
+            return web.json_response(self.studio.sessions[k].recorder.status.as_dict())
         return await self._act(
             request,
             lambda body: (
                 parse(RecordCommand, wire.text(body, "cmd", "status")),
                 wire.text(body, "task", None),
                 wire.text(body, "dataset", None),
+                wire.integer(body, "robot", 0, minimum=0),
             ),
             self.studio.record,
         )
@@ -146,14 +169,18 @@ class Api:
         (without a credential, as a new API client: the answer holds its ``credential`` for the
         X-Studio-Credential header), give up, or hand control to another client."""
         if request.method == "GET":
-            return web.json_response({"control": self.studio.holder()})
+            try:
+                k = self._robot(request)
+            except InputError as e:
+                return bad_request(self.studio.rejected, request, e)
+            return web.json_response({"control": self.studio.holder(k)})
 
-        def read(body: dict[str, Any]) -> tuple[ControlCommand, str | None]:
+        def read(body: dict[str, Any]) -> tuple[ControlCommand, str | None, int]:
             cmd = parse(ControlCommand, wire.text(body, "cmd"))
             to = wire.text(body, "to", None, max_len=64)
             if cmd is ControlCommand.HAND_OVER and to is None:
                 raise InputError("type: to (the key of the client to hand control to) is required")
-            return cmd, to
+            return cmd, to, wire.integer(body, "robot", 0, minimum=0)
 
         return await self._act(request, read, self.studio.control_command)
 

@@ -1,4 +1,4 @@
-"""Who may act: one client drives the robot at a time, everyone else watches.
+"""Who may act: one client drives a robot at a time, everyone else watches.
 
 This is the one gate every state-changing action passes (a neck drag, a gizmo, a grip, a record or
 policy command, a dataset, robot or scene change, a poses stream, taking or handing over control),
@@ -12,6 +12,9 @@ whichever socket or endpoint it came in on:
 - :meth:`Control.allow` lets the holder of control do anything and anyone known take control;
   anything else raises :class:`Refused` (counted by action and reason), so a watcher reads but
   never acts.
+- A scene with several robots has a holder per robot (``robot``: its index, 0 for the only robot
+  of most scenes): one identity, and control of each robot apart, so two operators each drive
+  their own and neither can act on the other's.
 """
 
 from __future__ import annotations
@@ -85,7 +88,7 @@ class Control:
 
     def __init__(self) -> None:
         self._lock = threading.Lock()
-        self._holder: Holder | None = None
+        self._holders: dict[int, Holder] = {}  # by robot
         self._actors: dict[str, Actor] = {}
         self._numbers: dict[str, int] = {}
         self._listeners: list[Callable[[Holder | None], None]] = []
@@ -107,9 +110,9 @@ class Control:
 
     def _forget_old_api_actors(self) -> None:
         api = [a for a in self._actors.values() if a.kind == "api"]
-        holder = self._holder.key if self._holder is not None else None
+        holders = {h.key for h in self._holders.values()}
         for a in api[: max(0, len(api) - MAX_API_ACTORS)]:
-            if a.key != holder:
+            if a.key not in holders:
                 del self._actors[a.key]
 
     def actor(self, credential: str | None) -> Actor | None:
@@ -125,17 +128,21 @@ class Control:
         return found
 
     def forget(self, actor: Actor) -> None:
-        """The actor's connection is gone: its credential stops working, and it lets go of control."""
+        """The actor's connection is gone: its credential stops working, and it lets go of
+        control of every robot it held."""
         with self._lock:
             self._actors.pop(actor.key, None)
-        self.release(actor)
+            held = [r for r, h in self._holders.items() if h.key == actor.key]
+        for r in held:
+            self.release(actor, r)
 
     # -- the gate -------------------------------------------------------------------------
-    def allow(self, actor: Actor | None, action: Action) -> None:
-        """Raise :class:`Refused` unless ``actor`` may do ``action`` now (and count the refusal)."""
+    def allow(self, actor: Actor | None, action: Action, robot: int = 0) -> None:
+        """Raise :class:`Refused` unless ``actor`` may do ``action`` on ``robot`` now (and count
+        the refusal)."""
         with self._lock:
             known = actor is not None and self._actors.get(actor.key) is actor
-            holder = self._holder
+            holder = self._holders.get(robot)
         if actor is not None and not known:  # a client gone, or an identity not from here
             self._refuse(action, "unknown_actor", f"{action} needs a client the server knows")
         if actor is not None and (action is Action.TAKE or (holder is not None and holder.key == actor.key)):
@@ -143,9 +150,9 @@ class Control:
         who = "nobody controls the robot" if holder is None else f"{holder.label} controls the robot"
         self._refuse(action, "not_in_control", f"{action} needs control; {who} (take control first)")
 
-    def may(self, actor: Actor | None, action: Action) -> bool:
+    def may(self, actor: Actor | None, action: Action, robot: int = 0) -> bool:
         try:
-            self.allow(actor, action)
+            self.allow(actor, action, robot)
         except Refused:
             return False
         return True
@@ -157,49 +164,55 @@ class Control:
     # -- control --------------------------------------------------------------------------
     @property
     def holder(self) -> Holder | None:
-        with self._lock:
-            return self._holder
+        """Who controls robot 0 (the only robot of most scenes)."""
+        return self.holder_of(0)
 
-    def is_holder(self, actor: Actor | None) -> bool:
+    def holder_of(self, robot: int) -> Holder | None:
         with self._lock:
-            return actor is not None and self._holder is not None and self._holder.key == actor.key
+            return self._holders.get(robot)
 
-    def take(self, actor: Actor | None) -> None:
-        """Give control to ``actor`` (taking it from whoever had it)."""
-        self.allow(actor, Action.TAKE)
+    def is_holder(self, actor: Actor | None, robot: int = 0) -> bool:
+        h = self.holder_of(robot)
+        return actor is not None and h is not None and h.key == actor.key
+
+    def take(self, actor: Actor | None, robot: int = 0) -> None:
+        """Give control of ``robot`` to ``actor`` (taking it from whoever had it)."""
+        self.allow(actor, Action.TAKE, robot)
         assert actor is not None
         with self._lock:
-            self._holder = Holder(actor.key, actor.label, time.time())
+            self._holders[robot] = Holder(actor.key, actor.label, time.time())
         self._notify()
 
-    def hand_over(self, actor: Actor | None, to: str) -> None:
-        """The holder gives control to the actor whose key is ``to``."""
-        self.allow(actor, Action.HAND_OVER)
+    def hand_over(self, actor: Actor | None, to: str, robot: int = 0) -> None:
+        """The holder gives control of ``robot`` to the actor whose key is ``to``."""
+        self.allow(actor, Action.HAND_OVER, robot)
         with self._lock:
             other = self._actors.get(to)
         if other is None:
             raise Refused("unknown_actor", f"no client {to[:64]!r} to hand control to")
         with self._lock:
-            self._holder = Holder(other.key, other.label, time.time())
+            self._holders[robot] = Holder(other.key, other.label, time.time())
         self._notify()
 
-    def claim_if_free(self, actor: Actor) -> bool:
-        """Take control only if nobody holds it; returns whether ``actor`` holds it now."""
+    def claim_if_free(self, actor: Actor, robot: int = 0) -> bool:
+        """Take control of ``robot`` only if nobody holds it; returns whether ``actor`` holds it now."""
         with self._lock:
-            changed = self._holder is None and self._actors.get(actor.key) is actor
+            h = self._holders.get(robot)
+            changed = h is None and self._actors.get(actor.key) is actor
             if changed:
-                self._holder = Holder(actor.key, actor.label, time.time())
-            held = self._holder is not None and self._holder.key == actor.key
+                self._holders[robot] = h = Holder(actor.key, actor.label, time.time())
+            held = h is not None and h.key == actor.key
         if changed:
             self._notify()
         return held
 
-    def release(self, actor: Actor) -> None:
-        """Drop control if ``actor`` holds it (a client leaving, or giving up)."""
+    def release(self, actor: Actor, robot: int = 0) -> None:
+        """Drop control of ``robot`` if ``actor`` holds it (a client leaving, or giving up)."""
         with self._lock:
-            if self._holder is None or self._holder.key != actor.key:
+            h = self._holders.get(robot)
+            if h is None or h.key != actor.key:
                 return
-            self._holder = None
+            del self._holders[robot]
         self._notify()
 
     def on_change(self, fn: Callable[[Holder | None], None]) -> None:

@@ -53,6 +53,7 @@ class FeedClient:
     ws: web.WebSocketResponse
     tab: str = ""
     actor: Actor | None = None  # the viser client this page proved it is (its credential)
+    robot: int = 0  # whose eyes it reads: the scene's robot of that index
     event: asyncio.Event = field(default_factory=asyncio.Event)
     inflight: set[int] = field(default_factory=set)
     window: int = WINDOW
@@ -150,28 +151,34 @@ class Feed:
         self.clients.pop(cid, None)
 
     async def _run_hub(self) -> None:
-        """Wake every reader when the camera has a new frame (polling the latest slot)."""
-        last = -1
-        cam_id = None
+        """Wake every reader when its robot's camera has a new frame (polling the latest slots)."""
+        last: dict[int, int] = {}  # by camera (id): the newest frame's seq readers were woken for
         while True:
             await asyncio.sleep(0.004 if self.clients else 0.1)  # nobody to feed: barely wake
-            cam = self.studio.session.camera
-            if self.clients:
+            sessions = self.studio.sessions
+            for k, session in enumerate(sessions):
+                readers = [c for c in self.clients.values() if c.robot == k]
+                if not readers:
+                    continue
+                cam = session.camera
                 cam.demand()
-            if id(cam) != cam_id:
-                cam_id, last = id(cam), -1
-            f = cam.latest()
-            if f is not None and f.seq != last:
-                last = f.seq
-                for c in self.clients.values():
-                    c.event.set()
+                f = cam.latest()
+                if f is not None and f.seq != last.get(id(cam), -1):
+                    last[id(cam)] = f.seq
+                    for c in readers:
+                        c.event.set()
+            if len(last) > 2 * len(sessions):  # cameras of sessions switched away from
+                live = {id(s.camera) for s in sessions}
+                last = {i: q for i, q in last.items() if i in live}
 
     async def _sender(self, c: FeedClient) -> None:
         try:
             while not c.ws.closed:
                 await c.event.wait()
                 c.event.clear()
-                f: StereoFrame | None = self.studio.session.camera.latest()
+                sessions = self.studio.sessions
+                cam = sessions[min(c.robot, len(sessions) - 1)].camera
+                f: StereoFrame | None = cam.latest()
                 if f is None or f.jpeg is None or f.seq == c.last_sent_seq or c.paused:
                     continue
                 if len(c.inflight) >= c.window:

@@ -1,7 +1,8 @@
 """The headset's connections: the websocket ``/xr/ws`` and WebRTC (``/api/rtc``, ``/api/rtc/offer``).
 
 Either way a headset gets an identity of its own from the server (control too, if nobody holds
-it), and its messages (:mod:`studio.server.xr`'s schema) take one path: decoded, validated
+it) and drives one robot of the scene (``?robot=K`` on the socket, ``"robot"`` in the offer; the
+first by default), and its messages (:mod:`studio.server.xr`'s schema) take one path: decoded, validated
 (``seq`` must advance, poses in range), counted by reason when rejected, and put on the control
 loop's input only while it holds control. Over the websocket it also reads the feed (a
 :class:`~studio.server.feed.FeedClient`) and gets its status four times a second; over WebRTC the
@@ -59,22 +60,34 @@ class Headsets:
     async def shutdown(self) -> None:
         await self.rtc.close()
 
-    def _join(self, transport: str) -> tuple[int, Actor, XRClientStats]:
-        """A new headset: an identity of its own, control if nobody holds it."""
+    def _join(self, transport: str, robot: int) -> tuple[int, Actor, XRClientStats]:
+        """A new headset: an identity of its own, control of its robot if nobody holds it."""
         xid = self.studio.new_client_id()
         actor = self.studio.control.issue("xr", "headset {n}", xid)  # the socket or peer is its proof
-        stats = XRClientStats(transport=transport)
+        stats = XRClientStats(transport=transport, robot=robot)
         self.clients[xid] = stats
-        self.studio.control.claim_if_free(actor)
+        self.studio.control.claim_if_free(actor, robot)
         return xid, actor, stats
 
-    def _leave(self, xid: int, actor: Actor) -> None:
+    def _leave(self, xid: int, actor: Actor, robot: int) -> None:
         self.feed.leave(xid)
         self.clients.pop(xid, None)
         control = self.studio.control
-        if control.is_holder(actor):
-            self.studio.session.loop.inputs.clear()  # hold now, not after the staleness timeout
+        if control.is_holder(actor, robot):
+            self.studio.sessions[robot].loop.inputs.clear()  # hold now, not after the staleness timeout
         control.forget(actor)
+
+    def _robot(self, given: Any) -> int:
+        """The robot a headset asks to drive (InputError ``robot_index`` if the scene has none such)."""
+        if given is None:
+            return 0
+        try:
+            robot = int(given)
+        except (TypeError, ValueError):
+            robot = -1
+        if isinstance(given, bool):
+            robot = -1
+        return self.studio.robot(robot).index
 
     def _reject(self, stats: XRClientStats, why: str | None) -> None:
         if why is not None:
@@ -84,12 +97,16 @@ class Headsets:
     # -- the websocket --------------------------------------------------------------------
     async def socket(self, request: web.Request) -> web.StreamResponse:
         """``/xr/ws``: poses in (validated, counted), frames out (one window in flight), control."""
+        try:
+            robot = self._robot(request.query.get("robot"))
+        except InputError as e:
+            return bad_request(self.studio.rejected, request, e)
         ws = web.WebSocketResponse(heartbeat=HEARTBEAT_S, max_msg_size=MAX_MESSAGE_BYTES)
         await ws.prepare(request)
-        xid, actor, stats = self._join("websocket")
-        client = FeedClient(ws, tab=actor.key, actor=actor)
+        xid, actor, stats = self._join("websocket", robot)
+        client = FeedClient(ws, tab=actor.key, actor=actor, robot=robot)
         sender = self.feed.serve(xid, client)
-        status = asyncio.create_task(self._send_status(ws, actor))
+        status = asyncio.create_task(self._send_status(ws, actor, robot))
         try:
             async for msg in ws:
                 if msg.type == WSMsgType.ERROR:  # over the size limit, or a text frame not UTF-8
@@ -102,13 +119,13 @@ class Headsets:
         finally:
             sender.cancel()
             status.cancel()
-            self._leave(xid, actor)
+            self._leave(xid, actor, robot)
         return ws
 
-    async def _send_status(self, ws: web.WebSocketResponse, actor: Actor) -> None:
+    async def _send_status(self, ws: web.WebSocketResponse, actor: Actor, robot: int) -> None:
         with contextlib.suppress(ConnectionResetError, asyncio.CancelledError):
             while not ws.closed:
-                await ws.send_json(self.status_message(actor))
+                await ws.send_json(self.status_message(actor, robot))
                 await asyncio.sleep(STATUS_S)
 
     # -- WebRTC ---------------------------------------------------------------------------
@@ -120,17 +137,20 @@ class Headsets:
         websocket's (the same identity, validation, counting and control path)."""
         rejected = self.studio.rejected
         try:
-            offer = rtc.parse_offer(await read_body(request))
+            body = await read_body(request)
+            offer = rtc.parse_offer(body)
+            robot = self._robot(body.get("robot") if isinstance(body, dict) else None)
         except InputError as e:
             return bad_request(rejected, request, e)
-        xid, actor, stats = self._join("webrtc")
+        xid, actor, stats = self._join("webrtc", robot)
         link = _Link(
             receive=lambda text: self._reject(stats, self._on_text(None, stats, actor, text)),
-            status=lambda: self.status_message(actor),
-            close=lambda: self._leave(xid, actor),
+            status=lambda: self.status_message(actor, robot),
+            close=lambda: self._leave(xid, actor, robot),
         )
+        cam = self.studio.sessions[robot].camera
         try:
-            answer = await self.rtc.answer(offer, link)
+            answer = await self.rtc.answer(offer, link, cam.latest, cam.demand)
         except InputError as e:
             return bad_request(rejected, request, e)
         return web.json_response({"type": answer.type, "sdp": answer.sdp, "actor": actor.key})
@@ -143,7 +163,7 @@ class Headsets:
         where the video track paces itself); returns the reason it was rejected, or None."""
         if len(data) > MAX_MESSAGE_BYTES:
             return "too_large"
-        control = self.studio.control
+        control, robot = self.studio.control, stats.robot
         try:
             m = wire.decode(data)
             kind = m.get("type")
@@ -157,7 +177,7 @@ class Headsets:
                 stats.frames += 1
                 return None
             elif kind == "control":
-                control.take(actor)
+                control.take(actor, robot)
                 return None
             elif kind == "ping":  # still here (WebRTC: a closed tab says nothing)
                 return None
@@ -171,23 +191,25 @@ class Headsets:
         if bad is not None:
             return bad
         stats.on_pose(inp)
-        if not control.may(actor, Action.DRIVE):
+        if not control.may(actor, Action.DRIVE, robot):
             return "not_in_control"
-        self.studio.session.loop.inputs.put(inp)
+        self.studio.sessions[robot].loop.inputs.put(inp)
         return None
 
-    def status_message(self, actor: Actor) -> dict[str, Any]:
+    def status_message(self, actor: Actor, robot: int = 0) -> dict[str, Any]:
         studio = self.studio
-        h = studio.control.holder
-        loop = studio.session.loop
-        cam = studio.session.spec.camera
+        h = studio.control.holder_of(robot)
+        session = studio.sessions[robot]
+        loop, cam = session.loop, session.spec.camera
         return {
             "type": "status",
-            "controls": studio.control.is_holder(actor),
+            "controls": studio.control.is_holder(actor, robot),
             "controller": None if h is None else h.label,
-            "robot": studio.session.spec.name,
+            "robot": session.spec.name,
+            "robot_index": robot,
+            "robots": [s.spec.name for s in studio.sessions],
             "held": list(loop.last_held),
             "loop_hz": round(loop.rate(), 1),
-            "recording": studio.session.recorder.status.as_dict(),
+            "recording": session.recorder.status.as_dict(),
             "fov": [cam.fovx_deg, cam.fovy_deg],  # one eye's image (deg): the quad's size
         }

@@ -195,8 +195,15 @@ class Peers:
         """What the page needs before its offer."""
         return {"ice_servers": [s.as_dict() for s in self.ice_servers]}
 
-    async def answer(self, offer: RTCSessionDescription, link: Link) -> RTCSessionDescription:
-        """Accept an offer for ``link``: the feed's track added, the page's channel served.
+    async def answer(
+        self,
+        offer: RTCSessionDescription,
+        link: Link,
+        latest: Callable[[], StereoFrame | None] | None = None,
+        demand: Callable[[], None] | None = None,
+    ) -> RTCSessionDescription:
+        """Accept an offer for ``link``: the feed's track added (from ``latest`` and ``demand``:
+        another robot's camera; the peers' own by default), the page's channel served.
 
         Raises:
             InputError: an offer aiortc cannot answer (``sdp:`` reason); the link is closed.
@@ -268,7 +275,7 @@ class Peers:
 
         try:
             await pc.setRemoteDescription(offer)
-            pc.addTrack(StereoTrack(self._latest, self._demand, on_frame))
+            pc.addTrack(StereoTrack(latest or self._latest, demand or self._demand, on_frame))
             await pc.setLocalDescription(await pc.createAnswer())
         except Exception as e:  # aiortc says what it cannot take in many ways; the peer is dropped
             await close()

@@ -152,6 +152,7 @@ class XRClientStats:
     """Counters of one headset connection."""
 
     transport: str = "websocket"  # or "webrtc"
+    robot: int = 0  # which robot of the scene it drives
     connected_at: float = field(default_factory=time.time)
     poses: int = 0
     frames: int = 0  # frames the page drew (its acknowledgements)
@@ -175,6 +176,7 @@ class XRClientStats:
     def as_dict(self) -> dict[str, Any]:
         return {
             "transport": self.transport,
+            "robot": self.robot,
             "frames": self.frames,
             "poses": self.poses,
             "pose_hz": round(self.pose_rate(), 2),

@@ -79,9 +79,11 @@
    * `onMessage(m)` gets every message from the server but the frame announcements.
    */
   class Feed {
-    constructor(path, onMessage) {
+    /** `extra`: more fields of the offer's body (a headset's `robot`: which robot of the scene it drives). */
+    constructor(path, onMessage, extra = {}) {
       this.path = path;
       this.onMessage = onMessage;
+      this.extra = extra;
       this.pc = null;
       this.channel = null;
       this.clock = new FrameClock();
@@ -114,7 +116,7 @@
         setTimeout(done, GATHER_MS);
       });
       const r = await fetch(this.path, { method: "POST", headers: { "Content-Type": "application/json" },
-        body: JSON.stringify({ type: "offer", sdp: pc.localDescription.sdp }) });
+        body: JSON.stringify({ ...this.extra, type: "offer", sdp: pc.localDescription.sdp }) });
       const answer = await r.json();
       if (!r.ok) throw new Error(`the server refused the offer: ${answer.error}`);
       await pc.setRemoteDescription({ type: "answer", sdp: answer.sdp });

@@ -27,6 +27,8 @@ const state = window.studioXR = { engaged: false, pinchSince: null, toggled: fal
 function onStatus(m) {
   if (m.type === "status") Object.assign(state, { controls: m.controls, controller: m.controller, held: m.held, recording: m.recording || null, fov: m.fov }), updateHud();
 }
+// which robot of the scene this headset drives (?robot=K on the page's address; the first by default)
+const ROBOT = new URLSearchParams(location.search).get("robot");
 function rtcWanted() { return StudioFeed.wanted(state.rtcFailures, RTC_TRIES); }
 function connect() {
   if (!rtcWanted()) return connectWs();
@@ -39,7 +41,7 @@ function connect() {
 }
 function connectWs() {
   const proto = location.protocol === "https:" ? "wss" : "ws";
-  const ws = new WebSocket(`${proto}://${location.host}/xr/ws`);
+  const ws = new WebSocket(`${proto}://${location.host}/xr/ws${ROBOT === null ? "" : `?robot=${encodeURIComponent(ROBOT)}`}`);
   ws.binaryType = "arraybuffer";
   ws.onmessage = (ev) => {
     if (typeof ev.data === "string") return onStatus(JSON.parse(ev.data));
@@ -51,7 +53,8 @@ function connectWs() {
   ws.onopen = () => { state.ws = ws; state.transport = "websocket"; };
 }
 async function connectRtc() {
-  const feed = state.rtc = new StudioFeed.Feed("/api/rtc/offer", onStatus); // the shared part: web/ui/feed.js
+  const extra = ROBOT === null ? {} : { robot: ROBOT };
+  const feed = state.rtc = new StudioFeed.Feed("/api/rtc/offer", onStatus, extra); // the shared part: web/ui/feed.js
   await feed.open();
   Object.assign(state, { channel: feed.channel, pc: feed.pc, transport: "webrtc", rtcFailures: 0 });
   feed.onLost(() => { if (state.rtc === feed) { dropRtc(); setTimeout(connect, 1000); } });
