@@ -163,6 +163,9 @@ async def main() -> None:
     ap.add_argument("--episode", type=float, default=60.0, help="seconds an episode records")
     ap.add_argument("--robot", default="h1_inspire")
     ap.add_argument("--save-wait", type=float, default=120.0, help="seconds to wait for the last saves")
+    ap.add_argument(
+        "--realtime", action=argparse.BooleanOptionalAction, default=True, help="the loop SCHED_FIFO"
+    )
     args = ap.parse_args()
     dataset = Path(f"/tmp/soak-{os.getpid()}")
     server = start_server(
@@ -176,6 +179,7 @@ async def main() -> None:
         "30",
         "--dataset",
         str(dataset),
+        *(["--realtime"] if args.realtime else []),
     )
     url = server.url
     try:

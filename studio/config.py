@@ -31,6 +31,8 @@ class SessionConfig:
     """Camera rate (Hz)."""
     rate: float = 60.0
     """Control loop rate (Hz)."""
+    realtime: bool = False
+    """Run the control loop thread SCHED_FIFO where the process may (root, CAP_SYS_NICE, an rtprio limit): no other thread then delays a tick."""
     jpeg_quality: int = 75
     """Feed JPEG quality (1..100)."""
     eye_markers: bool = False

@@ -1,8 +1,12 @@
 """Which CPUs the studio's parts run on, at what priority, and how long a thread waited for one.
 
-The control loop keeps the first CPU, and runs there under SCHED_FIFO at a low real-time
-priority where the process may (root, CAP_SYS_NICE, or an ``rtprio`` limit: what ros2_control
-does for its control thread), so that no other thread delays a tick. The camera's render
+The control loop keeps the first CPU, and with ``studio serve --realtime`` runs there under
+SCHED_FIFO at a low real-time priority where the process may (root, CAP_SYS_NICE, or an
+``rtprio`` limit: what ros2_control does for its control thread), so that no other thread delays
+a tick. It is off by default: on the 2-core test machine, with the browser tests' software
+rendering competing, servers with it on sometimes stopped answering for seconds. Most likely the
+loop fell behind, caught up tick after tick without sleeping, and so held its core at real-time
+priority; not proven. The camera's render
 process (with every thread its GL driver starts) runs on the other CPUs. On the 2-core machine
 of ``benchmarks/RESULTS.md`` the loop's own work took 2-8 ms a tick while it waited 5-32 ms for
 its core behind the web threads and a save process's hundred encoder threads. With one CPU, or off Linux, nothing is pinned.
@@ -26,13 +30,15 @@ def _cpus() -> list[int]:
 LOOP_RT_PRIORITY = 10
 
 
-def claim_loop_cpu() -> str:
+def claim_loop_cpu(realtime: bool = True) -> str:
     """Make the calling thread the control loop's: on the first CPU if there are at least two,
-    and real-time where allowed. Returns its scheduling ("fifo" or "normal")."""
+    and (``realtime``) SCHED_FIFO where allowed. Returns its scheduling ("fifo" or "normal")."""
     cpus = _cpus()
     if len(cpus) >= 2:
         with contextlib.suppress(OSError):
             os.sched_setaffinity(0, {cpus[0]})  # Linux: pid 0 is the calling thread
+    if not realtime:
+        return "normal"
     try:
         os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(LOOP_RT_PRIORITY))
     except (AttributeError, OSError):  # not Linux, or not allowed: the normal policy, nice 0

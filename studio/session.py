@@ -60,7 +60,9 @@ class Session:
             self.spec = world.robots[index]
             self.backend = world.backend(index)
         self.world = self.backend.world
-        self.loop = TeleopLoop(self.spec, self.backend, LoopConfig(rate=config.rate))
+        self.loop = TeleopLoop(
+            self.spec, self.backend, LoopConfig(rate=config.rate, realtime=config.realtime)
+        )
         self.camera = CameraStream(
             self.backend.model,
             self._snapshot,

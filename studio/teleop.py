@@ -36,13 +36,14 @@ class LoopConfig:
     guard: the target limits of the safety model (:mod:`studio.safety`). max_catch_up: ticks
     the loop replays after a hiccup before it drops them instead. settle_ticks: after this many
     ticks with unchanged targets (and the arms on them) the IK is not run again until a target
-    moves."""
+    moves. realtime: the loop thread asks for SCHED_FIFO (:func:`studio.cpus.claim_loop_cpu`)."""
 
     rate: float = 60.0
     stale_after: float = 0.5
     guard: GuardConfig = field(default_factory=GuardConfig)
     max_catch_up: int = 6
     settle_ticks: int = 120
+    realtime: bool = False
 
     def __post_init__(self) -> None:
         if not (1.0 <= self.rate <= 1000.0):
@@ -444,7 +445,7 @@ class TeleopLoop:
             self._thread = None
 
     def _run(self) -> None:
-        self.scheduling = claim_loop_cpu()
+        self.scheduling = claim_loop_cpu(realtime=self.config.realtime)
         self._run_delay = RunDelay()
         try:
             self._ticking()
