@@ -127,6 +127,17 @@ class Studio:
             )
         return self.sessions[robot]
 
+    def robot_index(self, given: Any) -> int:
+        """The robot a client names (a query value or a body field: an int or its digits; None:
+        the first), checked against the scene's (InputError ``robot_index`` otherwise)."""
+        if given is None:
+            return 0
+        try:
+            k = -1 if isinstance(given, bool) else int(given)
+        except (TypeError, ValueError):
+            k = -1
+        return self.robot(k).index
+
     def _attach(self, session: Session) -> None:
         """Let the session's loop rest while nobody looks and nothing records or replays. With
         several robots no loop rests: the world's time moves only as far as every robot's clock."""

@@ -65,11 +65,7 @@ class Api:
 
     def _robot(self, request: web.Request) -> int:
         """``?robot=K`` (InputError ``robot_index`` unless the scene holds it)."""
-        try:
-            k = int(request.query.get("robot", "0"))
-        except ValueError:
-            k = -1
-        return self.studio.robot(k).index
+        return self.studio.robot_index(request.query.get("robot"))
 
     async def state(self, request: web.Request) -> web.Response:
         try:

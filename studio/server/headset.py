@@ -77,18 +77,6 @@ class Headsets:
             self.studio.sessions[robot].loop.inputs.clear()  # hold now, not after the staleness timeout
         control.forget(actor)
 
-    def _robot(self, given: Any) -> int:
-        """The robot a headset asks to drive (InputError ``robot_index`` if the scene has none such)."""
-        if given is None:
-            return 0
-        try:
-            robot = int(given)
-        except (TypeError, ValueError):
-            robot = -1
-        if isinstance(given, bool):
-            robot = -1
-        return self.studio.robot(robot).index
-
     def _reject(self, stats: XRClientStats, why: str | None) -> None:
         if why is not None:
             stats.rejected[why] += 1
@@ -98,7 +86,7 @@ class Headsets:
     async def socket(self, request: web.Request) -> web.StreamResponse:
         """``/xr/ws``: poses in (validated, counted), frames out (one window in flight), control."""
         try:
-            robot = self._robot(request.query.get("robot"))
+            robot = self.studio.robot_index(request.query.get("robot"))
         except InputError as e:
             return bad_request(self.studio.rejected, request, e)
         ws = web.WebSocketResponse(heartbeat=HEARTBEAT_S, max_msg_size=MAX_MESSAGE_BYTES)
@@ -139,7 +127,7 @@ class Headsets:
         try:
             body = await read_body(request)
             offer = rtc.parse_offer(body)
-            robot = self._robot(body.get("robot") if isinstance(body, dict) else None)
+            robot = self.studio.robot_index(body.get("robot") if isinstance(body, dict) else None)
         except InputError as e:
             return bad_request(rejected, request, e)
         xid, actor, stats = self._join("webrtc", robot)
