@@ -13,7 +13,6 @@ started (and again after a robot or scene switch): later passes walk only what c
 from __future__ import annotations
 
 import gc
-import threading
 import time
 from collections import deque
 from typing import Any
@@ -28,11 +27,16 @@ def settle() -> None:
 
 class Pauses:
     """Every collection's duration in this process: the longest of the last ``window_s`` seconds
-    and since start, by generation, and how many passes."""
+    and since start, by generation, and how many passes.
+
+    No lock: the collector can start inside any allocation of any thread, the reader's own
+    included, so a callback that waited on a lock the reader held would wait forever (it did:
+    ``/api/stats`` hung the server's event loop when a pass began inside it). The callback runs
+    with the interpreter lock held and passes never overlap, so its appends and stores are
+    atomic; the reader copies before it looks."""
 
     def __init__(self, window_s: float = 10.0) -> None:
         self.window_s = window_s
-        self._lock = threading.Lock()
         self._start = 0.0
         self._recent: deque[tuple[float, int, float]] = deque(maxlen=65536)  # (end, generation, ms)
         self.longest = [0.0, 0.0, 0.0]  # ms, by generation, since start
@@ -51,21 +55,28 @@ class Pauses:
             return
         gen = min(int(info.get("generation", 0)), 2)
         ms = (now - self._start) * 1e3
-        with self._lock:
-            self._recent.append((now, gen, ms))
-            self.count[gen] += 1
-            self.longest[gen] = max(self.longest[gen], ms)
+        self._recent.append((now, gen, ms))
+        self.count[gen] += 1
+        self.longest[gen] = max(self.longest[gen], ms)
 
     def stats(self) -> dict[str, Any]:
         since = time.perf_counter() - self.window_s
-        with self._lock:
-            while self._recent and self._recent[0][0] < since:
-                self._recent.popleft()
-            recent = max((m for _, _, m in self._recent), default=0.0)
-            longest, count = list(self.longest), list(self.count)
+        while self._recent and self._recent[0][0] < since:
+            self._recent.popleft()  # atomic, as the callback's append is
+        recent = max((m for end, _, m in _copy(self._recent) if end >= since), default=0.0)
+        longest, count = list(self.longest), list(self.count)
         return {
             "gc_ms_max": round(recent, 3),  # the longest pass of the last window_s
             "gc_ms_longest": [round(m, 3) for m in longest],  # since start, by generation
             "gc_passes": count,  # since start, by generation
             "gc_frozen": gc.get_freeze_count(),  # objects no pass walks (see settle)
         }
+
+
+def _copy(d: deque[tuple[float, int, float]]) -> list[tuple[float, int, float]]:
+    """A copy of ``d`` while a collection may append to it (a copy that saw one raises)."""
+    while True:
+        try:
+            return list(d)
+        except RuntimeError:  # deque mutated during iteration
+            continue

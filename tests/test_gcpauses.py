@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import gc
+import threading
 
 from studio import gcpauses
 
@@ -37,3 +38,28 @@ def test_every_pass_is_timed_by_generation():
     assert pauses._on_gc not in gc.callbacks
     gc.collect()
     assert pauses.stats()["gc_passes"][2] == 1  # closed: no longer counting
+
+
+def test_a_pass_that_begins_while_the_stats_are_read_does_not_hang_the_reader():
+    """A collection can start inside the reader's own allocations: with a collection at every
+    allocation, reading the stats a thousand times returns (it deadlocked on the reader's lock)."""
+    pauses = gcpauses.Pauses()
+    done = threading.Event()
+
+    def read() -> None:
+        old = gc.get_threshold()
+        gc.set_threshold(1)
+        try:
+            for _ in range(1000):
+                pauses.stats()
+        finally:
+            gc.set_threshold(*old)
+        done.set()
+
+    try:
+        t = threading.Thread(target=read, daemon=True)
+        t.start()
+        assert done.wait(30), "the stats reader hung"
+        assert sum(pauses.stats()["gc_passes"]) >= 1000
+    finally:
+        pauses.close()
