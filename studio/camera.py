@@ -12,6 +12,7 @@ import contextlib
 import copy
 import math
 import multiprocessing
+import os
 import threading
 import time
 from collections import deque
@@ -159,13 +160,21 @@ def encode_jpeg(images: np.ndarray, quality: int = 75) -> bytes:
 
 def die_with_parent() -> None:
     """Linux: have the kernel end this process when its parent dies, however the parent dies
-    (a SIGKILL leaves no chance to stop the renderer politely)."""
+    (a SIGKILL leaves no chance to stop the renderer politely).
+
+    A parent that died before this ran sends no signal: a child that finds itself orphaned
+    exits at once. (A save process the studio started just before it was killed went on, took
+    the episode queued for it and saved it beside the next studio's save of the same episode:
+    one's clean-up deleted the other's video, and the episode was counted without it.)"""
     import ctypes
     import signal
 
     with contextlib.suppress(OSError, AttributeError):
         libc = ctypes.CDLL(None, use_errno=True)
         libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    parent = multiprocessing.parent_process()
+    if parent is not None and parent.pid is not None and os.getppid() != parent.pid:
+        os._exit(0)  # orphaned before the signal was asked for
 
 
 def _render_worker(

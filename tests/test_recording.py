@@ -268,6 +268,49 @@ rec.stop()  # finished: queued for a save process that is still starting
     assert not list((root / ".spool").glob("episode-*"))
 
 
+_ORPHAN = """
+import multiprocessing, os, sys, time
+
+def child(flag):
+    while not os.path.exists(flag + ".go"):  # until its parent is gone
+        time.sleep(0.02)
+    from studio.camera import die_with_parent
+    die_with_parent()
+    open(flag, "w").write("went on")
+
+if __name__ == "__main__":
+    p = multiprocessing.get_context("spawn").Process(target=child, args=(sys.argv[1],))
+    p.start()
+    print(p.pid, flush=True)
+    os._exit(0)  # killed, as far as the child can tell: nothing waits for it
+"""
+
+
+def test_a_save_process_whose_studio_died_before_it_started_does_not_go_on(tmp_path: Path):
+    """A save process the studio started just before it was killed must not take the episode
+    queued for it: the next studio saves that one, and two saves of one episode lose its video."""
+    script, flag = tmp_path / "parent.py", tmp_path / "flag"
+    script.write_text(_ORPHAN)
+    parent = subprocess.Popen([sys.executable, str(script), str(flag)], stdout=subprocess.PIPE, text=True)
+    assert parent.stdout is not None
+    pid = int(parent.stdout.readline())  # the child holds the pipe open: read its one line
+    assert parent.wait(timeout=60) == 0
+    Path(str(flag) + ".go").touch()
+    assert wait_until(lambda: not _alive(pid), timeout=30), "the orphaned child did not exit"
+    assert not flag.exists(), "an orphaned child went on after its parent died"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    # a zombie (exited, not yet reaped) counts as gone
+    with contextlib.suppress(OSError):
+        return Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0] != "Z"
+    return False
+
+
 def test_interrupted_save_leaves_nothing_counted(tmp_path: Path, spec: RobotSpec):
     if spec.name != "h1_standin":
         pytest.skip("one robot is enough")
