@@ -274,10 +274,12 @@ def save_episode(
     task: str,
     model_file: str | None = None,
     meta: dict[str, Any] | None = None,
+    camera_prefix: str = "",
 ) -> tuple[int, float]:
     """Encode and write one episode (runs in the save process); returns its index and the
     seconds it took. Images come from the spool, or are rendered from each frame's simulator
-    state with the model in ``model_file`` (MuJoCo's binary format). ``meta``: the episode's metadata (:class:`EpisodeData`). The spool is
+    state with the model in ``model_file`` (MuJoCo's binary format), through the eyes of the robot
+    whose names begin with ``camera_prefix`` (a scene of several robots). ``meta``: the episode's metadata (:class:`EpisodeData`). The spool is
     removed once the episode is committed."""
     t0 = time.perf_counter()
     ds = LeRobotDataset(root, features, fps, robot_type, extra_info)
@@ -292,7 +294,7 @@ def save_episode(
         model = mujoco.MjModel.from_binary_path(model_file)
         from studio.camera import StereoRenderer
 
-        renderer = StereoRenderer(model, hw[1], hw[0])
+        renderer = StereoRenderer(model, hw[1], hw[0], prefix=camera_prefix)
         states = columns["sim.state"]
         try:
             index = ds.append(
@@ -346,7 +348,9 @@ class Recorder:
         task: the task string of new episodes.
         end_gesture: end and save an episode when the operator holds the ending gesture.
         model: the simulator model: frames given as samples only (``on_sample``) get their
-            images rendered from their states when saved.
+            images rendered from their states when saved, by the eye cameras of the robot whose
+            names begin with ``camera_prefix`` (:func:`studio.sim.robot_prefix`; a scene of
+            several robots composes them into one model).
     """
 
     def __init__(
@@ -362,9 +366,10 @@ class Recorder:
         task: str = "teleoperation",
         end_gesture: bool = True,
         model: mujoco.MjModel | None = None,
+        camera_prefix: str = "",
     ) -> None:
         self.features, self.fps, self.hw = features, fps, hw
-        self.model = model
+        self.model, self.camera_prefix = model, camera_prefix
         self.frame_every = frame_every
         self.robot_type, self.extra_info = robot_type, dict(extra_info or {})
         self.gesture = EndingGesture() if end_gesture else None
@@ -529,6 +534,7 @@ class Recorder:
             task,
             self._model_file() if spooled.images is None else None,
             meta,
+            self.camera_prefix,
         )
         self.status.saving += 1
         self._futures.append(fut)

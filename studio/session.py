@@ -106,6 +106,7 @@ class Session:
             },
             task=config.task or config.scene_name.replace("_", " "),
             model=self.backend.model,
+            camera_prefix=self.backend.prefix,  # its own eyes, in a scene of several robots
         )
         self.loop.listeners.append(self.recorder.on_sample)
         self.replayer: Replayer | None = None

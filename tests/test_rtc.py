@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from studio.errors import InputError
-from studio.server.rtc import IceServer, Peers, _Watcher, parse_offer
+from studio.server.rtc import IceServer, Peers, Watcher, parse_offer
 
 
 def test_ice_servers_are_stun_or_turn_urls_and_turn_carries_its_user() -> None:
@@ -48,7 +48,7 @@ def test_an_offer_is_an_sdp_with_video_and_a_data_channel() -> None:
 
 def test_a_watcher_takes_acknowledgements_and_pings_and_counts_the_rest() -> None:
     peers = Peers((), lambda: None, lambda: None)
-    w = _Watcher(peers)
+    w = Watcher(peers)
     assert peers.stats() == {"watchers": 1, "watcher_frames": 0, "watcher_rejected": {}}
     for m in (
         '{"type": "ack", "seq": 3}',

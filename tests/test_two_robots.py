@@ -7,11 +7,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from studio.camera import StereoRenderer
 from studio.config import SessionConfig
+from studio.dataset import IMAGE_KEYS, LeRobotDataset
 from studio.errors import SceneError
 from studio.operator import ScriptedOperator
 from studio.session import open_sessions
-from studio.sim import scene_robots
+from studio.sim import qpos_of_state, scene_robots
 
 
 def test_a_scene_lists_its_robots_and_each_gets_a_session_of_its_own(tmp_path: Path):
@@ -68,3 +70,46 @@ def test_a_bad_robots_file_says_what_is_wrong(tmp_path: Path):
     )
     with pytest.raises(SceneError, match="three finite numbers"):
         scene_robots(scene)
+
+
+def test_both_robots_record_at_once_each_into_its_own_dataset_on_one_clock(tmp_path: Path):
+    """Both operators record together: two datasets (one per robot, its own action layout), the
+    same simulated times frame by frame, and each robot's images through its own eyes."""
+    sessions = open_sessions(
+        SessionConfig(scene="handover", data_root=str(tmp_path), width=64, height=48, render_rate=30)
+    )
+    try:
+        ops = [ScriptedOperator.for_loop(s.loop, sim_time=True, radius=0.06) for s in sessions]
+        for s in sessions:
+            s.record_start()
+        for i in range(60):  # 1 s at 60 Hz, the loops ticking in turn
+            for s, op in zip(sessions, ops, strict=True):
+                s.loop.tick(op(i / 60), now=i / 60)
+        for s in sessions:
+            s.recorder.stop()
+        for s in sessions:
+            s.recorder.wait_saved()
+        datasets = [LeRobotDataset(s.recorder.root) for s in sessions]
+        assert [d.num_episodes for d in datasets] == [1, 1]
+        assert [d.recorded_robot for d in datasets] == ["h1_inspire", "gr1_gripper"]
+        frames = [d.frames(0) for d in datasets]
+        assert [f["action"].shape[1] for f in frames] == [28, 19]
+        assert len(frames[0]["timestamp"]) == len(frames[1]["timestamp"]) >= 25
+        np.testing.assert_allclose(frames[0]["timestamp"], frames[1]["timestamp"])
+        # the images are each robot's own view (they stand across the table, facing each other)
+        state = frames[1]["sim.state"][0]
+        model = sessions[0].backend.model
+        qpos = qpos_of_state(model, state)
+        views = {}
+        for name, prefix in (("h1", ""), ("gr1", "r1/")):
+            r = StereoRenderer(model, 64, 48, prefix=prefix)
+            try:
+                views[name] = r.render(qpos)[0].astype(float)
+            finally:
+                r.close()
+        recorded = datasets[1].video(0, IMAGE_KEYS[0])[0].astype(float)
+        own, other = (float(np.abs(recorded - views[n]).mean()) for n in ("gr1", "h1"))
+        assert own < 0.5 * other, (own, other)
+    finally:
+        for s in sessions:
+            s.recorder.close()

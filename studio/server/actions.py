@@ -61,6 +61,8 @@ class Studio:
         #: Every message a socket or endpoint rejected, by channel ("xr", "ui", "api/record", ...).
         self.rejected = wire.Rejections()
         self.looks: dict[int, list[float]] = {}  # yaw, pitch from drag-to-look (rad), by robot
+        #: the robot each browser drives and sees through (its panel's choice), by actor key
+        self.driving: dict[str, int] = {}
         self.rollout: Any = None  # studio.rollout.Rollout while a policy is loaded
         self.training: Any = None  # studio.policy.train.TrainingJob started from the panel
         self.ui: StudioUI | None = None
@@ -105,9 +107,11 @@ class Studio:
                 self._attach(s)
             self.sessions, self.session = new, new[0]
             self.session_config = cfg
-            self.looks = {}
+            self.looks, self.driving = {}, {}
+            for c in self.feeds.values():
+                c.robot = 0
             if self.ui is not None:
-                self.ui.build_scene(self.session)
+                self.ui.build_scene(self.sessions)
             gcpauses.settle()  # the new session's long-lived objects out of the collector's way
 
     def stop(self) -> None:
@@ -137,6 +141,26 @@ class Studio:
         except (TypeError, ValueError):
             k = -1
         return self.robot(k).index
+
+    def drive(self, actor: Actor, robot: int) -> None:
+        """``actor`` (a browser) now drives and sees through ``robot``: its panel, its feed
+        socket and its look pad act on that robot (choosing is not acting: no control needed)."""
+        self.robot(robot)
+        self.driving[actor.key] = robot
+        for c in list(self.feeds.values()):
+            if c.actor is not None and c.actor.key == actor.key:
+                c.robot = robot
+                c.event.set()
+
+    def driven_by(self, actor: Actor | None) -> int:
+        """The robot ``actor`` drives (the first unless it chose another, or the scene changed)."""
+        k = 0 if actor is None else self.driving.get(actor.key, 0)
+        return k if k < len(self.sessions) else 0
+
+    def leave(self, actor: Actor) -> None:
+        """A browser or headset is gone: it lets go of control and of its choice of robot."""
+        self.driving.pop(actor.key, None)
+        self.control.forget(actor)
 
     def _attach(self, session: Session) -> None:
         """Let the session's loop rest while nobody looks and nothing records or replays. With

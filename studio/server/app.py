@@ -38,7 +38,7 @@ from studio.server.headset import Headsets
 from studio.server.origin import OwnNames, bind_host
 from studio.server.pairing import Pairing
 from studio.server.proxy import ViserProxy
-from studio.server.replies import CLOSE_TIMEOUT_S, MAX_BODY_BYTES, bad_request, refused
+from studio.server.replies import CLOSE_TIMEOUT_S, MAX_BODY_BYTES, refused
 from studio.server.tls import TLSFiles
 from studio.server.viser_port import start_viser
 
@@ -85,7 +85,7 @@ class StudioServer:
         )
         self.viser_port = self.viser.get_port()
         ui = self.studio.ui = StudioUI(self.viser, self.studio)
-        ui.build_scene(self.studio.session)
+        ui.build_scene(self.studio.sessions)
         if self.serve_config.replay is not None:
             ui.replay_loaded(self.studio.session.replay_open(self.serve_config.replay))
         gcpauses.settle()  # the start-up's long-lived objects out of the collector's way
@@ -105,7 +105,7 @@ class StudioServer:
         app.router.add_get("/xr/ws", self.headsets.socket)
         app.router.add_get("/api/rtc", self.headsets.rtc_config)
         app.router.add_post("/api/rtc/offer", self.headsets.rtc_offer)
-        self.headsets.rtc.add_routes(app, lambda r, e: bad_request(self.studio.rejected, r, e))
+        app.router.add_post("/api/rtc/watch", self.headsets.rtc_watch)
         if (WEB_DIR / "xr" / "index.html").exists():  # the headset page
             app.router.add_get("/xr", self._xr_redirect)
             app.router.add_get("/xr/", self._xr_index)

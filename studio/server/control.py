@@ -91,7 +91,7 @@ class Control:
         self._holders: dict[int, Holder] = {}  # by robot
         self._actors: dict[str, Actor] = {}
         self._numbers: dict[str, int] = {}
-        self._listeners: list[Callable[[Holder | None], None]] = []
+        self._listeners: list[Callable[[], None]] = []
         self.refused = wire.Rejections()  # by action and reason, for /api/stats
 
     # -- identities -----------------------------------------------------------------------
@@ -215,10 +215,10 @@ class Control:
             del self._holders[robot]
         self._notify()
 
-    def on_change(self, fn: Callable[[Holder | None], None]) -> None:
+    def on_change(self, fn: Callable[[], None]) -> None:
+        """Call ``fn()`` whenever the holder of any robot changes (it asks :meth:`holder_of`)."""
         self._listeners.append(fn)
 
     def _notify(self) -> None:
-        h = self.holder
         for fn in list(self._listeners):
-            fn(h)
+            fn()

@@ -78,6 +78,7 @@ class FeedClient:
         rtt = np.asarray(self.rtt_ms) if self.rtt_ms else None
         return {
             "tab": self.tab,
+            "robot": self.robot,  # whose eyes it reads
             "viser_client": self.actor.number if self.actor is not None else None,
             "fps": round(fps, 2),
             "sent": self.sent,
@@ -248,14 +249,16 @@ class Feed:
         if kind == "hello":  # which viser client this page is: proved by the credential its panel shows
             c.tab = wire.text(m, "tab", "", max_len=1 << 16)[:64]
             c.actor = studio.control.actor(wire.text(m, "credential", None, max_len=256))
+            c.robot = studio.driven_by(c.actor)  # the robot its panel chose
+            c.event.set()
         elif kind == "ack":
             c.on_ack(m)
         elif kind == "look":
-            studio.drag_look(c.actor, wire.number(m, "dx"), wire.number(m, "dy"))
+            studio.drag_look(c.actor, wire.number(m, "dx"), wire.number(m, "dy"), c.robot)
         elif kind == "look_reset":
-            studio.set_look(c.actor, 0.0, 0.0)
+            studio.set_look(c.actor, 0.0, 0.0, c.robot)
         elif kind == "record":  # keyboard shortcuts on the laptop
-            studio.record(c.actor, parse(RecordCommand, wire.text(m, "cmd")))
+            studio.record(c.actor, parse(RecordCommand, wire.text(m, "cmd")), robot=c.robot)
         elif kind == "feed":  # where the page takes the feed: this socket, or WebRTC's track
             via = wire.text(m, "via")
             if via not in ("websocket", "webrtc"):

@@ -1,4 +1,5 @@
-"""The headset's connections: the websocket ``/xr/ws`` and WebRTC (``/api/rtc``, ``/api/rtc/offer``).
+"""The headset's connections: the websocket ``/xr/ws`` and WebRTC (``/api/rtc``, ``/api/rtc/offer``),
+and the laptop UI's feed panel watching over WebRTC (``/api/rtc/watch``).
 
 Either way a headset gets an identity of its own from the server (control too, if nobody holds
 it) and drives one robot of the scene (``?robot=K`` on the socket, ``"robot"`` in the offer; the
@@ -142,6 +143,19 @@ class Headsets:
         except InputError as e:
             return bad_request(rejected, request, e)
         return web.json_response({"type": answer.type, "sdp": answer.sdp, "actor": actor.key})
+
+    async def rtc_watch(self, request: web.Request) -> web.Response:
+        """``POST /api/rtc/watch``: a page that only watches the feed of a robot (the body's
+        ``"robot"``, the first by default): the track, a channel for acknowledgements, no control."""
+        try:
+            body = await read_body(request)
+            offer = rtc.parse_offer(body)
+            robot = self.studio.robot_index(body.get("robot") if isinstance(body, dict) else None)
+            cam = self.studio.sessions[robot].camera
+            answer = await self.rtc.answer(offer, rtc.Watcher(self.rtc), cam.latest, cam.demand)
+        except InputError as e:
+            return bad_request(self.studio.rejected, request, e)
+        return web.json_response({"type": answer.type, "sdp": answer.sdp})
 
     # -- one message, either transport ----------------------------------------------------
     def _on_text(

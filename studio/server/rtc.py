@@ -23,7 +23,7 @@ tunnel) is needed, see the README.
 
 A :class:`Link` is what the server behind a peer is: the headset's identity, validation and
 control path are the websocket's (:mod:`studio.server.headset` builds both).
-The laptop UI's feed panel only watches: ``POST /api/rtc/watch`` (:meth:`Peers.add_routes`)
+The laptop UI's feed panel only watches: ``POST /api/rtc/watch`` (a :class:`Watcher`)
 answers an offer with the same track and a channel that takes acknowledgements and pings, and no
 headset, no identity, no control; its look pad and shortcuts stay on ``/ui/ws`` (reliable and in
 order, as accumulated drags need), which sends no JPEGs while the page takes the track.
@@ -43,7 +43,6 @@ from urllib.parse import unquote
 
 import av
 import numpy as np
-from aiohttp import web
 from aiortc import (
     MediaStreamTrack,
     RTCConfiguration,
@@ -57,7 +56,6 @@ from aiortc.exceptions import InvalidStateError
 from studio.camera import StereoFrame
 from studio.errors import InputError
 from studio.server import wire
-from studio.server.replies import read_body
 
 log = logging.getLogger("studio.server.rtc")
 #: The RTP clock of video (Hz).
@@ -187,7 +185,7 @@ class Peers:
         self._latest, self._demand = latest, demand
         self._peers: set[RTCPeerConnection] = set()
         self._tasks: set[asyncio.Future[None]] = set()
-        self.watchers = 0  # pages watching the feed over WebRTC now (add_routes)
+        self.watchers = 0  # pages watching the feed over WebRTC now (Watcher)
         self.watcher_frames = 0  # frames they acknowledged
         self.watcher_rejected: dict[str, int] = {}  # what they sent that was refused, by reason
 
@@ -290,24 +288,6 @@ class Peers:
         task.add_done_callback(self._tasks.discard)
         return task
 
-    def add_routes(
-        self, app: web.Application, refuse: Callable[[web.Request, InputError], web.Response]
-    ) -> None:
-        """``POST /api/rtc/watch``: a page that only watches the feed (the laptop UI's panel).
-
-        ``refuse`` answers a bad offer (the server's 400, counted under the endpoint's path).
-        """
-
-        async def watch(request: web.Request) -> web.Response:
-            try:
-                offer = parse_offer(await read_body(request))
-                answer = await self.answer(offer, _Watcher(self))
-            except InputError as e:
-                return refuse(request, e)
-            return web.json_response({"type": answer.type, "sdp": answer.sdp})
-
-        app.router.add_post("/api/rtc/watch", watch)
-
     def stats(self) -> dict[str, Any]:
         """The watchers' counts: peers now, their acknowledged frames, what they sent that was refused."""
         return {
@@ -323,7 +303,7 @@ class Peers:
         self._peers.clear()
 
 
-class _Watcher:
+class Watcher:
     """A page that watches the feed: acknowledgements and pings on its channel, nothing else."""
 
     def __init__(self, peers: Peers) -> None:

@@ -28,6 +28,7 @@ from studio.server import onboarding
 from studio.server.commands import PolicyCommand, RecordCommand
 from studio.server.control import Action, Actor, Holder, Refused
 from studio.session import Session
+from studio.sim import robot_prefix
 
 if TYPE_CHECKING:
     from studio.server.actions import Studio
@@ -70,12 +71,13 @@ class _ClientPanel:
         self.ui, self.client, self.actor = ui, client, actor
         gui = client.gui
         # A marker the injected overlay script reads to tie its feed socket to this viser client:
-        # the credential proves it (only this client is shown it), the number is for people.
-        gui.add_html(
-            f'<span id="studio-client" data-client="{client.client_id}" '
-            f'data-credential="{actor.credential}"></span>'
-        )
+        # the credential proves it (only this client is shown it), the number is for people; the
+        # robot is the one whose feed it shows.
+        self.marker = gui.add_html(self._marker())
         with gui.add_folder("Control"):
+            # a scene of several robots: which one this browser drives and sees through
+            self.drive = gui.add_dropdown("Drive", ["1"], initial_value="1")
+            self._show_robots()
             self.who = gui.add_markdown("")
             self.take = gui.add_button("Take control", icon=viser.Icon.HAND_STOP)
             self.grips: dict[str, Any] = {s: gui.add_slider(f"Grip {s}", 0.0, 1.0, 0.05, 0.0) for s in SIDES}
@@ -157,11 +159,13 @@ class _ClientPanel:
 
         @self.take.on_click
         def _(_: Any) -> None:
-            self._guarded(lambda: ui.studio.control.take(actor))
+            self._guarded(lambda: ui.studio.control.take(actor, self.k))
 
         @self.reset_look.on_click
         def _(_: Any) -> None:
-            self._guarded(lambda: ui.studio.set_look(actor, 0.0, 0.0))
+            self._guarded(lambda: ui.studio.set_look(actor, 0.0, 0.0, self.k))
+
+        self.drive.on_update(lambda ev: self._drive(ev))
 
         for side, slider in self.grips.items():
             slider.on_update(lambda ev, side=side: self._grip(side, ev))
@@ -173,7 +177,50 @@ class _ClientPanel:
         self.pol_refresh.on_click(lambda _: self.show_checkpoints())
         self.robot.on_update(lambda _: self._switch(robot=self.robot.value))
         self.scene.on_update(lambda _: self._switch(scene=self.scene.value))
-        self.refresh(ui.studio.control.holder)
+        self.refresh()
+
+    @property
+    def k(self) -> int:
+        """The robot of the scene this browser drives."""
+        return self.ui.studio.driven_by(self.actor)
+
+    @property
+    def session(self) -> Session:
+        return self.ui.studio.sessions[self.k]
+
+    def _marker(self) -> str:
+        return (
+            f'<span id="studio-client" data-client="{self.client.client_id}" '
+            f'data-credential="{self.actor.credential}" data-robot="{self.k}"></span>'
+        )
+
+    def _show_robots(self) -> None:
+        """The Drive dropdown: the scene's robots (shown only when it holds several)."""
+        sessions = self.ui.studio.sessions
+        options = [f"{i + 1}: {s.spec.name}" for i, s in enumerate(sessions)]
+        self.drive.options = options
+        self.drive.value = options[self.k]  # type: ignore[misc]
+        self.drive.visible = len(sessions) > 1
+
+    def _drive(self, ev: Any) -> None:
+        if ev.client is None:  # our own update
+            return
+        options = list(self.drive.options)
+        k = options.index(self.drive.value) if self.drive.value in options else 0
+        if k != self.k:
+            self._guarded(lambda: self.ui.studio.drive(self.actor, k))
+            self.robot_changed()
+
+    def robot_changed(self) -> None:
+        """The robot this browser drives changed (its choice, or a new scene): panels follow."""
+        self._show_robots()
+        self.marker.content = self._marker()
+        self.refresh()
+        loop = self.session.loop
+        for side, slider in self.grips.items():
+            g = loop.grip(side)
+            slider.value = 0.0 if g is None else g
+        self.rec_dataset.value = self.session.recorder.status.dataset  # type: ignore[misc]
 
     def show_pairing(self, url: str) -> None:
         if self.pair is not None:
@@ -184,7 +231,7 @@ class _ClientPanel:
         """Run ``fn`` if the gate lets this client do ``action`` (or what ``fn`` asks the gate)."""
         try:
             if action is not None:
-                self.ui.studio.control.allow(self.actor, action)
+                self.ui.studio.control.allow(self.actor, action, self.k)
             fn()
         except Refused:
             self.client.add_notification(
@@ -200,8 +247,9 @@ class _ClientPanel:
         if ev.client is None:  # our own programmatic update
             return
         value = float(self.grips[side].value)
-        if not self._guarded(lambda: self.ui.studio.session.loop.set_grip(side, value), Action.GRIP):
-            current = self.ui.studio.session.loop.grip(side)
+        loop = self.session.loop
+        if not self._guarded(lambda: loop.set_grip(side, value), Action.GRIP):
+            current = loop.grip(side)
             self.grips[side].value = 0.0 if current is None else current
 
     def _record(self, ev: Any) -> None:
@@ -211,14 +259,15 @@ class _ClientPanel:
             "Discard": RecordCommand.DISCARD,
             "Re-record": RecordCommand.RERECORD,
         }[ev.target.value]
-        task, dataset = self.rec_task.value, self.rec_dataset.value
-        rec = self.ui.studio.session.recorder.status
+        task, dataset, k = self.rec_task.value, self.rec_dataset.value, self.k
+        rec = self.ui.studio.sessions[k].recorder.status
         self._guarded(
             lambda: self.ui.studio.record(
                 self.actor,
                 cmd,
                 task=task if task != rec.task else None,
                 dataset=dataset if dataset != rec.dataset else None,
+                robot=k,
             )
         )
         self.rec_dataset.value = rec.dataset  # type: ignore[misc]  # where it records now
@@ -367,14 +416,19 @@ class _ClientPanel:
         self.robot.value = s.spec.name  # type: ignore[misc]
         self.scene.value = str(s.config.scene)  # type: ignore[misc]
 
-    def refresh(self, holder: Holder | None) -> None:
-        key = self.actor.key
+    def refresh(self) -> None:
+        """Who controls the robot this browser drives."""
+        key, k = self.actor.key, self.k
+        holder: Holder | None = self.ui.studio.control.holder_of(k)
+        robot = (
+            "the robot" if len(self.ui.studio.sessions) < 2 else f"robot {k + 1} ({self.session.spec.name})"
+        )
         if holder is None:
-            self.who.content = "**Nobody controls the robot.**"
+            self.who.content = f"**Nobody controls {robot}.**"
         elif holder.key == key:
-            self.who.content = "**You control the robot.**"
+            self.who.content = f"**You control {robot}.**"
         else:
-            self.who.content = f"**Watching:** {holder.label} controls the robot."
+            self.who.content = f"**Watching:** {holder.label} controls {robot}."
         self.take.disabled = holder is not None and holder.key == key
         for slider in self.grips.values():
             slider.disabled = holder is None or holder.key != key
@@ -397,7 +451,7 @@ class StudioUI:
             studio.pairing.on_redeem(self._paired)
         self._lock = threading.RLock()
         self._handles: list[Any] = []
-        self._gizmo_active: dict[str, float] = {}
+        self._gizmo_active: dict[tuple[int, str], float] = {}
         self._history: deque[tuple[float, float, float]] = deque(maxlen=HISTORY)
         self._t0 = time.time()
         self._replay_shown_at = 0.0
@@ -424,7 +478,7 @@ class StudioUI:
             self.panels.pop(client.client_id, None)
             actor = self.actors.pop(client.client_id, None)
         if actor is not None:
-            self.studio.control.forget(actor)
+            self.studio.leave(actor)
 
     def pairing_url(self) -> str:
         """The headset page's URL with the pairing code every panel shows (one at a time)."""
@@ -447,22 +501,24 @@ class StudioUI:
             with self.errors("show_pairing"):
                 p.show_pairing(url)
 
-    def _control_changed(self, holder: Holder | None) -> None:
+    def _control_changed(self) -> None:
         with self._lock:
             panels = list(self.panels.values())
         for p in panels:
             with self.errors("refresh"):
-                p.refresh(holder)
+                p.refresh()
 
     # -- scene -----------------------------------------------------------------------------
-    def build_scene(self, session: Session) -> None:
-        """(Re)create the robot, scene objects, wrist gizmos and camera frustum for a session."""
+    def build_scene(self, sessions: list[Session]) -> None:
+        """(Re)create the scene: its bodies (every robot's: they share one world) and each robot's
+        wrist gizmos and camera frustum."""
         with self._lock:
             for h in self._handles:
                 with self.errors("remove"):
                     h.remove()
             self._handles.clear()
-            self.session = session
+            self.sessions = sessions
+            self.session = session = sessions[0]
             pos, quat = session.body_poses()
             self._bodies = [
                 self.server.scene.add_mesh_trimesh(f"/world/{m.body}", m.mesh, position=p, wxyz=q)
@@ -482,42 +538,51 @@ class StudioUI:
                 for c, v in zip(session.cloths, self._sent_cloth, strict=True)
             ]
             self._handles += self._cloths
-            targets = session.loop.targets
-            self._gizmos = {}
-            for k, side in enumerate(SIDES):
-                g = self.server.scene.add_transform_controls(
-                    f"/targets/{side}",
-                    scale=0.16,
-                    line_width=3.0,
-                    depth_test=False,
-                    position=targets[k, :3, 3],
-                    wxyz=quat_wxyz_from_matrix(targets[k, :3, :3]),
+            self._gizmos: dict[tuple[int, str], Any] = {}  # by robot and side
+            self._frustums = []
+            for r, sr in enumerate(sessions):
+                prefix = robot_prefix(r)
+                targets = sr.loop.targets
+                for k, side in enumerate(SIDES):
+                    g = self.server.scene.add_transform_controls(
+                        f"/targets/{prefix}{side}",
+                        scale=0.16,
+                        line_width=3.0,
+                        depth_test=False,
+                        position=targets[k, :3, 3],
+                        wxyz=quat_wxyz_from_matrix(targets[k, :3, :3]),
+                    )
+                    g.on_update(self._gizmo_callback(r, side))
+                    self._gizmos[r, side] = g
+                    self._handles.append(g)
+                cam = sr.spec.camera
+                f = self.server.scene.add_camera_frustum(
+                    f"/{prefix}head_camera",
+                    fov=np.radians(cam.fovy_deg),
+                    aspect=cam.width / cam.height,
+                    scale=0.12,
+                    color=(30, 110, 220),
                 )
-                g.on_update(self._gizmo_callback(side))
-                self._gizmos[side] = g
-                self._handles.append(g)
-            cam = session.spec.camera
-            self._frustum = self.server.scene.add_camera_frustum(
-                "/head_camera",
-                fov=np.radians(cam.fovy_deg),
-                aspect=cam.width / cam.height,
-                scale=0.12,
-                color=(30, 110, 220),
-            )
-            self._handles.append(self._frustum)
+                self._frustums.append(f)
+                self._handles.append(f)
+        with self._lock:
+            panels = list(self.panels.values())
+        for p in panels:
+            with self.errors("robot_changed"):
+                p.robot_changed()
 
-    def _gizmo_callback(self, side: str) -> Any:
+    def _gizmo_callback(self, robot: int, side: str) -> Any:
         def cb(ev: Any) -> None:
-            self._gizmo(side, ev)
+            self._gizmo(robot, side, ev)
 
         return cb
 
-    def _gizmo(self, side: str, ev: Any) -> None:
+    def _gizmo(self, robot: int, side: str, ev: Any) -> None:
         if ev.client is None:
             return
-        loop = self.studio.session.loop
+        loop = self.sessions[robot].loop
         k = SIDES.index(side)
-        if not self.studio.control.may(self.actors.get(ev.client.client_id), Action.ARMS):
+        if not self.studio.control.may(self.actors.get(ev.client.client_id), Action.ARMS, robot):
             if ev.phase == "start":
                 ev.client.add_notification(
                     "Watching", "Take control to move the arms.", auto_close_seconds=3.0, color="yellow"
@@ -525,7 +590,7 @@ class StudioUI:
             T = loop.targets[k]  # undo the drag
             ev.target.position, ev.target.wxyz = T[:3, 3], quat_wxyz_from_matrix(T[:3, :3])
             return
-        self._gizmo_active[side] = time.perf_counter()
+        self._gizmo_active[robot, side] = time.perf_counter()
         T = loop.goals  # the other arm keeps going where it was going
         T[k, :3, :3] = matrix_from_quat_wxyz(np.asarray(ev.target.wxyz))
         T[k, :3, 3] = np.asarray(ev.target.position)
@@ -554,8 +619,7 @@ class StudioUI:
         with self._lock:
             s = self.session
             pos, quat = s.body_poses()
-            cam_T = s.site_pose(s.spec.camera.site)
-            targets = s.loop.targets
+            eyes = [(sr.site_pose(sr.spec.camera.site), sr.loop.targets) for sr in self.sessions]
             # only bodies that moved: most of the scene is static most of the time
             moved = np.flatnonzero(
                 (np.abs(pos - self._sent_pos).max(1) > 1e-4) | (np.abs(quat - self._sent_quat).max(1) > 1e-4)
@@ -569,14 +633,16 @@ class StudioUI:
                     if np.abs(v - self._sent_cloth[k]).max() > 1e-4:
                         self._cloths[k].vertices = v.astype(np.float32)
                         self._sent_cloth[k] = v
-                # viser frustums look along +z with +y down: turn the site frame (x fwd, z up)
-                R = cam_T[:3, :3] @ np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
-                self._frustum.position, self._frustum.wxyz = cam_T[:3, 3], quat_wxyz_from_matrix(R)
                 now = time.perf_counter()
-                for k, side in enumerate(SIDES):
-                    if now - self._gizmo_active.get(side, 0.0) > 0.5:  # follow, unless being dragged
-                        g = self._gizmos[side]
-                        g.position, g.wxyz = targets[k, :3, 3], quat_wxyz_from_matrix(targets[k, :3, :3])
+                for r, (cam_T, targets) in enumerate(eyes):
+                    # viser frustums look along +z with +y down: turn the site frame (x fwd, z up)
+                    R = cam_T[:3, :3] @ np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+                    f = self._frustums[r]
+                    f.position, f.wxyz = cam_T[:3, 3], quat_wxyz_from_matrix(R)
+                    for k, side in enumerate(SIDES):
+                        if now - self._gizmo_active.get((r, side), 0.0) > 0.5:  # follow, unless dragged
+                            g = self._gizmos[r, side]
+                            g.position, g.wxyz = targets[k, :3, 3], quat_wxyz_from_matrix(targets[k, :3, :3])
 
     def replay_loaded(self, rep: Any) -> None:
         with self._lock:
@@ -603,13 +669,12 @@ class StudioUI:
             p.show_replay()
 
     def _update_status(self) -> None:
-        rec = self.studio.session.recorder
-        rst, msgs = rec.status.as_dict(), rec.take_messages()
+        recs = [(s.recorder.status.as_dict(), s.recorder.take_messages()) for s in self.studio.sessions]
         with self._lock:
             panels = list(self.panels.values())
         for p in panels:
             with self.errors("show_recorder"):
-                p.show_recorder(rst, msgs)
+                p.show_recorder(*recs[min(p.k, len(recs) - 1)])
         if self.studio.rollout is not None or self.studio.training is not None:
             pst = self.studio.policy_status()
             for p in panels:

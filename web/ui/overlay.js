@@ -25,6 +25,8 @@
   const statsEl = panel.querySelector("#sf-stats");
   let ws = null;
   let credential = null; // the server's proof that this page is its viser client (from the panel)
+  let robot = 0; // the robot of the scene whose feed this page shows (the panel's Drive choice)
+  let lastDrawn = -1; // the newest websocket frame drawn (its camera's count)
   // what the tests and benchmarks read: the feed's transport, frames drawn, bytes received (websocket)
   const feedState = window.studioFeed = { transport: null, drawn: 0, rxBytes: 0, rtc: null, rtcFailures: 0, rtcSessions: 0 };
 
@@ -58,8 +60,9 @@
   // ---- WebRTC: the video track, drawn once per new frame ---------------------------------------
   function connectRtc() {
     if (!StudioFeed.wanted(feedState.rtcFailures, RTC_TRIES)) return;
-    const feed = feedState.rtc = new StudioFeed.Feed("/api/rtc/watch", () => {});
+    const feed = feedState.rtc = new StudioFeed.Feed("/api/rtc/watch", () => {}, { robot });
     feed.open().then(() => {
+      if (feedState.rtc !== feed) return feed.close(); // dropped while it negotiated (another robot chosen)
       feedState.rtcFailures = 0;
       feedState.rtcSessions += 1;
       feedState.transport = "webrtc";
@@ -70,6 +73,7 @@
         dropRtc(1000);
       });
     }, (e) => {
+      if (feedState.rtc !== feed) return; // dropped while it negotiated: the next one is under way
       feedState.rtcFailures += 1;
       console.warn(`studio: WebRTC failed (${e}); ${feedState.rtcFailures < RTC_TRIES ? "trying again" : "using the websocket"}`);
       dropRtc(500);
@@ -105,11 +109,16 @@
       credential = given;
       send({ type: "hello", tab, credential });
     }
+    const chosen = el ? Number(el.dataset.robot || 0) : 0;
+    if (chosen !== robot) { // another robot's eyes: the socket follows on the server, the track is renegotiated
+      robot = chosen;
+      lastDrawn = -1; // its camera counts its own frames
+      if (feedState.rtc) dropRtc(0);
+    }
   }
   setInterval(hello, 250);
 
   // ---- the websocket: control always, the feed unless the track is live ------------------------
-  let lastDrawn = -1;
   function connect() {
     const proto = location.protocol === "https:" ? "wss" : "ws";
     ws = new WebSocket(`${proto}://${location.host}/ui/ws`);

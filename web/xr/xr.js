@@ -390,10 +390,28 @@ function showStatus() {
     (state.held.length ? ` · holding: ${state.held.join(", ")}` : "");
 }
 
+// A scene of several robots: the page offers them; choosing one reloads the page driving it.
+async function offerRobots() {
+  const r = await fetch("/api/state");
+  if (!r.ok) return;
+  const robots = (await r.json()).robots || [];
+  if (robots.length < 2) return;
+  const pick = document.getElementById("robot");
+  robots.forEach((name, k) => pick.add(new Option(`${k + 1}: ${name}`, String(k))));
+  pick.value = ROBOT === null ? "0" : ROBOT;
+  pick.onchange = () => {
+    const q = new URLSearchParams(location.search);
+    q.set("robot", pick.value);
+    location.search = q.toString();
+  };
+  document.getElementById("robot-pick").hidden = false;
+}
+
 async function main() {
   setupGL();
   setupHud();
   connect();
+  offerRobots().catch((e) => console.warn(`studio: could not list the scene's robots (${e})`));
   requestAnimationFrame(previewVideo);
   setInterval(showStatus, 1000);
   const ok = navigator.xr && await navigator.xr.isSessionSupported("immersive-vr").catch(() => false);
