@@ -17,12 +17,18 @@ import time
 from collections import deque
 from typing import Any
 
+#: objects frozen by the last :func:`settle` (``gc.get_freeze_count`` walks every one of them:
+#: 15-20 ms with the interpreter lock held, so ``/api/stats`` must not ask it at every poll)
+frozen = 0
+
 
 def settle() -> None:
     """Collect what start-up left behind, then freeze the survivors (the start-up's long-lived
     objects) so that no later collection walks them."""
+    global frozen
     gc.collect()
     gc.freeze()
+    frozen = gc.get_freeze_count()
 
 
 class Pauses:
@@ -69,7 +75,7 @@ class Pauses:
             "gc_ms_max": round(recent, 3),  # the longest pass of the last window_s
             "gc_ms_longest": [round(m, 3) for m in longest],  # since start, by generation
             "gc_passes": count,  # since start, by generation
-            "gc_frozen": gc.get_freeze_count(),  # objects no pass walks (see settle)
+            "gc_frozen": frozen,  # objects no pass walks (see settle)
         }
 
 

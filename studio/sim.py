@@ -366,6 +366,12 @@ class World:
             MujocoBackend(self.robots[index], world=self, index=index)
         return self._backends[index]
 
+    def add(self, backend: MujocoBackend) -> None:
+        """Register the backend of robot ``backend.index`` (each robot has one)."""
+        if self._backends.get(backend.index, backend) is not backend:
+            raise SceneError(f"robot {backend.index} of this world already has a backend")
+        self._backends[backend.index] = backend
+
     def advance(self, index: int, dt: float) -> None:
         """Robot ``index``'s clock moves on by ``dt``; physics steps to the slowest clock, in
         whole timesteps (a 60 Hz tick is 8 or 9 steps of 2 ms)."""
@@ -400,8 +406,8 @@ class MujocoBackend:
         index: int = 0,
     ) -> None:
         self.world = world if world is not None else World([(spec, Placement())], scene)
-        self.world._backends[index] = self
         self.spec, self.index = spec, index
+        self.world.add(self)
         self.scene = self.world.scene
         self.model, self.data, self.lock = self.world.model, self.world.data, self.world.lock
         #: how far the scene's work was moved for this robot (m, world; sim.work_shift)

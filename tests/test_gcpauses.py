@@ -15,6 +15,11 @@ def test_settle_takes_what_lives_on_out_of_the_oldest_generation():
     try:
         gcpauses.settle()
         assert gc.get_freeze_count() >= len(kept)
+        pauses = gcpauses.Pauses()
+        try:  # counted once when frozen: counting walks every frozen object
+            assert pauses.stats()["gc_frozen"] == gc.get_freeze_count()
+        finally:
+            pauses.close()
         assert not any(o is kept[0] for o in gc.get_objects(generation=2))  # no pass walks them
         later = [[i] for i in range(1000)]
         gc.collect()
