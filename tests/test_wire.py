@@ -150,6 +150,14 @@ def test_the_pages_read_the_wire_formats_from_the_server_and_hard_code_none():
         "capture": 12.5,
         "pose_seq": -1,
     }
+    # the binary pose's header, read at the offsets the headset page writes it at
+    pose = wire.POSE_HEADER.pack(wire.POSE_MAGIC, 9, 33.5, wire.POSE_ENGAGED | wire.pose_bits(1)["present"])
+    fmt = dict(wire.POSE_FIELDS)
+    at = w["pose"]["at"]
+    assert at["size"] == wire.POSE_HEADER.size and at["size"] % 4 == 0  # float32s follow, aligned
+    got = {k: struct.unpack_from("<" + fmt[k], pose, at[k])[0] for k in fmt}
+    assert got == {"magic": wire.POSE_MAGIC, "seq": 9, "t": 33.5, "flags": 1 | 32}
+    assert w["pose"]["hands"] == [wire.pose_bits(0), wire.pose_bits(1)] and w["pose"]["engaged"] == 1
     web = Path(__file__).resolve().parent.parent / "web"
     for page in (web / "xr" / "xr.js", web / "ui" / "overlay.js"):
         src = page.read_text()

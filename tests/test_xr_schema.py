@@ -88,3 +88,59 @@ def test_pose_message_is_what_parse_pose_reads():
         assert a is not None and b is not None
         np.testing.assert_allclose(a.joints, b.joints, atol=1e-12)
     assert back.seq == inp.seq and back.engaged
+
+
+def _binary(**over) -> bytes:
+    from studio.server.xr import pose_binary
+
+    return pose_binary(parse_pose(_message(**over), stamp=0.0), 12.5)
+
+
+def test_the_binary_pose_reads_as_the_json_one():
+    """The page's binary pose (half the bytes) reads as the same pose as its JSON form, to float32."""
+    from studio.server.xr import parse_pose_binary
+
+    msg = _message()
+    msg["hands"]["left"] = {**msg["hands"]["right"], "radii": None, "pinch": 0.75, "tracked": False}
+    js = parse_pose(msg, stamp=1.0)
+    raw = _binary(hands=msg["hands"])
+    assert len(raw) == 20 + 4 * (16 + 400 + 25 + 400 + 1) < len(json.dumps(msg)) / 2
+    b = parse_pose_binary(raw, stamp=1.0)
+    assert (b.seq, b.engaged, b.stamp) == (js.seq, js.engaged, 1.0)
+    np.testing.assert_allclose(b.head, js.head, atol=1e-6)
+    for x, y in zip(b.hands, js.hands, strict=True):
+        assert x is not None and y is not None and x.tracked == y.tracked and x.pinch == y.pinch
+        np.testing.assert_allclose(x.joints, y.joints, atol=1e-6)
+        assert (x.radii is None) == (y.radii is None)
+    assert check_hand(b.hands[1]) is None
+
+
+def test_a_lost_joint_travels_as_nan_in_the_binary_pose():
+    from studio.server.xr import parse_pose_binary
+
+    msg = _message()
+    msg["hands"]["right"]["joints"][160:] = [None] * 240
+    b = parse_pose_binary(_binary(hands=msg["hands"]), stamp=0.0)
+    assert np.isnan(b.hands[1].joints[10:]).all() and check_hand(b.hands[1]) == "non_finite"
+
+
+@pytest.mark.parametrize(
+    ("mangle", "reason"),
+    [
+        (lambda raw: raw[:-4], "shape"),  # a float short
+        (lambda raw: raw + b"\0\0\0\0", "shape"),
+        (lambda raw: b"XX01" + raw[4:], "binary"),
+        (lambda raw: raw[:10], "binary"),
+        (lambda raw: b"", "binary"),
+        (lambda raw: raw[:16] + (1 << 20).to_bytes(4, "little") + raw[20:], "shape"),  # unknown flag
+        (lambda raw: raw[:16] + (2 | 4).to_bytes(4, "little") + raw[20:], "shape"),  # flags: another size
+        (lambda raw: raw[:20] + np.float32(np.inf).tobytes() + raw[24:], "non_finite"),
+        (lambda raw: raw[:20] + np.float32(np.nan).tobytes() + raw[24:], "non_finite"),  # head
+        (lambda raw: raw[:-4] + np.float32(-np.inf).tobytes(), "non_finite"),  # a radius
+    ],
+)
+def test_a_malformed_binary_pose_is_rejected_with_a_reason(mangle, reason):
+    from studio.server.xr import parse_pose_binary
+
+    with pytest.raises(InputError, match=f"^{reason}:"):
+        parse_pose_binary(mangle(_binary()), stamp=0.0)

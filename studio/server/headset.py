@@ -22,12 +22,13 @@ from typing import Any
 from aiohttp import WSMsgType, web
 
 from studio.errors import InputError
+from studio.operator import OperatorInput
 from studio.server import rtc, wire
 from studio.server.actions import Studio
 from studio.server.control import Action, Actor
 from studio.server.feed import Feed, FeedClient
 from studio.server.replies import HEARTBEAT_S, bad_request, read_body, socket_error
-from studio.server.xr import MAX_MESSAGE_BYTES, XRClientStats, check_sample, parse_pose
+from studio.server.xr import MAX_MESSAGE_BYTES, XRClientStats, check_sample, parse_pose, parse_pose_binary
 
 #: How often a websocket headset gets its status (s): often enough for the ending gesture's progress.
 STATUS_S = 0.25
@@ -37,7 +38,7 @@ STATUS_S = 0.25
 class _Link:
     """A WebRTC headset as :class:`studio.server.rtc.Peers` sees it."""
 
-    receive: Callable[[str], None]
+    receive: Callable[[str | bytes], None]
     status: Callable[[], dict[str, Any]]
     close: Callable[[], None]
 
@@ -101,10 +102,10 @@ class Headsets:
                 if msg.type == WSMsgType.ERROR:  # over the size limit, or a text frame not UTF-8
                     self._reject(stats, socket_error(msg))
                     break  # aiohttp closes the socket (RFC 6455 says so)
-                if msg.type != WSMsgType.TEXT:
-                    self._reject(stats, "not_text")
+                if msg.type in (WSMsgType.TEXT, WSMsgType.BINARY):  # binary: a pose
+                    self._reject(stats, self._on_message(client, stats, actor, msg.data))
                 else:
-                    self._reject(stats, self._on_text(client, stats, actor, msg.data))
+                    self._reject(stats, "not_text")
         finally:
             sender.cancel()
             status.cancel()
@@ -133,7 +134,7 @@ class Headsets:
             return bad_request(rejected, request, e)
         xid, actor, stats = self._join("webrtc", robot)
         link = _Link(
-            receive=lambda text: self._reject(stats, self._on_text(None, stats, actor, text)),
+            receive=lambda m: self._reject(stats, self._on_message(None, stats, actor, m)),
             status=lambda: self.status_message(actor, robot),
             close=lambda: self._leave(xid, actor, robot),
         )
@@ -158,15 +159,20 @@ class Headsets:
         return web.json_response({"type": answer.type, "sdp": answer.sdp})
 
     # -- one message, either transport ----------------------------------------------------
-    def _on_text(
-        self, client: FeedClient | None, stats: XRClientStats, actor: Actor, data: str
+    def _on_message(
+        self, client: FeedClient | None, stats: XRClientStats, actor: Actor, data: str | bytes
     ) -> str | None:
         """Handle one message of a headset (``client``: its websocket feed, None over WebRTC,
-        where the video track paces itself); returns the reason it was rejected, or None."""
+        where the video track paces itself): JSON text, or a binary pose; returns the reason it
+        was rejected, or None."""
         if len(data) > MAX_MESSAGE_BYTES:
             return "too_large"
         control, robot = self.studio.control, stats.robot
         try:
+            if isinstance(data, bytes):
+                return self._pose(
+                    stats, actor, parse_pose_binary(data, time.perf_counter(), source=actor.key)
+                )
             m = wire.decode(data)
             kind = m.get("type")
             if kind == "pose":
@@ -187,6 +193,12 @@ class Headsets:
                 return "type"
         except InputError as e:
             return wire.reason(e)
+        return self._pose(stats, actor, inp)
+
+    def _pose(self, stats: XRClientStats, actor: Actor, inp: OperatorInput) -> str | None:
+        """A parsed pose onto its robot's loop, if it advances, can drive, and comes from the
+        robot's operator; returns the reason it was not, or None."""
+        control, robot = self.studio.control, stats.robot
         if inp.seq <= stats.last_seq:
             return "seq"  # a replayed or reordered pose must not move the robot back
         bad = check_sample(inp)

@@ -112,8 +112,9 @@ class IceServer:
 class Link(Protocol):
     """The server's side of one headset: what it is told, what it says, when it leaves."""
 
-    def receive(self, text: str) -> None:
-        """One message from the page (pose, ack, control): validated and applied, or counted."""
+    def receive(self, message: str | bytes) -> None:
+        """One message from the page (JSON: pose, ack, control; bytes: a binary pose):
+        validated and applied, or counted."""
 
     def status(self) -> dict[str, Any] | None:
         """The status message the page shows (None: nothing to tell)."""
@@ -227,8 +228,7 @@ class Peers:
         def on_message(m: str | bytes) -> None:
             nonlocal heard
             heard = loop.time()
-            if isinstance(m, str):
-                link.receive(m)
+            link.receive(m)  # JSON text, or a binary pose
 
         async def watch() -> None:
             while not closed:
@@ -311,9 +311,9 @@ class Watcher:
         self._open = True
         peers.watchers += 1
 
-    def receive(self, text: str) -> None:
+    def receive(self, message: str | bytes) -> None:
         try:
-            m = wire.decode(text)
+            m = wire.decode(message)  # bytes: UTF-8 JSON or refused
             kind = wire.text(m, "type")
             if kind == "ack":
                 wire.integer(m, "seq")

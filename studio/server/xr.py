@@ -16,6 +16,10 @@ the session)::
     {"v": 1, "type": "control"}                               # take control of the robot
     {"v": 1, "type": "ping"}                                  # still here: once a second
 
+The page sends its poses in the binary form instead (:func:`parse_pose_binary`,
+:data:`studio.server.wire.POSE_HEADER`: the same fields as float32s, half the bytes); both forms
+are taken, and take the same path from there.
+
 A pose is applied whole or not at all: its seq must advance past the connection's last applied
 one, and a head or a tracked hand out of range, not a rotation, or not shaped like a hand rejects
 it (:func:`check_sample`). A hand the device lost (untracked, or joints null this frame) is no
@@ -103,6 +107,87 @@ def parse_pose(msg: dict[str, Any], stamp: float, source: str = "xr") -> Operato
         hands.append(HandInput(joints, radii, tracked, None if pinch is None else float(pinch)))
     engaged = wire.flag(msg, "engaged", False)
     return OperatorInput(head, (hands[0], hands[1]), stamp, seq, source, engaged)
+
+
+def parse_pose_binary(data: bytes, stamp: float, source: str = "xr") -> OperatorInput:
+    """A binary pose (:data:`studio.server.wire.POSE_HEADER`, then float32s) to an
+    :class:`OperatorInput`: what :func:`parse_pose` gives for the same pose as JSON.
+
+    Raises:
+        InputError: ``binary`` (not a pose: too short, or another magic), ``shape`` (flags
+        and length that do not agree), ``non_finite`` (an infinity anywhere, NaN in the head
+        or a pinch; NaN in joints and radii is a joint lost, as JSON's null).
+    """
+    hdr = wire.POSE_HEADER
+    if len(data) < hdr.size or data[:4] != wire.POSE_MAGIC:
+        raise InputError(
+            f"binary: a binary message is a pose ({wire.POSE_MAGIC.decode()}, {hdr.size}+ bytes)"
+        )
+    _magic, seq, _t, flags = hdr.unpack_from(data)
+    bits = [wire.pose_bits(k) for k in range(2)]
+    if flags & ~(wire.POSE_ENGAGED | sum(sum(b.values()) for b in bits)):
+        raise InputError(f"shape: unknown flag bits {flags:#x}")
+    sizes = []
+    for b in bits:
+        present = bool(flags & b["present"])
+        if not present and flags & (b["tracked"] | b["radii"] | b["pinch"]):
+            raise InputError("shape: flags of a hand that is not there")
+        sizes.append(
+            0
+            if not present
+            else NUM_JOINTS * 16 + NUM_JOINTS * bool(flags & b["radii"]) + bool(flags & b["pinch"])
+        )
+    n = 16 + sum(sizes)
+    if len(data) != hdr.size + 4 * n:
+        raise InputError(f"shape: these flags take {hdr.size + 4 * n} bytes, not {len(data)}")
+    x = np.frombuffer(data, "<f4", count=n, offset=hdr.size).astype(float)
+    if np.isinf(x).any():
+        raise InputError("non_finite: an infinity")
+    head = matrix_from_column_major(x[:16])
+    if not np.all(np.isfinite(head)):
+        raise InputError("non_finite: head pose")
+    hands: list[HandInput | None] = []
+    at = 16
+    for b, size in zip(bits, sizes, strict=True):
+        if not size:
+            hands.append(None)
+            continue
+        joints = matrix_from_column_major(x[at : at + NUM_JOINTS * 16].reshape(NUM_JOINTS, 16))
+        at += NUM_JOINTS * 16
+        radii = None
+        if flags & b["radii"]:
+            radii, at = x[at : at + NUM_JOINTS], at + NUM_JOINTS
+        pinch = None
+        if flags & b["pinch"]:
+            pinch, at = float(x[at]), at + 1
+            if not math.isfinite(pinch):
+                raise InputError("non_finite: pinch")
+        hands.append(HandInput(joints, radii, bool(flags & b["tracked"]), pinch))
+    return OperatorInput(head, (hands[0], hands[1]), stamp, seq, source, bool(flags & wire.POSE_ENGAGED))
+
+
+def pose_binary(inp: OperatorInput, t_ms: float = 0.0) -> bytes:
+    """The binary pose a page sends for ``inp`` (the inverse of :func:`parse_pose_binary`)."""
+
+    def cols(T: np.ndarray) -> np.ndarray:  # column-major, as WebXR's matrices are
+        return np.swapaxes(np.asarray(T, float), -1, -2).reshape(-1)
+
+    flags = wire.POSE_ENGAGED if inp.engaged else 0
+    parts = [cols(inp.head)]
+    for k, h in enumerate(inp.hands):
+        if h is None:
+            continue
+        b = wire.pose_bits(k)
+        flags |= b["present"] | (b["tracked"] if h.tracked else 0)
+        parts.append(cols(h.joints))
+        if h.radii is not None:
+            flags |= b["radii"]
+            parts.append(np.asarray(h.radii, float))
+        if h.pinch is not None:
+            flags |= b["pinch"]
+            parts.append(np.array([h.pinch], float))
+    body = np.concatenate(parts).astype("<f4").tobytes()
+    return wire.POSE_HEADER.pack(wire.POSE_MAGIC, inp.seq & 0xFFFFFFFF, t_ms, flags) + body
 
 
 def pose_message(inp: OperatorInput, t_ms: float = 0.0) -> dict[str, Any]:

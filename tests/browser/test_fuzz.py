@@ -15,6 +15,8 @@ import numpy as np
 import pytest
 
 from studio.operator import hand_input
+from studio.server import wire
+from studio.server.xr import parse_pose, pose_binary
 from tests.browser.conftest import Server, run_async, start_server, stop_server
 
 N_XR = 6000
@@ -115,8 +117,11 @@ def _xr_hostile(rng: Gen, seq: int, last_applied: int) -> tuple[str | bytes, str
     if kind <= 2:
         base = m if kind == 0 else {"v": 1, "type": "ack", "seq": 3, "proc_ms": 1.0}
         return _bad_json(rng, base)
-    if kind == 3:
-        return bytes(rng.integers(0, 256, int(rng.integers(1, 64)), dtype=np.uint8)), "not_text"
+    if kind == 3:  # bytes: random, or a binary pose cut short
+        if rng.integers(0, 2):
+            return bytes(rng.integers(0, 256, int(rng.integers(1, 64)), dtype=np.uint8)), "binary"
+        raw = pose_binary(parse_pose(m, 0.0))
+        return raw[: int(rng.integers(wire.POSE_HEADER.size, len(raw)))], "shape"
     if kind == 4:  # wrong types
         bad = [
             ("seq", "seven"),

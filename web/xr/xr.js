@@ -7,7 +7,7 @@
 // websocket /xr/ws (JPEG frames, only the newest decoded, each drawn frame acknowledged and the
 // next sent only then). ?transport=ws forces the websocket; a failed negotiation falls back to it.
 const WIRE = window.STUDIO_WIRE; // the server's formats (/wire.js, from studio/server/wire.py)
-const SCHEMA = WIRE.schema, FEED = WIRE.feed, JOINTS = WIRE.joints;
+const SCHEMA = WIRE.schema, FEED = WIRE.feed, POSE = WIRE.pose, JOINTS = WIRE.joints;
 const QUAD_DISTANCE = 1.5; // metres in front of each eye
 const ENGAGE_PINCH = 0.025, ENGAGE_HOLD_MS = 600; // both hands pinched this close, this long
 const HUD_W = 1024, HUD_H = 160; // the status strip under the feed (canvas pixels)
@@ -69,6 +69,10 @@ function connected() { return state.ws !== null || state.channel !== null; }
 function send(obj) {
   if (state.rtc && state.channel && state.channel.readyState === "open") state.rtc.send(obj);
   else if (state.ws && state.ws.readyState === WebSocket.OPEN) state.ws.send(JSON.stringify(obj));
+}
+function sendBytes(buf) {
+  if (state.channel && state.channel.readyState === "open") state.channel.send(buf);
+  else if (state.ws && state.ws.readyState === WebSocket.OPEN) state.ws.send(buf);
 }
 
 // ---- the video track -------------------------------------------------------------------------
@@ -285,11 +289,9 @@ function drawPreview() {
 
 // ---- poses -----------------------------------------------------------------------------------
 const jointBuf = new Float32Array(16 * 25), radiiBuf = new Float32Array(25);
-// Poses go as numbers rounded to 1e-5 (10 um; a rotation entry's error stays 100x inside the
-// server's rigidity check): a float32 printed in full takes 19 characters, and a pose message of
-// 17 kB is 15 packets on a data channel that never retransmits, each one able to lose it
-// (benchmarks/RESULTS.md, the WAN run). Rounded, it is about 7 kB.
-const round5 = (x) => Math.round(x * 1e5) / 1e5;
+// Poses go binary (poseBytes): as JSON a pose was 17 kB (7 kB with its numbers rounded), 15
+// packets on a data channel that never retransmits, each one able to lose it (benchmarks/
+// RESULTS.md, the WAN run); as float32s it is 3.5 kB.
 // More than this many bytes still queued on the data channel: the next pose waits for the one
 // after (newest only, as the video does); a congested link must not queue poses seconds deep.
 const POSE_BACKLOG = 16 * 1024;
@@ -299,12 +301,12 @@ function handMessage(frame, source, ref) {
     const okPoses = frame.fillPoses(spaces, ref, jointBuf);
     const okRadii = frame.fillJointRadii(spaces, radiiBuf);
     if (!okPoses) return { tracked: false, joints: new Array(400).fill(null), radii: null, pinch: null };
-    return { tracked: true, joints: Array.from(jointBuf, round5), radii: okRadii ? Array.from(radiiBuf, round5) : null, pinch: null };
+    return { tracked: true, joints: Array.from(jointBuf), radii: okRadii ? Array.from(radiiBuf) : null, pinch: null };
   }
   // a controller stands in: grip pose as the wrist (and every joint), trigger as the pinch
   const grip = source.gripSpace && frame.getPose(source.gripSpace, ref);
   if (!grip) return { tracked: false, joints: new Array(400).fill(null), radii: null, pinch: null };
-  const m = Array.from(grip.transform.matrix, round5);
+  const m = Array.from(grip.transform.matrix);
   const trigger = source.gamepad && source.gamepad.buttons[0] ? source.gamepad.buttons[0].value : 0;
   return { tracked: true, joints: Array(25).fill(m).flat(), radii: null, pinch: trigger };
 }
@@ -342,8 +344,38 @@ function sendPose(frame, ref, viewer) {
   const t = performance.now();
   state.sentAt.set(state.seq, t);
   if (state.sentAt.size > 240) state.sentAt.delete(state.sentAt.keys().next().value);
-  send({ v: SCHEMA, type: "pose", seq: state.seq, t, engaged: state.engaged, head: Array.from(viewer.transform.matrix, round5), hands });
+  sendBytes(poseBytes(state.seq, t, state.engaged, viewer.transform.matrix, hands));
   state.poses += 1;
+}
+
+// The pose in its binary form (studio/server/wire.py, POSE_HEADER; the layout from /wire.js):
+// the JSON pose's fields as float32s, half the bytes, so fewer packets a lost one can sink.
+function poseBytes(seq, t, engaged, head, hands) {
+  let flags = engaged ? POSE.engaged : 0, n = 16;
+  const sent = ["left", "right"].map((side, k) => {
+    const h = hands[side];
+    if (!h) return null;
+    const bits = POSE.hands[k];
+    flags |= bits.present | (h.tracked ? bits.tracked : 0) | (h.radii ? bits.radii : 0) | (h.pinch !== null ? bits.pinch : 0);
+    n += h.joints.length + (h.radii ? h.radii.length : 0) + (h.pinch !== null ? 1 : 0);
+    return h;
+  });
+  const buf = new ArrayBuffer(POSE.at.size + 4 * n), view = new DataView(buf);
+  new Uint8Array(buf, POSE.at.magic, 4).set(Array.from(POSE.magic, (c) => c.charCodeAt(0)));
+  view.setUint32(POSE.at.seq, seq >>> 0, true);
+  view.setFloat64(POSE.at.t, t, true);
+  view.setUint32(POSE.at.flags, flags, true);
+  const f = new Float32Array(buf, POSE.at.size, n);
+  let at = 0;
+  const put = (xs) => { for (const x of xs) f[at++] = x === null ? NaN : x; }; // null: a joint lost
+  put(head);
+  for (const h of sent) {
+    if (!h) continue;
+    put(h.joints);
+    if (h.radii) put(h.radii);
+    if (h.pinch !== null) f[at++] = h.pinch;
+  }
+  return buf;
 }
 
 // ---- session ---------------------------------------------------------------------------------
