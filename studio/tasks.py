@@ -40,7 +40,7 @@ import numpy as np
 from studio.cloth import Cloth, ClothError, ClothSpec
 from studio.errors import StudioError, unknown
 from studio.robot import RobotSpec
-from studio.sim import SCENES_DIR, MujocoBackend
+from studio.sim import SCENES_DIR, MujocoBackend, robot_prefix
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -125,7 +125,9 @@ class TaskSpec:
     # spawn in one of these (x, y) slots (m, world) instead of the square, drawn uniformly
     slots: tuple[tuple[float, float], ...] = ()
     judges: dict[str, str] = field(default_factory=lambda: dict(DEFAULT_JUDGES))  # stage -> detector
-    hand_over: tuple[str, str] = ("right", "left")  # handed_over: from this hand to that one
+    # handed_over: from this hand to that one; a hand is its side, after its robot's name prefix
+    # in a scene of several robots (studio.sim.robot_prefix: "right", "r1/left")
+    hand_over: tuple[str, str] = ("right", "left")
     keep_placed: bool = True  # a placed object stays where it is when the next one comes
     operator: str = "can_sorting"  # which scripted operator plays the task (studio/scripted.py)
     held_for: float = (
@@ -160,9 +162,12 @@ class TaskSpec:
 
     def grasp(self, robot: RobotSpec) -> dict[str, Any]:
         """The scripted operator's grasp for ``robot``: the task's ``[grasp]`` with the fields of
+        its ``[grasp.<robot>]`` (a task of several robots, each holding its own way) and then of
         the robot's ``[tasks.<name>] grasp`` in their place."""
         self.check_robot(robot)
-        return {**self.grasp_default, **robot.tasks.get(self.name, {}).get("grasp", {})}
+        shared = {k: v for k, v in self.grasp_default.items() if not isinstance(v, dict)}
+        own = self.grasp_default.get(robot.name, {})
+        return {**shared, **own, **robot.tasks.get(self.name, {}).get("grasp", {})}
 
 
 def list_tasks(scenes_dir: Path = SCENES_DIR) -> list[str]:
@@ -237,8 +242,15 @@ def load_task(name: str, scenes_dir: Path = SCENES_DIR) -> TaskSpec:
             )
         if spec.judges[stage] not in valid:
             raise TaskError(f"{path}: stage {stage!r}: " + unknown("judge", spec.judges[stage], valid))
-    if len(spec.hand_over) != 2 or set(spec.hand_over) != {"left", "right"}:
-        raise TaskError(f'{path}: hand_over {spec.hand_over}; give the two hands, e.g. ["right", "left"]')
+    if (
+        len(spec.hand_over) != 2
+        or spec.hand_over[0] == spec.hand_over[1]
+        or not all(h.rpartition("/")[2] in ("left", "right") for h in spec.hand_over)
+    ):
+        raise TaskError(
+            f'{path}: hand_over {spec.hand_over}; give the two hands, e.g. ["right", "left"] '
+            '(or, robots apart, ["left", "r1/right"])'
+        )
     if spec.order not in ("shuffled", "listed"):
         raise TaskError(f"{path}: unknown order {spec.order!r}; orders: listed, shuffled")
     if spec.upright is not None and not set(spec.judges.values()) & {"placed", "released"}:
@@ -343,14 +355,25 @@ class TaskRun:
         for kind in spec.kinds:
             if len(kind.objects) < -(-self.n_objects // n_kinds):
                 raise TaskError(f"task {spec.name}: {self.n_objects} objects need more {kind.name} ones")
-        # geoms of each object and of each hand (the subtree of the body holding the hand's base
-        # site), for the detectors that look at contacts
+        # geoms of each object and of each hand of every robot in the world (the subtree of the
+        # body holding the hand's base site), for the detectors that look at contacts; a hand is
+        # named by its side after its robot's prefix ("left"; "r1/right")
         self._object_geoms = {
             name: _subtree_geoms(m, int(m.jnt_bodyid[m.joint(f"{name}_free").id])) for name in self._adr
         }
+        world = backend.world
         self._hand_geoms = {
-            h.side: _subtree_geoms(m, int(m.site_bodyid[m.site(h.base_site).id])) for h in backend.spec.hands
+            robot_prefix(k) + h.side: _subtree_geoms(
+                m, int(m.site_bodyid[m.site(robot_prefix(k) + h.base_site).id])
+            )
+            for k, robot in enumerate(world.robots)
+            for h in robot.hands
         }
+        for h in spec.hand_over if "handed_over" in spec.judges.values() else ():
+            if h not in self._hand_geoms:
+                raise TaskError(
+                    f"task {spec.name}: " + unknown("hand to hand over", h, sorted(self._hand_geoms))
+                )
         self._any_hand_geom = np.array(sorted(set().union(*self._hand_geoms.values())))
         self._region_body = {
             k: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, r.body) for k, r in spec.regions.items()
@@ -367,9 +390,17 @@ class TaskRun:
     def _check_reach(self) -> None:
         """Up front: every place an object appears and every target region (the point of its
         top nearest the hand's shoulder: an object goes in anywhere over it) is within reach of a
-        hand (an arm's reach from its shoulder plus its hand's length), else a TaskError that
-        names the place and how far out it is."""
-        m, r = self.backend.model, self.backend.spec
+        hand (an arm's reach from its shoulder plus its hand's length), of any robot in the world
+        (a hand-over's target may be for the receiving robot alone), else a TaskError that names
+        the place and how far out it is of the nearest hand."""
+        m = self.backend.model
+        world = self.backend.world
+        # each hand: its robot, its side and its shoulder (m, world: the robot where it stands)
+        arms = [
+            (robot, k, np.asarray(place.position) + _yaw(place.yaw) @ robot.shoulders[k])
+            for robot, place in zip(world.robots, world.placements, strict=True)
+            for k in range(2)
+        ]
         d = mujoco.MjData(m)
         mujoco.mj_kinematics(m, d)
         (x0, x1), (y0, y1), z = self.spec.spawn
@@ -394,15 +425,15 @@ class TaskRun:
         worst: tuple[float, str, int] | None = None
         for label, p, R, h in places:
             out = []
-            for k in range(2):
-                s = r.shoulders[k]
+            for r, k, s in arms:
                 near = p + R[:, :2] @ np.clip((R.T @ (s - p))[:2], -h, h)
                 out.append(float(np.linalg.norm(near - s)) - r.reach[k] - r.hand_length[k])
-            k = int(np.argmin(out))
-            if out[k] > 0 and (worst is None or out[k] > worst[0]):
-                worst = (out[k], label, k)
+            a = int(np.argmin(out))
+            if out[a] > 0 and (worst is None or out[a] > worst[0]):
+                worst = (out[a], label, a)
         if worst is not None:
-            gap, label, k = worst
+            gap, label, a = worst
+            r, k, _ = arms[a]
             side = ("left", "right")[k]
             raise TaskError(
                 f"task {self.spec.name}: {label} is {100 * gap:.1f} cm out of robot {r.name}'s reach "
@@ -508,7 +539,7 @@ class TaskRun:
                     ):
                         res.stages[stage] = True
                 elif self.inside(name, target) and v < self.spec.at_rest and self._upright(name):
-                    if judge == "placed" or not self.touched_by(name) & {"left", "right"}:
+                    if judge == "placed" or not self.touched_by(name) & self.hands:
                         res.stages[stage] = True
                 elif res.stages[stage] and not self.inside(name, target):
                     res.stages[stage] = False  # it bounced out again
@@ -530,9 +561,15 @@ class TaskRun:
         c = self.backend.data.xpos[self._region_body[region]]
         return bool(np.all(np.abs(self._pos(name) - c - np.array([0, 0, r.half[2]])) <= np.array(r.half)))
 
+    @property
+    def hands(self) -> set[str]:
+        """The hands of the world's robots, as :meth:`touched_by` names them."""
+        return set(self._hand_geoms)
+
     def touched_by(self, name: str) -> set[str]:
         """What object ``name`` touches now (from the simulator's contacts): "left" and "right"
-        for the hands, "other" for anything else (the table, a rack, another object, an arm)."""
+        for the hands (after their robot's prefix for a second robot: "r1/left"), "other" for
+        anything else (the table, a rack, another object, an arm)."""
         d = self.backend.data
         own = self._object_geoms[name]
         out: set[str] = set()
@@ -708,6 +745,12 @@ class TaskRun:
         self._held_since = None
         stages = {s: False for s in self.spec.stages}
         self.results.append(ObjectResult(name, kind.name, (x, y), stages, kind.target_of(name)))
+
+
+def _yaw(deg: float) -> np.ndarray:
+    """The turn (3, 3) about the vertical by ``deg`` degrees (where a robot faces)."""
+    c, s = np.cos(np.radians(deg)), np.sin(np.radians(deg))
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def _subtree_geoms(model: mujoco.MjModel, body: int) -> frozenset[int]:
