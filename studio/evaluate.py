@@ -22,7 +22,7 @@ import numpy as np
 from studio.errors import StudioError, unknown
 from studio.robot import load_robot
 from studio.scripted import OPERATORS, PlannedOperator
-from studio.sim import MujocoBackend
+from studio.sim import MujocoBackend, World, scene_robots
 from studio.tasks import ObjectResult, TaskRun, load_task
 from studio.teleop import TeleopLoop
 
@@ -39,8 +39,8 @@ def scripted_operator(run: TaskRun, loop: TeleopLoop) -> PlannedOperator:
     holding as the task's ``[grasp]`` says, with the fields the robot's ``[tasks.<name>] grasp``
     replaces (any field of the operator's grasp type, :class:`~studio.scripted.Grasp`,
     :class:`~studio.scripted.HandoverGrasp` or :class:`~studio.scripted.ClothGrasp`)."""
-    robot = run.backend.spec.name
-    g = run.spec.grasp(run.backend.spec)
+    robot = loop.spec.name
+    g = run.spec.grasp(loop.spec)
     cls = OPERATORS.get(run.spec.operator)
     if cls is None:
         raise StudioError(
@@ -59,6 +59,13 @@ def scripted_operator(run: TaskRun, loop: TeleopLoop) -> PlannedOperator:
     return cls(run, loop, grasp)
 
 
+def task_robots(task: str, robot: str) -> list[str]:
+    """The robots an episode of ``task`` takes: those its scene holds (``robots.toml``, a
+    hand-over's two), else ``robot`` (a name or a folder)."""
+    placed = scene_robots(load_task(task).scene)
+    return [robot] if placed is None else [name for name, _ in placed]
+
+
 def _episode(
     task: str,
     robot: str,
@@ -66,19 +73,26 @@ def _episode(
     max_seconds: float | None,
     objects: int | None,
     layout: Sequence[tuple[str, float, float]] | None = None,
-) -> tuple[MujocoBackend, TeleopLoop, TaskRun, float]:
-    """A task reset for ``seed`` on a fresh robot and loop, and the episode's time limit (s).
-    ``robot`` is a name or a folder; the task's per-robot data is looked up by the loaded
-    robot's name."""
+) -> tuple[list[TeleopLoop], TaskRun, float]:
+    """A task reset for ``seed`` on fresh robots and a loop for each, and the episode's time
+    limit (s). ``robot`` is a name or a folder, for a scene that takes any one robot; a scene
+    that holds its own (``robots.toml``) gets those, in one world, the task judged on the first
+    robot's backend (its judges see every robot's hands). The task's per-robot data is looked up
+    by each loaded robot's name."""
     spec_t = load_task(task)
-    spec = load_robot(robot)
-    backend = MujocoBackend(spec, spec_t.scene)
-    loop = TeleopLoop(spec, backend)
-    run = TaskRun(spec_t, backend, len(layout) if layout is not None else objects)
+    placed = scene_robots(spec_t.scene)
+    if placed is None:
+        backends = [MujocoBackend(load_robot(robot), spec_t.scene)]
+    else:
+        world = World([(load_robot(name), place) for name, place in placed], spec_t.scene)
+        backends = [world.backend(k) for k in range(len(placed))]
+    loops = [TeleopLoop(b.spec, b) for b in backends]
+    run = TaskRun(spec_t, backends[0], len(layout) if layout is not None else objects)
     run.reset(seed, layout)
-    loop.reset()
+    for loop in loops:
+        loop.reset()
     limit = max_seconds if max_seconds is not None else run.n_objects * spec_t.seconds_per_object
-    return backend, loop, run, limit
+    return loops, run, limit
 
 
 def run_episode(
@@ -91,16 +105,19 @@ def run_episode(
 ) -> EpisodeOutcome:
     """One scripted episode, headless, ticking the control loop in simulated time (``objects``:
     a shorter episode than the task's; ``layout``: these objects at these spots, see
-    :meth:`TaskRun.reset`)."""
-    _, loop, run, limit = _episode(task, robot, seed, max_seconds, objects, layout)
-    op = scripted_operator(run, loop)
+    :meth:`TaskRun.reset`). In a scene of several robots each has its loop and its scripted
+    operator, all ticked at the same simulated time (the world steps as far as the slowest
+    robot's clock), and the next object comes once every operator's plan is over."""
+    loops, run, limit = _episode(task, robot, seed, max_seconds, objects, layout)
+    ops = [scripted_operator(run, loop) for loop in loops]
     t = 0.0
     while not run.done and t < limit:
-        loop.tick(op(t), now=t)
+        for loop, op in zip(loops, ops, strict=True):
+            loop.tick(op(t), now=t)
         run.step(advance=False)
-        if op.finished_plan(t):
+        if all(op.finished_plan(t) for op in ops):
             run.next_object()
-        t += loop.dt
+        t += loops[0].dt
     return EpisodeOutcome(seed, list(run.results), t)
 
 
@@ -120,7 +137,11 @@ def run_policy_episode(
     from studio.camera import StereoRenderer
 
     runner.check_robot(load_robot(robot))
-    backend, loop, run, limit = _episode(task, robot, seed, max_seconds, objects)
+    loops, run, limit = _episode(task, robot, seed, max_seconds, objects)
+    if len(loops) != 1:
+        raise StudioError(f"task {task}: a policy drives one robot; this task's scene holds {len(loops)}")
+    (loop,) = loops
+    backend = run.backend
     runner.reset()
     every = max(1, round(loop.config.rate / runner.fps))
     h, w = runner.recorded_hw
@@ -157,7 +178,7 @@ def evaluate(
     episodes than the task's. ``robot``: a name or a folder (results name the robot).
     ``temporal_m``: a policy's temporal aggregation decay (None: the checkpoint's)."""
     stages = load_task(task).stages
-    name = load_robot(robot).name
+    name = "+".join(load_robot(r).name for r in task_robots(task, robot))
     runner = None
     if operator != "scripted":
         import torch

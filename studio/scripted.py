@@ -255,14 +255,25 @@ class PlannedOperator:
         self._head = np.array([0.0, 0.0, self.head_height])
         self._targets = self._home.copy()
         self._curls = np.zeros(2)
+        # the loop's targets are in its robot's own frame (its model stands at its origin) and
+        # the task's positions in the world's: where this robot stands turns one into the other
+        # (the identity for a scene's first robot)
+        self.index = int(getattr(self.loop.backend, "index", 0))
+        place = self.run.backend.world.placements[self.index]
+        self._base_R = rot("z", math.radians(place.yaw))
+        self._base_p = np.asarray(place.position, dtype=float)
         #: where the operator looks between objects: over the middle of the (raised) table
-        self._rest_look = np.array([0.5, 0.0, 0.9]) + self.run.shift
+        self._rest_look = self._local(np.array([0.5, 0.0, 0.9]) + self.run.shift)
         self._look = self._rest_look
 
     @property
     def n_parts(self) -> int:
         """Parts of the plan for one object (``parts`` unless the grasp says otherwise)."""
         return self.parts
+
+    def _local(self, p: np.ndarray) -> np.ndarray:
+        """A world point (3,) in this robot's frame, where its loop's targets are."""
+        return self._base_R.T @ (np.asarray(p, dtype=float) - self._base_p)
 
     def _plan_part(self, t: float, part: int) -> list[_Phase]:
         """The phases of part ``part`` of the current object's plan, from time ``t``."""
@@ -618,6 +629,175 @@ class CanInsertionOperator(PlannedOperator):
         return 0 if can[1] >= 0 else 1
 
 
+@dataclass(frozen=True)
+class PassGrasp(Grasp):
+    """How one robot of a two-robot hand-over holds the can (a :class:`Grasp`, its offsets in the
+    robot's own frame), and where the can is handed over: its centre there (m, world, shared by
+    both robots: the task's ``[grasp]`` ``point``). ``lift``: how far the receiver raises the can
+    before carrying it off (m); ``drop``: (0, 0, z), the can's bottom over the table where it
+    is let go (m)."""
+
+    point: tuple[float, float, float] = (0.55, 0.0, 1.12)
+    lift: float = 0.04
+    drop: tuple[float, float, float] = (0.0, 0.0, 0.006)
+
+
+@dataclass
+class HandoverOperator(PlannedOperator):
+    """One of the two operators of a hand-over between two robots (the task's ``hand_over``:
+    from one robot's hand to another's), by the robot its loop drives: the giver takes the can
+    from the table with its hand, lifts it and holds it out at the hand-over ``point``; the
+    taker reaches in from its side and closes on it; the giver opens and withdraws; the taker
+    carries the can to its target, sets it down, opens and withdraws; then both make the ending
+    gesture.
+
+    The two are kept in step by the simulated time they share, not by talking: each part has a
+    fixed slot (:attr:`schedule`), the same for both, counted from when the can appeared, and a
+    part begins only once the slot before it is over, so the taker reaches in only once the
+    giver holds still, and looks (as a person does) at where the can then really is. The
+    robot not working in a part holds still.
+    """
+
+    #: each part's slot (s), the same for both robots: pick (the giver's), grip (the taker's),
+    #: release (the giver's), place (the taker's)
+    schedule: ClassVar[tuple[float, ...]] = (7.4, 4.4, 2.6, 6.8)
+    parts: ClassVar[int] = len(schedule)
+    grasp_type: ClassVar[type[Grasp] | type[HandoverGrasp] | type[ClothGrasp]] = PassGrasp
+
+    grasp: PassGrasp
+    _begin: float = field(default=0.0, kw_only=True)
+
+    @property
+    def hand(self) -> str:
+        """This robot's hand in the hand-over (its side), giving or taking."""
+        for h in self.run.spec.hand_over:
+            prefix, _, side = h.rpartition("/")
+            if (prefix + "/" if prefix else "") == self._prefix:
+                return side
+        raise ValueError(f"robot {self.index} has no hand in the hand-over {self.run.spec.hand_over}")
+
+    @property
+    def _prefix(self) -> str:
+        return str(getattr(self.loop.backend, "prefix", ""))
+
+    @property
+    def giving(self) -> bool:
+        return self.run.spec.hand_over[0] == self._prefix + self.hand
+
+    def _over(self, t: float) -> bool:
+        """The slot of the part last planned is over (both robots count the same slots)."""
+        return bool(self._plan) and t >= self._begin + float(np.sum(self.schedule[: self._part]))
+
+    def _plan_part(self, t: float, part: int) -> list[_Phase]:
+        if part == 0:
+            self._begin = t
+        name, _ = self.run.current_object()  # type: ignore[misc]
+        side = SIDES.index(self.hand)
+        phases = (self._give if self.giving else self._take)(part, side, self._local(self.run.position(name)))
+        if not phases:  # not this robot's part: hold still where it is
+            T = self._targets[side]
+            look = self._local(self.run.position(name))
+            phases = [(0.3, {side: (T[:3, 3].copy(), T[:3, :3].copy(), float(self._curls[side]))}, look)]
+        if sum(dur for dur, _, _ in phases) > self.schedule[part] + 1e-9:
+            raise ValueError(f"hand-over part {part} runs past its slot of {self.schedule[part]} s")
+        return phases
+
+    def _hold(self, side: int) -> tuple[np.ndarray, np.ndarray]:
+        """Orientation and offset (can centre minus end-effector, this robot's frame) of the
+        hand holding the can: palm toward it from its side, fingers forward (side); level from
+        behind, jaws sideways (behind); tilted down by the grasp's pitch."""
+        g, s = self.grasp, 1.0 if side == 0 else -1.0
+        off = np.array([g.offset[0], s * g.offset[1], g.offset[2]])
+        return g.tilted(rot("x", -s * math.pi / 2) if g.style == "side" else np.eye(3), off)
+
+    def _out(self, side: int) -> np.ndarray:
+        """The way (3,) a hand comes in from and goes back out along: from beside the can
+        (side), from behind it (behind)."""
+        s = 1.0 if side == 0 else -1.0
+        a = self.grasp.approach
+        return np.array([0.0, s * a, 0.0]) if self.grasp.style == "side" else np.array([-a, 0.0, 0.0])
+
+    def _give(self, part: int, side: int, can: np.ndarray) -> list[_Phase]:
+        g, C = self.grasp, self.grasp.closure
+        R, off = self._hold(side)
+        up = np.array([0.0, 0.0, 1.0])
+        point = self._local(np.asarray(g.point) + self.run.shift)
+        home = self._home[side]
+        if part == 0:  # down beside the can, in, close, lift and hold it out at the point
+            hold = can - off
+            beside = hold + self._out(side)
+            return _one_hand(
+                side,
+                [
+                    (1.4, beside + g.above * up, R, 0.0, can),
+                    (0.9, beside, R, 0.0, can),
+                    (0.7, hold, R, 0.0, can),
+                    (0.8, hold, R, C, can),
+                    (0.9, hold + 0.10 * up, R, C, can),
+                    (1.8, point - off, R, C, point),
+                    (0.6, point - off, R, C, point),  # still: the other hand comes
+                ],
+            )
+        if part == 2:  # open, out the way the hand came in, and home
+            T = self._targets[side]
+            at = T[:3, 3].copy()
+            return _one_hand(
+                side,
+                [
+                    (0.8, at, T[:3, :3], 0.0, can),
+                    # out the way it came in, up and back: the open fingers clear the can
+                    (0.6, at + self._out(side) + g.approach * (up - T[:3, 0]), T[:3, :3], 0.0, can),
+                    (1.2, home[:3, 3], home[:3, :3], 0.0, self._rest_look),
+                ],
+            )
+        return []
+
+    def _take(self, part: int, side: int, can: np.ndarray) -> list[_Phase]:
+        g, C = self.grasp, self.grasp.closure
+        R, off = self._hold(side)
+        up = np.array([0.0, 0.0, 1.0])
+        home = self._home[side]
+        if part == 0:  # look at the can being picked, the hand at rest
+            return _one_hand(side, [(1.0, home[:3, 3], home[:3, :3], 0.0, can)])
+        if part == 1:  # in from its side to where the can is held out, and close on it
+            hold = can - off
+            out = hold + self._out(side)
+            return _one_hand(
+                side,
+                [
+                    (1.6, out + 0.04 * up, R, 0.0, can),
+                    (0.8, out, R, 0.0, can),
+                    (0.8, hold, R, 0.0, can),
+                    (0.9, hold, R, C, can),
+                ],
+            )
+        if part == 3:  # up a little, over the target, down, open, back out and home
+            T = self._targets[side]
+            target = self._local(self.run.region_pos(self.run.target()))  # type: ignore[arg-type]
+            name, _ = self.run.current_object()  # type: ignore[misc]
+            grip = T[:3, 3] - can  # where the hand holds it (from the can's centre)
+            h = self.run.half_height(name)
+            placed = target + np.array([0.0, 0.0, h + g.drop[2]]) + grip
+            over = placed + 0.08 * up
+            back = placed + 2.0 * self._out(side)
+            return _one_hand(
+                side,
+                [
+                    (0.6, T[:3, 3] + g.lift * up, R, C, target),
+                    (1.6, over, R, C, target),
+                    (0.9, placed, R, C, target),
+                    (0.7, placed, R, 0.0, target),
+                    # back out until the jaws are clear of the can, up, and home above it (the
+                    # jaws reach far ahead of the wrist: going straight home sweeps the can over)
+                    (0.7, back, R, 0.0, target),
+                    (0.4, back + 0.10 * up, R, 0.0, target),
+                    (0.8, np.r_[home[:2, 3], back[2] + 0.10], home[:3, :3], 0.0, self._rest_look),
+                    (0.6, home[:3, 3], home[:3, :3], 0.0, self._rest_look),
+                ],
+            )
+        return []
+
+
 @dataclass
 class FoldingOperator(PlannedOperator):
     """Folds the towel of a cloth :class:`TaskRun` with both hands, each on its side (the left
@@ -859,4 +1039,5 @@ OPERATORS: dict[str, type[PlannedOperator]] = {
     "unloading": UnloadingOperator,
     "insertion": CanInsertionOperator,
     "folding": FoldingOperator,
+    "handover": HandoverOperator,
 }

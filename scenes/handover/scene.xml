@@ -14,6 +14,7 @@
     <texture name="grid" type="2d" builtin="checker" rgb1="0.82 0.84 0.86" rgb2="0.74 0.76 0.79" width="256" height="256"/>
     <material name="floor" texture="grid" texrepeat="6 6" reflectance="0"/>
     <material name="wood" rgba="0.62 0.47 0.33 1"/>
+    <material name="mark" rgba="0.95 0.8 0.1 1"/>
   </asset>
   <!-- where the work is (studio/sim.py): as in can sorting, the table (and the can) rise or sink
        for the first robot's shoulders -->
@@ -29,6 +30,10 @@
       <geom type="box" pos="0.17 -0.45 0.42" size="0.025 0.025 0.42" material="wood" contype="0" conaffinity="0"/>
       <geom type="box" pos="-0.17 0.45 0.42" size="0.025 0.025 0.42" material="wood" contype="0" conaffinity="0"/>
       <geom type="box" pos="-0.17 -0.45 0.42" size="0.025 0.025 0.42" material="wood" contype="0" conaffinity="0"/>
+    </body>
+    <!-- where the second robot sets the can down: a marked disc on its side (no collision) -->
+    <body name="mark" pos="0.68 0.10 0.88">
+      <geom name="mark" type="cylinder" pos="0 0 0.0005" size="0.04 0.0005" material="mark" contype="0" conaffinity="0"/>
     </body>
     <!-- the can starts on the first robot's side, a little to its left -->
     <body name="can_red_0" pos="0.44 0.12 0.94">
