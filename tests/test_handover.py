@@ -1,0 +1,80 @@
+"""The handover task: two robots, one can, handed from the H1's hand to the GR-1's gripper."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from studio.evaluate import run_episode, scripted_operator, task_robots
+from studio.robot import load_robot
+from studio.scripted import HandoverOperator
+from studio.sim import World, scene_robots
+from studio.tasks import TaskError, TaskRun, load_task
+from studio.teleop import TeleopLoop
+
+
+def _world() -> World:
+    placed = scene_robots("handover")
+    assert placed is not None
+    return World([(load_robot(name), place) for name, place in placed], "handover")
+
+
+def test_the_task_names_each_robots_hands_and_grasps():
+    t = load_task("handover")
+    assert t.stages == ("pick", "pass", "place")
+    assert t.judges == {"pick": "lifted", "pass": "handed_over", "place": "released"}
+    assert t.hand_over == ("left", "r1/right")  # from the H1's left hand to the GR-1's right
+    assert task_robots("handover", "ignored") == ["h1_inspire", "gr1_gripper"]
+    world = _world()
+    run = TaskRun(t, world.backend(0))
+    assert run.hands == {"left", "right", "r1/left", "r1/right"}
+    m = world.model
+    bodies = {
+        hand: {m.body(int(m.geom_bodyid[g])).name for g in geoms} for hand, geoms in run._hand_geoms.items()
+    }
+    for hand, names in bodies.items():  # each hand's bodies are its own robot's, on its side
+        second = hand.startswith("r1/")
+        assert names and all(n.startswith("r1/") == second for n in names), (hand, names)
+    assert all(n.startswith("L_") for n in bodies["left"]), bodies["left"]  # the H1's Inspire hand
+    assert all(n.startswith("r1/right_") for n in bodies["r1/right"]), bodies[
+        "r1/right"
+    ]  # the GR-1's gripper
+    assert not bodies["r1/right"] & bodies["r1/left"]
+    # each robot holds its own way ([grasp.<robot>]), both at the shared hand-over point
+    h1, gr1 = (t.grasp(load_robot(n)) for n in ("h1_inspire", "gr1_gripper"))
+    assert h1.get("style", "side") == "side" and gr1["style"] == "behind"
+    assert h1["point"] == gr1["point"]
+    loops = [TeleopLoop(world.robots[k], world.backend(k)) for k in range(2)]
+    ops = [scripted_operator(run, loop) for loop in loops]
+    assert all(isinstance(op, HandoverOperator) for op in ops)
+    assert [(op.hand, op.giving) for op in ops] == [("left", True), ("right", False)]  # type: ignore[attr-defined]
+    run.reset(0)
+    (name, _) = run.current_object()  # type: ignore[misc]
+    assert run.touched_by(name) <= {"other"}  # standing on the table: no stage yet
+    assert not any(run.results[-1].stages.values())
+
+
+def test_a_hand_over_to_a_hand_the_world_lacks_is_refused(tmp_path: Path):
+    scene = tmp_path / "handover"
+    src = Path(load_task("handover").scene).parent
+    scene.mkdir()
+    for f in ("scene.xml", "robots.toml"):
+        (scene / f).write_text((src / f).read_text())
+    text = (src / "task.toml").read_text().replace('"r1/right"]', '"r2/right"]')
+    (scene / "task.toml").write_text(text)
+    t = load_task("handover", tmp_path)
+    with pytest.raises(TaskError, match="r2/right"):
+        TaskRun(t, _world().backend(0))
+    (scene / "task.toml").write_text(text.replace('["left", "r2/right"]', '["left", "left"]'))
+    with pytest.raises(TaskError, match="hand_over"):
+        load_task("handover", tmp_path)
+
+
+def test_the_scripted_pair_hands_the_can_over_and_sets_it_down():
+    """Real physics: the H1 picks the can and holds it out, the GR-1 takes it, the H1 lets go
+    (the can then touches the GR-1's gripper alone), and the GR-1 sets it down on its mark."""
+    o = run_episode("handover", "h1_inspire", seed=0)
+    (r,) = o.objects
+    assert r.stages == {"pick": True, "pass": True, "place": True}, r
+    assert o.seconds < load_task("handover").seconds_per_object  # done before it timed out
