@@ -103,7 +103,8 @@ def eval(
 
     Args:
         task: a task under scenes/ (a folder with task.toml).
-        robot: the robot.
+        robot: the robot (a task whose scene holds its own robots, the handover's two, takes
+            those).
         episodes: how many episodes.
         seed: episode i is reset with seed + i.
         operator: "scripted", or a policy checkpoint (a file, or a training folder's last.pt).

@@ -230,8 +230,9 @@ def evaluate(
 
 def format_table(result: dict[str, Any]) -> str:
     stages = list(result["rates"])
-    head = f"{'task':14s} {'robot':12s} " + " ".join(f"{s:>8s}" for s in stages)
-    row = f"{result['task']:14s} {result['robot']:12s} " + " ".join(
+    w = max(12, len(result["robot"]))  # a hand-over's robots: "h1_inspire+gr1_gripper"
+    head = f"{'task':14s} {'robot':{w}s} " + " ".join(f"{s:>8s}" for s in stages)
+    row = f"{result['task']:14s} {result['robot']:{w}s} " + " ".join(
         f"{100 * result['rates'][s]:7.0f}%" for s in stages
     )
     return (
