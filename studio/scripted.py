@@ -17,7 +17,11 @@ in, lets go and goes back. The folding operator works a towel (a flex) with both
 its side: thumb and index pressed into the towel by each far corner and closed bunch it into the
 pinch (nothing slides under a towel lying flat), the corners go up, over the near corners and
 down; the folded towel is slid to the table's edge by its near corners, and the near corners are
-carried over the fold's ends (folded in half again). Where the hands hold an object is data (``[grasp.<robot>]`` in the
+carried over the fold's ends (folded in half again). The hand-over operators are a pair, one
+per robot of a two-robot scene, each in its own robot's frame: the giver picks the can and holds
+it out over the table, the taker closes its gripper on it, the giver lets go and withdraws, the
+taker sets the can down on its mark; fixed part slots on the shared simulated clock keep them in
+step. Where the hands hold an object is data (``[grasp.<robot>]`` in the
 task's ``task.toml``), and so is which operator a task takes (its ``operator``:
 :data:`OPERATORS`).
 """

@@ -15,6 +15,9 @@ too. The episode's rate for a stage is successes over objects. An object appears
 point of a square, or in one of a few slots. A kind may give each of its objects its own region
 (``targets``, the can insertion's set order of slots, with ``order = "listed"``), and the
 stages judged at rest in a region may also ask for the object to stand upright (``upright``).
+In a scene of several robots the detectors see every robot's hands, each named by its side after
+its robot's prefix (``"left"``, ``"r1/right"``): ``handed_over`` may pass an object from one
+robot to another (the handover task), ``released`` counts any robot's hand.
 
 A task with a ``[cloth]`` (towel folding) has one object, a 2-D flex (:mod:`studio.cloth`): one
 episode, one towel, laid flat with a seeded shift and turn. Its stages are judged from the flex
