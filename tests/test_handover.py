@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from studio.evaluate import run_episode, scripted_operator, task_robots
+from studio.gestures import EndingGesture
 from studio.robot import load_robot
 from studio.scripted import HandoverOperator
 from studio.sim import World, scene_robots
@@ -53,6 +54,10 @@ def test_the_task_names_each_robots_hands_and_grasps():
     (name, _) = run.current_object()  # type: ignore[misc]
     assert run.touched_by(name) <= {"other"}  # standing on the table: no stage yet
     assert not any(run.results[-1].stages.values())
+    # both plan the can; once the episode is over, both make the ending gesture
+    assert not any(EndingGesture().active(op(0.0)) for op in ops)
+    run.next_object()
+    assert run.done and all(EndingGesture().active(op(1.0)) for op in ops)
 
 
 def test_a_hand_over_to_a_hand_the_world_lacks_is_refused(tmp_path: Path):
