@@ -12,7 +12,7 @@ import csv
 import dataclasses
 import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -102,10 +102,12 @@ def run_episode(
     max_seconds: float | None = None,
     objects: int | None = None,
     layout: Sequence[tuple[str, float, float]] | None = None,
+    watch: Callable[[TaskRun, float], None] | None = None,
 ) -> EpisodeOutcome:
     """One scripted episode, headless, ticking the control loop in simulated time (``objects``:
     a shorter episode than the task's; ``layout``: these objects at these spots, see
-    :meth:`TaskRun.reset`). In a scene of several robots each has its loop and its scripted
+    :meth:`TaskRun.reset`; ``watch``: called with the run and the time after every tick, to
+    look at the scene as it goes). In a scene of several robots each has its loop and its scripted
     operator, all ticked at the same simulated time (the world steps as far as the slowest
     robot's clock), and the next object comes once every operator's plan is over."""
     loops, run, limit = _episode(task, robot, seed, max_seconds, objects, layout)
@@ -115,6 +117,8 @@ def run_episode(
         for loop, op in zip(loops, ops, strict=True):
             loop.tick(op(t), now=t)
         run.step(advance=False)
+        if watch is not None:
+            watch(run, t)
         if all(op.finished_plan(t) for op in ops):
             run.next_object()
         t += loops[0].dt

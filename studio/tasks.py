@@ -585,6 +585,22 @@ class TaskRun:
             out.add(side if side is not None else "other")
         return out
 
+    def hand_gap(self, a: str, b: str, within: float = 0.05) -> float:
+        """The smallest distance between two hands (as :meth:`touched_by` names them; m, at most
+        ``within``; negative: they overlap). A robot's geoms never collide with another robot's
+        (studio.sim), so in a scene of several robots nothing but the operators keeps one
+        robot's hand out of the other's: a hand-over checks with this that they did."""
+        m, d = self.backend.model, self.backend.data
+        solid = [
+            [g for g in sorted(self._hand_geoms[h]) if m.geom_contype[g] or m.geom_conaffinity[g]]
+            for h in (a, b)
+        ]
+        ft = np.zeros(6)
+        return min(
+            (mujoco.mj_geomDistance(m, d, g1, g2, within, ft) for g1 in solid[0] for g2 in solid[1]),
+            default=within,
+        )
+
     def axis(self, name: str) -> np.ndarray:
         """The object's z axis (3,) in world coordinates (a can's, a tube's), from its
         orientation quaternion (w, x, y, z)."""

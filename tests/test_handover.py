@@ -78,8 +78,16 @@ def test_a_hand_over_to_a_hand_the_world_lacks_is_refused(tmp_path: Path):
 
 def test_the_scripted_pair_hands_the_can_over_and_sets_it_down():
     """Real physics: the H1 picks the can and holds it out, the GR-1 takes it, the H1 lets go
-    (the can then touches the GR-1's gripper alone), and the GR-1 sets it down on its mark."""
-    o = run_episode("handover", "h1_inspire", seed=0)
+    (the can then touches the GR-1's gripper alone), and the GR-1 sets it down on its mark. The
+    two robots' hands never collide in the simulator, so the pass must also keep them apart."""
+    gaps: list[float] = []
+
+    def watch(run: TaskRun, t: float) -> None:
+        if round(t * 60) % 4 == 0:
+            gaps.append(run.hand_gap(*run.spec.hand_over))
+
+    o = run_episode("handover", "h1_inspire", seed=0, watch=watch)
     (r,) = o.objects
     assert r.stages == {"pick": True, "pass": True, "place": True}, r
+    assert min(gaps) > 0.0, f"the H1's hand went {-100 * min(gaps):.1f} cm into the GR-1's gripper"
     assert o.seconds < load_task("handover").seconds_per_object  # done before it timed out
