@@ -748,7 +748,7 @@ class HandoverOperator(PlannedOperator):
             return _one_hand(
                 side,
                 [
-                    (0.8, at, T[:3, :3], 0.0, can),
+                    (0.8, at, T[:3, :3], 0.0, can),  # open where it is: moving, it drags the can
                     # out the way it came in, up and back: the open fingers clear the can
                     (0.6, at + self._out(side) + g.approach * (up - T[:3, 0]), T[:3, :3], 0.0, can),
                     (1.2, home[:3, 3], home[:3, :3], 0.0, self._rest_look),
@@ -769,7 +769,8 @@ class HandoverOperator(PlannedOperator):
             return _one_hand(
                 side,
                 [
-                    (1.6, out + 0.04 * up, R, 0.0, can),
+                    # from a little below: the giver's lowest finger is just above the jaws
+                    (1.6, out - 0.03 * up, R, 0.0, can),
                     (0.8, out, R, 0.0, can),
                     (0.8, hold, R, 0.0, can),
                     (0.9, hold, R, C, can),
@@ -794,8 +795,8 @@ class HandoverOperator(PlannedOperator):
                     # back out until the jaws are clear of the can, up, and home above it (the
                     # jaws reach far ahead of the wrist: going straight home sweeps the can over)
                     (0.7, back, R, 0.0, target),
-                    (0.4, back + 0.10 * up, R, 0.0, target),
-                    (0.8, np.r_[home[:2, 3], back[2] + 0.10], home[:3, :3], 0.0, self._rest_look),
+                    (0.5, back + 0.16 * up, R, 0.0, target),
+                    (0.8, np.r_[home[:2, 3], back[2] + 0.16], home[:3, :3], 0.0, self._rest_look),
                     (0.6, home[:3, 3], home[:3, :3], 0.0, self._rest_look),
                 ],
             )
