@@ -664,7 +664,7 @@ class HandoverOperator(PlannedOperator):
 
     #: each part's slot (s), the same for both robots: pick (the giver's), grip (the taker's),
     #: release (the giver's), place (the taker's)
-    schedule: ClassVar[tuple[float, ...]] = (7.4, 4.4, 2.6, 6.8)
+    schedule: ClassVar[tuple[float, ...]] = (7.4, 4.4, 3.2, 6.8)
     parts: ClassVar[int] = len(schedule)
     grasp_type: ClassVar[type[Grasp] | type[HandoverGrasp] | type[ClothGrasp]] = PassGrasp
 
@@ -749,8 +749,10 @@ class HandoverOperator(PlannedOperator):
                 side,
                 [
                     (0.8, at, T[:3, :3], 0.0, can),  # open where it is: moving, it drags the can
-                    # out the way it came in, up and back: the open fingers clear the can
-                    (0.6, at + self._out(side) + g.approach * (up - T[:3, 0]), T[:3, :3], 0.0, can),
+                    # out the way it came in (sideways, along the open fingers), then up and back:
+                    # backing off first, fingertips round the can's far side pull it out of the jaws
+                    (0.6, at + self._out(side), T[:3, :3], 0.0, can),
+                    (0.5, at + self._out(side) + g.approach * (up - T[:3, 0]), T[:3, :3], 0.0, can),
                     (1.2, home[:3, 3], home[:3, :3], 0.0, self._rest_look),
                 ],
             )
