@@ -29,8 +29,17 @@ EYES = ("left", "right")
 #: What a simulator state vector holds: everything mj_step needs to continue exactly (physics,
 #: controls, warm start).
 STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
-# Robot geoms collide with the scene (conaffinity 3 there) but never with each other.
-_ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 0
+# Robot geoms collide with the scene (conaffinity 3 there) and with another robot's, never with
+# their own robot's: robot k's geoms carry bit 2 (the scene's) and a bit of their own, 4 << k,
+# and take the other robots' bits (robot_collision).
+_SCENE_BIT = 2
+
+
+def robot_collision(index: int, n_robots: int) -> tuple[int, int]:
+    """(contype, conaffinity) of the geoms of a scene's ``index``-th robot of ``n_robots``."""
+    own = 4 << index
+    others = sum(4 << j for j in range(n_robots) if j != index)
+    return _SCENE_BIT | own, others
 
 
 @dataclass(frozen=True)
@@ -173,14 +182,18 @@ def build_spec(
     # what the tasks read back (MujocoBackend.work_shift)
     spec.add_numeric(name=SHIFT_NUMERIC, data=shift.tolist())
 
-    for k, (r, place) in enumerate(((robot, Placement()), *others)):
-        _add_robot(spec, r, robot_prefix(k), place)
+    placed = ((robot, Placement()), *others)
+    for k, (r, place) in enumerate(placed):
+        _add_robot(spec, r, robot_prefix(k), place, robot_collision(k, len(placed)))
     return spec
 
 
-def _add_robot(spec: mujoco.MjSpec, robot: RobotSpec, prefix: str, place: Placement) -> None:
-    """Attach one robot (gravity compensated, kept from colliding with itself or another robot),
-    its position actuators in action order, its hand couplings and its two eye cameras."""
+def _add_robot(
+    spec: mujoco.MjSpec, robot: RobotSpec, prefix: str, place: Placement, collision: tuple[int, int]
+) -> None:
+    """Attach one robot (gravity compensated; its geoms take ``collision``'s contype and
+    conaffinity: kept from colliding with itself, not with the scene or another robot), its
+    position actuators in action order, its hand couplings and its two eye cameras."""
     rspec = mujoco.MjSpec.from_file(str(robot.xml_path))
     root = rspec.worldbody.first_body()
     for b in _descendants(root):
@@ -190,7 +203,7 @@ def _add_robot(spec: mujoco.MjSpec, robot: RobotSpec, prefix: str, place: Placem
             # <visual> geoms contype = conaffinity = 0 beside the <collision> ones
             if g.contype == 0 and g.conaffinity == 0:
                 continue
-            g.contype, g.conaffinity = _ROBOT_CONTYPE, _ROBOT_CONAFFINITY
+            g.contype, g.conaffinity = collision
     frame = spec.worldbody.add_frame(pos=list(place.position), quat=place.quat().tolist())
     with attach_quiet():
         frame.attach_body(root, prefix)

@@ -587,9 +587,9 @@ class TaskRun:
 
     def hand_gap(self, a: str, b: str, within: float = 0.05) -> float:
         """The smallest distance between two hands (as :meth:`touched_by` names them; m, at most
-        ``within``; negative: they overlap). A robot's geoms never collide with another robot's
-        (studio.sim), so in a scene of several robots nothing but the operators keeps one
-        robot's hand out of the other's: a hand-over checks with this that they did."""
+        ``within``; negative: they overlap). Two robots' hands collide (studio.sim) and push
+        each other when they meet: a hand-over checks with this that its operators kept them
+        apart."""
         m, d = self.backend.model, self.backend.data
         solid = [
             [g for g in sorted(self._hand_geoms[h]) if m.geom_contype[g] or m.geom_conaffinity[g]]

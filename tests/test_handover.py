@@ -79,7 +79,7 @@ def test_a_hand_over_to_a_hand_the_world_lacks_is_refused(tmp_path: Path):
 def test_the_scripted_pair_hands_the_can_over_and_sets_it_down():
     """Real physics: the H1 picks the can and holds it out, the GR-1 takes it, the H1 lets go
     (the can then touches the GR-1's gripper alone), and the GR-1 sets it down on its mark. The
-    two robots' hands never collide in the simulator, so the pass must also keep them apart."""
+    pass keeps the two robots' hands apart (they would collide and push each other)."""
     gaps: list[float] = []
 
     def watch(run: TaskRun, t: float) -> None:

@@ -7,7 +7,7 @@ from conftest import TINY_ARM, TINY_XML, write_tiny_robot
 
 from studio.camera import CameraStream, StereoRenderer
 from studio.robot import RobotSpec, load_robot
-from studio.sim import MujocoBackend, Placement, World, list_scenes
+from studio.sim import MujocoBackend, Placement, World, list_scenes, robot_collision
 
 
 @pytest.mark.parametrize("scene", [*list_scenes(), None])
@@ -92,7 +92,8 @@ def test_drawn_only_geoms_stay_out_of_collisions(tmp_path: Path):
     robot = [i for i in range(model.ngeom) if model.geom_bodyid[i] != 0]
     drawn = model.geom("drawn").id
     assert (model.geom_contype[drawn], model.geom_conaffinity[drawn]) == (0, 0)
-    assert all((model.geom_contype[i], model.geom_conaffinity[i]) == (2, 0) for i in robot if i != drawn)
+    solid = robot_collision(0, 1)  # the scene's bit and its own; no other robot to collide with
+    assert all((model.geom_contype[i], model.geom_conaffinity[i]) == solid for i in robot if i != drawn)
 
 
 @pytest.mark.parametrize("robot", ["h1_inspire", "gr1_gripper"])

@@ -12,6 +12,7 @@ from studio.config import SessionConfig
 from studio.dataset import IMAGE_KEYS, LeRobotDataset
 from studio.errors import SceneError
 from studio.operator import ScriptedOperator
+from studio.robot import load_robot
 from studio.session import open_sessions
 from studio.sim import qpos_of_state, scene_robots
 
@@ -113,3 +114,35 @@ def test_both_robots_record_at_once_each_into_its_own_dataset_on_one_clock(tmp_p
     finally:
         for s in sessions:
             s.recorder.close()
+
+
+def test_the_robots_collide_with_each_other_and_the_scene_but_not_with_themselves():
+    """MuJoCo's filter: two geoms may touch if either's contype meets the other's conaffinity."""
+    from studio.sim import World, robot_prefix
+
+    placed = scene_robots("handover")
+    assert placed is not None
+    world = World([(load_robot(n), p) for n, p in placed], "handover")
+    m = world.model
+
+    def solid(k: int) -> list[int]:
+        prefix = robot_prefix(k)
+        return [
+            g
+            for g in range(m.ngeom)
+            if m.geom_contype[g] | m.geom_conaffinity[g]
+            and (m.body(m.geom_bodyid[g]).name.startswith("r1/") == (prefix == "r1/"))
+            and m.geom_bodyid[g] != 0
+            and m.body(m.geom_bodyid[g]).name not in ("table", "can_red_0", "mark")
+        ]
+
+    def may_touch(a: int, b: int) -> bool:
+        return bool(m.geom_contype[a] & m.geom_conaffinity[b] or m.geom_contype[b] & m.geom_conaffinity[a])
+
+    h1, gr1 = solid(0), solid(1)
+    assert h1 and gr1
+    table = m.geom("table_top").id
+    assert all(may_touch(g, table) for g in h1 + gr1)  # the scene
+    assert may_touch(h1[0], gr1[0]) and all(may_touch(a, b) for a in h1[:20] for b in gr1[:20])
+    assert not any(may_touch(a, b) for a in h1 for b in h1[:20])  # never itself
+    assert not any(may_touch(a, b) for a in gr1 for b in gr1[:20])

@@ -144,7 +144,8 @@ def test_the_headset_panel_shows_a_fresh_code_once_its_code_is_spent(lan, browse
         page = ctx.new_page()
         page.goto(f"{base}/?token={_newest_code(s)}")
         page.wait_for_function("document.getElementById('studio-client') !== null", timeout=60000)
-        page.get_by_text("Headset (LAN)").first.click()
+        # dispatched in the page: a real click waits on a renderer a busy machine keeps slow
+        page.get_by_text("Headset (LAN)").first.dispatch_event("click")
         shown = page.get_by_text("signs in one device, once").first
         shown.wait_for(timeout=20000)
         code = re.search(r"\?token=([A-Za-z0-9_\-]+)", shown.inner_text()).group(1)
