@@ -103,6 +103,20 @@ class Grasp:
         turn = pin.exp3(axis / n * math.radians(self.pitch))
         return turn @ R, turn @ off
 
+    def hold(self, side: int) -> tuple[np.ndarray, np.ndarray]:
+        """Orientation and offset (object centre minus end-effector) of hand ``side`` (0 left,
+        1 right: y mirrored) holding the object: palm toward it from its side, fingers forward
+        ("side"); level from behind, jaws sideways ("behind"); turned by ``pitch``."""
+        s = 1.0 if side == 0 else -1.0
+        off = np.array([self.offset[0], s * self.offset[1], self.offset[2]])
+        return self.tilted(rot("x", -s * math.pi / 2) if self.style == "side" else np.eye(3), off)
+
+    def out(self, side: int) -> np.ndarray:
+        """The way (3,) hand ``side`` comes in along and goes back out: ``approach`` from beside
+        the object ("side"), from behind it ("behind")."""
+        s, a = (1.0 if side == 0 else -1.0), self.approach
+        return np.array([0.0, s * a, 0.0]) if self.style == "side" else np.array([-a, 0.0, 0.0])
+
     def curl_pinch(self, closure: float) -> tuple[float, float]:
         """The synthetic hand's curl and pinch (0..1) for a hand closed this much."""
         if self.fingers == "pinch":
@@ -263,9 +277,7 @@ class PlannedOperator:
         # the task's positions in the world's: where this robot stands turns one into the other
         # (the identity for a scene's first robot)
         self.index = int(getattr(self.loop.backend, "index", 0))
-        place = self.run.backend.world.placements[self.index]
-        self._base_R = rot("z", math.radians(place.yaw))
-        self._base_p = np.asarray(place.position, dtype=float)
+        self._base = self.run.backend.world.placements[self.index].pose()
         #: where the operator looks between objects: over the middle of the (raised) table
         self._rest_look = self._local(np.array([0.5, 0.0, 0.9]) + self.run.shift)
         self._look = self._rest_look
@@ -277,7 +289,8 @@ class PlannedOperator:
 
     def _local(self, p: np.ndarray) -> np.ndarray:
         """A world point (3,) in this robot's frame, where its loop's targets are."""
-        return self._base_R.T @ (np.asarray(p, dtype=float) - self._base_p)
+        R, o = self._base[:3, :3], self._base[:3, 3]
+        return R.T @ (np.asarray(p, dtype=float) - o)
 
     def _plan_part(self, t: float, part: int) -> list[_Phase]:
         """The phases of part ``part`` of the current object's plan, from time ``t``."""
@@ -362,13 +375,8 @@ class CanSortingOperator(PlannedOperator):
         s = 1.0 if side == 0 else -1.0
         can = self.run.position(name)
         g = self.grasp
-        off = np.array([g.offset[0], s * g.offset[1], g.offset[2]])
-        # palm toward the can, fingers forward (side); level from behind, jaws sideways (behind)
-        R, off = g.tilted(rot("x", -s * math.pi / 2) if g.style == "side" else np.eye(3), off)
-        if g.style == "side":
-            beside = can - off + np.array([0.0, s * g.approach, 0.0])
-        else:
-            beside = can - off - np.array([g.approach, 0.0, 0.0])
+        R, off = g.hold(side)
+        beside = can - off + g.out(side)
         hold = can - off
         lift = hold + np.array([0.0, 0.0, 0.16])
         # drop each can of a bin on its own spot, so that they do not pile up
@@ -706,30 +714,15 @@ class HandoverOperator(PlannedOperator):
             raise ValueError(f"hand-over part {part} runs past its slot of {self.schedule[part]} s")
         return phases
 
-    def _hold(self, side: int) -> tuple[np.ndarray, np.ndarray]:
-        """Orientation and offset (can centre minus end-effector, this robot's frame) of the
-        hand holding the can: palm toward it from its side, fingers forward (side); level from
-        behind, jaws sideways (behind); tilted down by the grasp's pitch."""
-        g, s = self.grasp, 1.0 if side == 0 else -1.0
-        off = np.array([g.offset[0], s * g.offset[1], g.offset[2]])
-        return g.tilted(rot("x", -s * math.pi / 2) if g.style == "side" else np.eye(3), off)
-
-    def _out(self, side: int) -> np.ndarray:
-        """The way (3,) a hand comes in from and goes back out along: from beside the can
-        (side), from behind it (behind)."""
-        s = 1.0 if side == 0 else -1.0
-        a = self.grasp.approach
-        return np.array([0.0, s * a, 0.0]) if self.grasp.style == "side" else np.array([-a, 0.0, 0.0])
-
     def _give(self, part: int, side: int, can: np.ndarray) -> list[_Phase]:
         g, C = self.grasp, self.grasp.closure
-        R, off = self._hold(side)
+        R, off = self.grasp.hold(side)
         up = np.array([0.0, 0.0, 1.0])
         point = self._local(np.asarray(g.point) + self.run.shift)
         home = self._home[side]
         if part == 0:  # down beside the can, in, close, lift and hold it out at the point
             hold = can - off
-            beside = hold + self._out(side)
+            beside = hold + self.grasp.out(side)
             return _one_hand(
                 side,
                 [
@@ -751,8 +744,8 @@ class HandoverOperator(PlannedOperator):
                     (0.8, at, T[:3, :3], 0.0, can),  # open where it is: moving, it drags the can
                     # out the way it came in (sideways, along the open fingers), then up and back:
                     # backing off first, fingertips round the can's far side pull it out of the jaws
-                    (0.6, at + self._out(side), T[:3, :3], 0.0, can),
-                    (0.5, at + self._out(side) + g.approach * (up - T[:3, 0]), T[:3, :3], 0.0, can),
+                    (0.6, at + self.grasp.out(side), T[:3, :3], 0.0, can),
+                    (0.5, at + self.grasp.out(side) + g.approach * (up - T[:3, 0]), T[:3, :3], 0.0, can),
                     (1.2, home[:3, 3], home[:3, :3], 0.0, self._rest_look),
                 ],
             )
@@ -760,14 +753,14 @@ class HandoverOperator(PlannedOperator):
 
     def _take(self, part: int, side: int, can: np.ndarray) -> list[_Phase]:
         g, C = self.grasp, self.grasp.closure
-        R, off = self._hold(side)
+        R, off = self.grasp.hold(side)
         up = np.array([0.0, 0.0, 1.0])
         home = self._home[side]
         if part == 0:  # look at the can being picked, the hand at rest
             return _one_hand(side, [(1.0, home[:3, 3], home[:3, :3], 0.0, can)])
         if part == 1:  # in from its side to where the can is held out, and close on it
             hold = can - off
-            out = hold + self._out(side)
+            out = hold + self.grasp.out(side)
             return _one_hand(
                 side,
                 [
@@ -786,7 +779,7 @@ class HandoverOperator(PlannedOperator):
             h = self.run.half_height(name)
             placed = target + np.array([0.0, 0.0, h + g.drop[2]]) + grip
             over = placed + 0.08 * up
-            back = placed + 2.0 * self._out(side)
+            back = placed + 2.0 * self.grasp.out(side)
             return _one_hand(
                 side,
                 [

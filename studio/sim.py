@@ -20,6 +20,7 @@ from typing import Protocol
 import mujoco
 import numpy as np
 
+from studio import frames
 from studio.config import DEFAULT_SCENE
 from studio.errors import SceneError, unknown
 from studio.robot import RobotSpec, tomllib
@@ -140,6 +141,11 @@ class Placement:
     def quat(self) -> np.ndarray:
         h = np.radians(self.yaw) / 2
         return np.array([np.cos(h), 0.0, 0.0, np.sin(h)])
+
+    def pose(self) -> np.ndarray:
+        """The robot's frame in the world's (4, 4): a point ``p`` of the robot's own frame (where
+        its model, its IK and its shoulders stand) is at ``pose() @ [p, 1]`` in the world."""
+        return frames.pose(frames.rot("z", float(np.radians(self.yaw))), np.asarray(self.position, float))
 
 
 def robot_prefix(index: int) -> str:

@@ -400,7 +400,7 @@ class TaskRun:
         world = self.backend.world
         # each hand: its robot, its side and its shoulder (m, world: the robot where it stands)
         arms = [
-            (robot, k, np.asarray(place.position) + _yaw(place.yaw) @ robot.shoulders[k])
+            (robot, k, (place.pose() @ np.r_[robot.shoulders[k], 1.0])[:3])
             for robot, place in zip(world.robots, world.placements, strict=True)
             for k in range(2)
         ]
@@ -764,12 +764,6 @@ class TaskRun:
         self._held_since = None
         stages = {s: False for s in self.spec.stages}
         self.results.append(ObjectResult(name, kind.name, (x, y), stages, kind.target_of(name)))
-
-
-def _yaw(deg: float) -> np.ndarray:
-    """The turn (3, 3) about the vertical by ``deg`` degrees (where a robot faces)."""
-    c, s = np.cos(np.radians(deg)), np.sin(np.radians(deg))
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def _subtree_geoms(model: mujoco.MjModel, body: int) -> frozenset[int]:

@@ -108,8 +108,9 @@ class Studio:
             self.sessions, self.session = new, new[0]
             self.session_config = cfg
             self.looks, self.driving = {}, {}
-            for c in self.feeds.values():
-                c.robot = 0
+            for c in self.feeds.values():  # a browser's feed follows its panel (the first robot
+                if c.actor is not None and c.actor.kind == "ui":  # again); a headset keeps its own
+                    c.robot = 0
             if self.ui is not None:
                 self.ui.build_scene(self.sessions)
             gcpauses.settle()  # the new session's long-lived objects out of the collector's way
