@@ -32,7 +32,9 @@ it; the same machine, so one monotonic clock):
 - ``mbit_s``: the feed's bitrate as the page received it (RTP bytes, or websocket messages);
 - ``drawn_per_rendered``: frames drawn over frames the studio's camera rendered meanwhile (on two
   shared cores the camera, not the link, often sets the pace; this is the transport's share);
-- ``poses_arrived``: poses the studio received over those the page sent.
+- ``poses_arrived``: poses the studio received over those the page sent;
+- ``video``: what the studio's video encoder did meanwhile (``/api/stats`` ``rtc.video``: frames,
+  keyframes, new encoders, the page's keyframe requests and those deferred, bitrate changes).
 
 Targets, per link against the same transport on loopback: fps >= 90 % of loopback's, p95 <=
 loopback's + the round trip + 100 ms, p95 at the end <= 1.2 x p95 at 10 s. Prints a Markdown table
@@ -277,6 +279,8 @@ def _client(url: str, seconds: float, out: Path) -> None:
                 "rendered": page.evaluate(
                     "async () => (await (await fetch('/api/stats')).json()).frames_rendered"
                 ),
+                # what the studio's video encoders did (summed over its peers since it started)
+                "video": page.evaluate("async () => (await (await fetch('/api/stats')).json()).rtc.video"),
             }
 
         s0 = sample()
@@ -318,6 +322,12 @@ def _client(url: str, seconds: float, out: Path) -> None:
         if len(headsets) == 1 and headsets[0]["last_seq"]
         else None,
         "poses_held": held,  # not sent: the data channel still queued the one before
+        # the encoders meanwhile: frames, keyframes (asked for or a new encoder's), new encoders,
+        # keyframe requests and those deferred, bitrate changes made and held; the newest bitrate
+        "video": {
+            k: v1 - s0["video"].get(k, 0) if k not in ("bitrate", "bitrate_asked") else v1
+            for k, v1 in s1["video"].items()
+        },
         "page_errors": errors[:20],
     }
     out.write_text(json.dumps(result))

@@ -87,7 +87,7 @@ class Api:
         st["clients"] = [c.stats() for c in studio.feeds.values()]
         st["xr"] = self.headsets.stats()
         st["rejected"] = studio.rejected.as_dict()
-        st["rtc"] = self.headsets.rtc.stats()  # the WebRTC watchers (the UI's feed panels)
+        st["rtc"] = self.headsets.rtc.stats()  # the WebRTC watchers, and every peer's video encoder
         st["xr_rejected"] = studio.rejected.of("xr")  # the headsets', as before
         st["refused"] = studio.control.refused.as_dict()  # actions the gate refused, by action
         st["viser_clients"] = len(self._viser().get_clients())
@@ -145,10 +145,15 @@ class Api:
         )
 
     async def policy(self, request: web.Request) -> web.Response:
-        """GET: checkpoints, rollout and training status. POST {"cmd": start|stop|reset|train|
-        train_stop, "checkpoint"?: path, "m"?: float, "steps"?: int}."""
+        """GET (``?robot=K``): checkpoints, robot K's rollout and the training's status. POST
+        {"cmd": start|stop|reset|train|train_stop, "checkpoint"?: path, "m"?: float, "steps"?:
+        int, "robot"?: K}."""
         if request.method == "GET":
-            return web.json_response(await asyncio.to_thread(self.studio.policy_status))
+            try:
+                k = self._robot(request)
+            except InputError as e:
+                return bad_request(self.studio.rejected, request, e)
+            return web.json_response(await asyncio.to_thread(self.studio.policy_status, k))
         return await self._act(
             request,
             lambda body: (
@@ -156,6 +161,7 @@ class Api:
                 wire.text(body, "checkpoint", None, max_len=4096),
                 wire.number(body, "m", None),
                 wire.integer(body, "steps", None, minimum=1),
+                wire.integer(body, "robot", 0, minimum=0),
             ),
             self.studio.policy,
         )

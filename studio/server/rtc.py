@@ -4,7 +4,7 @@ The websocket ``/xr/ws`` sends every frame as a JPEG over TCP, with no congestio
 "newest frame only"; across the internet that stalls on loss and floods a thin link. Here the
 camera's newest pair, left | right side by side (as the websocket sends it), goes as one video
 track (VP8 or H.264: the encoder's own rate control, and keyframes when the receiver reports loss;
-aiortc does both), and the page's messages (:mod:`studio.server.xr`'s schema, the same text)
+aiortc does both, and :class:`SteadyEncoder` spaces out what costs a keyframe), and the page's messages (:mod:`studio.server.xr`'s schema, the same text)
 come on one data channel the page opens unordered and without retransmission: a late pose is
 worth nothing, and the next one supersedes it. The server answers on the same channel with the
 headset's status.
@@ -35,6 +35,8 @@ import asyncio
 import contextlib
 import json
 import logging
+import math
+import time
 from collections.abc import Callable, Coroutine, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
@@ -51,7 +53,10 @@ from aiortc import (
     RTCPeerConnection,
     RTCSessionDescription,
 )
+from aiortc.codecs.h264 import H264Encoder
+from aiortc.codecs.vpx import Vp8Encoder
 from aiortc.exceptions import InvalidStateError
+from av.frame import Frame
 
 from studio.camera import StereoFrame
 from studio.errors import InputError
@@ -73,6 +78,13 @@ SILENT_S = 20.0
 #: The longest a peer may take from the answer to its data channel (s): ICE, DTLS and SCTP take a
 #: few round trips, and on a loaded machine seconds; the page gives up sooner (web/ui/feed.js).
 CONNECT_S = 30.0
+#: The shortest time between two keyframes the receiver asks for (s): on a lossy link nearly
+#: every keyframe loses a packet, so each answered request brings the next (see SteadyEncoder).
+KEYFRAME_MIN_S = 1.0
+#: The shortest time between two changes of the encoder's bitrate (s), and the smallest change
+#: made (a fraction): aiortc builds a new encoder, and so sends a keyframe, for each change.
+RATE_HOLD_S = 4.0
+RATE_STEP = 0.25
 
 
 @dataclass(frozen=True)
@@ -161,6 +173,104 @@ class StereoTrack(MediaStreamTrack):
         return frame
 
 
+@dataclass
+class VideoCounts:
+    """What every peer's video encoder has done (summed; ``/api/stats`` ``rtc.video``)."""
+
+    frames: int = 0  # frames encoded
+    keyframes: int = 0  # of them keyframes: asked for, or a new encoder's first
+    restarts: int = 0  # new encoders (a bitrate change)
+    requests: int = 0  # keyframes the receivers asked for (picture loss)
+    deferred: int = 0  # of them not answered at once (KEYFRAME_MIN_S)
+    rate_changes: int = 0  # receivers' bitrate estimates not followed (RATE_HOLD_S, RATE_STEP)
+    rate_held: int = 0
+    bitrate: int = 0  # what the newest encoder aims at (bit/s)
+    bitrate_asked: int = 0  # the newest estimate a receiver sent (bit/s)
+
+    def as_dict(self) -> dict[str, int]:
+        return dict(self.__dict__)
+
+
+class SteadyEncoder:
+    """aiortc's encoder (VP8 or H.264), with what costs a keyframe spaced out.
+
+    aiortc answers every picture-loss report with a keyframe, and every change of the
+    receiver's bitrate estimate by over 10 % with a new encoder (whose first frame is a
+    keyframe too). A keyframe is several times a frame's size; on a lossy link (3 %) nearly every
+    one loses a packet, the receiver asks again, and the keyframes crowd out the frames. Here a
+    request is answered at most every ``KEYFRAME_MIN_S`` (one that comes sooner is answered when
+    that time has passed, not dropped), and the bitrate follows the estimate only by steps of
+    ``RATE_STEP`` at most every ``RATE_HOLD_S``. Mixed before the aiortc class it wraps (its
+    ``_base``); ``clock`` is a parameter for the tests.
+    """
+
+    _base: type[Vp8Encoder] | type[H264Encoder]
+    codec: Any
+
+    def __init__(self, counts: VideoCounts, clock: Callable[[], float] = time.monotonic) -> None:
+        super().__init__()
+        self.counts, self._clock = counts, clock
+        self._key_at = self._rate_at = -math.inf
+        self._key_due = False
+        counts.bitrate = self.target_bitrate
+
+    @property
+    def _rate(self) -> Any:
+        """The aiortc class's own ``target_bitrate`` (the property this one stands before)."""
+        return vars(self._base)["target_bitrate"]
+
+    @property
+    def target_bitrate(self) -> int:
+        return int(self._rate.__get__(self))
+
+    @target_bitrate.setter
+    def target_bitrate(self, bitrate: int) -> None:
+        self.counts.bitrate_asked = int(bitrate)
+        now, current = self._clock(), self.target_bitrate
+        if now - self._rate_at < RATE_HOLD_S or abs(bitrate - current) <= RATE_STEP * current:
+            self.counts.rate_held += 1
+            return
+        self._rate.__set__(self, bitrate)
+        if self.target_bitrate != current:  # not clamped back to where it was
+            self._rate_at = now
+            self.counts.rate_changes += 1
+            self.counts.bitrate = self.target_bitrate
+
+    def encode(self, frame: Frame, force_keyframe: bool = False) -> tuple[list[bytes], int]:
+        now, counts = self._clock(), self.counts
+        if force_keyframe:
+            counts.requests += 1
+        force = False
+        if force_keyframe or self._key_due:
+            force = now - self._key_at >= KEYFRAME_MIN_S
+            counts.deferred += int(force_keyframe and not force)
+            self._key_due = not force
+        before = self.codec
+        out = self._base.encode(self, frame, force)  # type: ignore[arg-type]
+        restarted = self.codec is not before
+        counts.frames += 1
+        counts.restarts += int(restarted and before is not None)
+        if force or restarted:  # a new encoder's first frame is a keyframe as well
+            self._key_at, self._key_due = now, False
+            counts.keyframes += 1
+        return out
+
+
+class SteadyVp8(SteadyEncoder, Vp8Encoder):
+    _base = Vp8Encoder
+
+
+class SteadyH264(SteadyEncoder, H264Encoder):
+    _base = H264Encoder
+
+
+def steady_encoder(mime_type: str, counts: VideoCounts) -> SteadyEncoder | None:
+    """The :class:`SteadyEncoder` for a negotiated codec (None: one it does not wrap)."""
+    kinds: dict[str, type[SteadyVp8] | type[SteadyH264]] = {"video/vp8": SteadyVp8, "video/h264": SteadyH264}
+    kind = kinds.get(mime_type.lower())
+    return None if kind is None else kind(counts)
+
+
 def parse_offer(body: Any) -> RTCSessionDescription:
     """The page's ``{"type": "offer", "sdp": ...}``. Raises InputError with a reason code."""
     if not isinstance(body, dict) or body.get("type") != "offer":
@@ -189,6 +299,7 @@ class Peers:
         self.watchers = 0  # pages watching the feed over WebRTC now (Watcher)
         self.watcher_frames = 0  # frames they acknowledged
         self.watcher_rejected: dict[str, int] = {}  # what they sent that was refused, by reason
+        self.video = VideoCounts()  # what the peers' encoders did
 
     def config(self) -> dict[str, Any]:
         """What the page needs before its offer."""
@@ -273,13 +384,25 @@ class Peers:
 
         try:
             await pc.setRemoteDescription(offer)
-            pc.addTrack(StereoTrack(latest or self._latest, demand or self._demand, on_frame))
+            sender = pc.addTrack(StereoTrack(latest or self._latest, demand or self._demand, on_frame))
             await pc.setLocalDescription(await pc.createAnswer())
+            self._steady(pc, sender)
         except Exception as e:  # aiortc says what it cannot take in many ways; the peer is dropped
             await close()
             raise InputError(f"sdp: the offer could not be answered: {e}") from e
         answer = pc.localDescription
         return RTCSessionDescription(sdp=answer.sdp, type=answer.type)
+
+    def _steady(self, pc: RTCPeerConnection, sender: Any) -> None:
+        """Give ``sender`` a :class:`SteadyEncoder` for the codec the answer chose, before its
+        first frame (aiortc makes its own encoder only when it has none)."""
+        codecs = [c for t in pc.getTransceivers() if t.sender is sender for c in t._codecs]
+        sent = next((c for c in codecs if c.mimeType.lower() != "video/rtx"), None)
+        encoder = None if sent is None else steady_encoder(sent.mimeType, self.video)
+        if encoder is None or not hasattr(sender, "_RTCRtpSender__encoder"):
+            log.warning("the video encoder stays aiortc's own: %s", sent and sent.mimeType)
+            return
+        sender._RTCRtpSender__encoder = encoder
 
     def _keep(self, coro: Coroutine[Any, Any, None]) -> asyncio.Future[None]:
         """A task held until it ends (the loop keeps only weak references)."""
@@ -289,11 +412,13 @@ class Peers:
         return task
 
     def stats(self) -> dict[str, Any]:
-        """The watchers' counts: peers now, their acknowledged frames, what they sent that was refused."""
+        """The watchers' counts (peers now, their acknowledged frames, what they sent that was
+        refused) and the video encoders' (:class:`VideoCounts`)."""
         return {
             "watchers": self.watchers,
             "watcher_frames": self.watcher_frames,
             "watcher_rejected": self.watcher_rejected,
+            "video": self.video.as_dict(),
         }
 
     async def close(self) -> None:
