@@ -114,6 +114,13 @@ def studio_features(
     return out
 
 
+def robot_dataset(base: str | Path, index: int, robot: str) -> Path:
+    """Where robot ``index`` (named ``robot``) of a scene of several records, beside the others:
+    ``<base>-<index>-<robot>`` (one dataset per robot, each its own action layout)."""
+    base = Path(base)
+    return base.parent / f"{base.name}-{index}-{Path(robot).name}"
+
+
 @dataclass(frozen=True)
 class EpisodeData:
     """One finished episode, ready to write. columns: key -> (n, *shape) float arrays for every

@@ -16,7 +16,7 @@ import numpy as np
 from studio.camera import StereoRenderer
 from studio.dataset import DatasetError, EpisodeData, LeRobotDataset, studio_features
 from studio.robot import load_robot
-from studio.sim import MujocoBackend
+from studio.sim import backend_in_scene
 
 
 def rerender(source: str | Path, out: str | Path, width: int, height: int, progress: bool = False) -> int:
@@ -30,13 +30,15 @@ def rerender(source: str | Path, out: str | Path, width: int, height: int, progr
         raise DatasetError(f"{out} exists; choose a new directory")
     spec = load_robot(str(meta["robot"]))
     src.check_layout(spec.name, spec.action_names)  # its robot.toml may have changed since
-    backend = MujocoBackend(spec, str(meta["scene"]))
+    # in a scene of several robots, this robot's place in the world they were recorded in
+    index = meta.get("index")
+    backend = backend_in_scene(spec, str(meta["scene"]), index if isinstance(index, int) else None)
     if src.features["sim.state"]["shape"] != [backend.state_size]:
         raise DatasetError(f"{source}: its simulator state does not fit {spec.name} in {meta['scene']}")
     hw = (height, width)
     features = studio_features(spec.action_names, hw, backend.state_size)
     dst = LeRobotDataset(out, features, src.fps, src.info.get("robot_type"), {"studio": meta})
-    renderer = StereoRenderer(backend.model, width, height)
+    renderer = StereoRenderer(backend.model, width, height, prefix=backend.prefix)  # its own eyes
     tasks = src.tasks()
     try:
         for e in range(src.num_episodes):

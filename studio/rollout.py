@@ -96,11 +96,12 @@ class Rollout:
         self.state = "stopped"
 
     def reset(self) -> None:
-        """Stop and put the scene and robot back as they were when the rollout was created."""
+        """Stop and put the scene and robot back as they were when the rollout was created (in a
+        scene of several robots the others stay where they are: ``set_scene_state``)."""
         self.stop()
         s = self.session
         with s.loop.lock, s.backend.lock:
-            s.backend.set_sim_state(self._initial)
+            s.backend.set_scene_state(self._initial)
             s.loop.reset()
         self.runner.reset()
         self.steps = 0

@@ -17,7 +17,7 @@ import numpy as np
 
 from studio.camera import CameraStream, encode_jpeg
 from studio.config import SessionConfig
-from studio.dataset import IMAGE_KEYS, DatasetError, studio_features
+from studio.dataset import IMAGE_KEYS, DatasetError, robot_dataset, studio_features
 from studio.errors import StudioError
 from studio.frames import quat_wxyz_from_matrix
 from studio.geometry import BodyMesh, FlexMesh, body_meshes, flex_meshes
@@ -99,6 +99,7 @@ class Session:
             extra_info={
                 "studio": {
                     "robot": self.spec.name,
+                    "index": self.backend.index,  # its place among the scene's robots
                     "scene": config.scene_name,
                     "control_rate": config.rate,
                     "camera": {"fovx_deg": self.spec.camera.fovx_deg, "fovy_deg": self.spec.camera.fovy_deg},
@@ -329,7 +330,7 @@ def open_sessions(config: SessionConfig) -> list[Session]:
         cfg = replace(
             config,
             robot=name,
-            dataset=str(base.parent / f"{base.name}-{k}-{Path(name).name}"),
+            dataset=str(robot_dataset(base, k, name)),
             data_root=str(root),
         )
         out.append(Session(cfg, world=world, index=k, shared=out[0] if out else None))

@@ -23,7 +23,7 @@ import numpy as np
 from studio import frames
 from studio.config import DEFAULT_SCENE
 from studio.errors import SceneError, unknown
-from studio.robot import RobotSpec, tomllib
+from studio.robot import RobotSpec, load_robot, tomllib
 
 SCENES_DIR = Path(__file__).resolve().parent.parent / "scenes"
 EYES = ("left", "right")
@@ -400,6 +400,14 @@ class World:
             if n > 0:
                 mujoco.mj_step(self.model, self.data, nstep=n)
 
+    def reset(self) -> None:
+        """The scene at its initial state and every robot at home, at rest, the time at 0."""
+        with self.lock:
+            mujoco.mj_resetData(self.model, self.data)
+            for b in self._backends.values():
+                b.reset()
+            self.sync_clocks()
+
     def sync_clocks(self) -> None:
         """Every robot's clock at the simulation's time (after a reset or a restored state)."""
         with self.lock:
@@ -448,6 +456,10 @@ class MujocoBackend:
             )
             for c in spec.couplings()
         ]
+        own = joint + [self.model.joint(prefix + c.joint).id for c in spec.couplings()]
+        #: every joint of the robot (the action's and those coupled to them; the rest is welded)
+        self._own_q = np.array([self.model.jnt_qposadr[j] for j in own])
+        self._own_v = np.array([self.model.jnt_dofadr[j] for j in own])
         self.timestep = self.world.timestep
         self.reset()
 
@@ -505,6 +517,28 @@ class MujocoBackend:
     def qpos_of(self, state: np.ndarray) -> np.ndarray:
         return qpos_of_state(self.model, state)
 
+    def set_scene_state(self, state: np.ndarray) -> None:
+        """Put the scene and this robot back as they were in ``state`` (:meth:`sim_state`). Alone
+        in its world, that is :meth:`set_sim_state`; beside other robots, they stay where they
+        are, moving as they were, and the time goes on (their operators' arms must not jump, and
+        their recordings' clock must not run back)."""
+        others = [b for b in self.world._backends.values() if b is not self]
+        if not others:
+            self.set_sim_state(state)
+            return
+        with self.lock:
+            d = self.data
+            now = float(d.time)
+            kept = [
+                (b, d.qpos[b._own_q].copy(), d.qvel[b._own_v].copy(), d.ctrl[b._ctrl].copy()) for b in others
+            ]
+            self.set_sim_state(state)
+            d.time = now
+            for b, q, v, u in kept:
+                d.qpos[b._own_q], d.qvel[b._own_v], d.ctrl[b._ctrl] = q, v, u
+            mujoco.mj_forward(self.model, d)
+            self.world.sync_clocks()
+
     def set_sim_state(self, state: np.ndarray) -> None:
         """Restore a state from :meth:`sim_state` (the controls are set from the same vector)."""
         state = np.asarray(state, dtype=float)
@@ -514,3 +548,42 @@ class MujocoBackend:
             mujoco.mj_setState(self.model, self.data, state, STATE_SPEC)
             mujoco.mj_forward(self.model, self.data)
             self.world.sync_clocks()
+
+
+def backends_in_scene(
+    scene: str | Path | None, robots: Sequence[RobotSpec], kind: type[MujocoBackend] = MujocoBackend
+) -> list[MujocoBackend]:
+    """A backend (a ``kind``) for each robot in ``scene``: the one robot given, alone in it; or,
+    for a scene that holds its own robots (``robots.toml``), all of them in one world, in the
+    scene's order (``robots``: theirs, as loaded), at home, the scene as it starts."""
+    placed = scene_robots(scene)
+    if placed is None:
+        if len(robots) != 1:
+            raise SceneError(f"scene {scene} takes one robot, not {len(robots)}")
+        return [kind(robots[0], scene)]
+    if len(robots) != len(placed):
+        raise SceneError(f"scene {scene} holds {len(placed)} robots, not {len(robots)}")
+    world = World([(spec, p) for spec, (_, p) in zip(robots, placed, strict=True)], scene)
+    out = [kind(spec, world=world, index=k) for k, spec in enumerate(robots)]
+    world.reset()
+    return out
+
+
+def backend_in_scene(spec: RobotSpec, scene: str | Path | None, index: int | None = None) -> MujocoBackend:
+    """``spec``'s backend in ``scene``: alone in it, or, in a scene that holds its own robots,
+    as its robot ``index`` (None: the one named as ``spec``) beside the others
+    (:func:`backends_in_scene`). What a dataset recorded in such a scene renders and replays on:
+    its states are the whole world's."""
+    placed = scene_robots(scene)
+    if placed is None:
+        return MujocoBackend(spec, scene)
+    names = [n for n, _ in placed]
+    if index is None:
+        found = [k for k, n in enumerate(names) if Path(n).name == spec.name]
+        if len(found) != 1:
+            raise SceneError(f"scene {scene} holds {', '.join(names)}: say which is {spec.name}")
+        index = found[0]
+    if not 0 <= index < len(names):
+        raise SceneError(f"scene {scene} holds {len(names)} robots, not a robot {index}")
+    specs = [spec if k == index else load_robot(n) for k, n in enumerate(names)]
+    return backends_in_scene(scene, specs)[index]

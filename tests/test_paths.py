@@ -137,4 +137,4 @@ def test_a_policy_starts_only_from_a_listed_checkpoint(server: Studio, tmp_path:
     for bad in ("/etc/passwd", str(tmp_path / "last.pt"), "../policies/x/last.pt"):
         with pytest.raises(InputError, match=r"^checkpoint_unknown: unknown checkpoint"):
             server.policy(actor, PolicyCommand.START, bad)
-    assert server.rollout is None
+    assert server.rollouts == {}

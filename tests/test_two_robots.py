@@ -12,6 +12,7 @@ from studio.config import SessionConfig
 from studio.dataset import IMAGE_KEYS, LeRobotDataset
 from studio.errors import SceneError
 from studio.operator import ScriptedOperator
+from studio.rerender import rerender
 from studio.robot import load_robot
 from studio.session import open_sessions
 from studio.sim import qpos_of_state, scene_robots
@@ -111,6 +112,12 @@ def test_both_robots_record_at_once_each_into_its_own_dataset_on_one_clock(tmp_p
         recorded = datasets[1].video(0, IMAGE_KEYS[0])[0].astype(float)
         own, other = (float(np.abs(recorded - views[n]).mean()) for n in ("gr1", "h1"))
         assert own < 0.5 * other, (own, other)
+        # `studio render-dataset` on the GR-1's dataset: the whole world's states, its own eyes
+        assert datasets[1].info["studio"]["index"] == 1
+        assert rerender(sessions[1].recorder.root, tmp_path / "again", 64, 48) == 1
+        again = LeRobotDataset(tmp_path / "again").video(0, IMAGE_KEYS[0])[0].astype(float)
+        own, other = (float(np.abs(again - views[n]).mean()) for n in ("gr1", "h1"))
+        assert own < 0.5 * other, (own, other)
     finally:
         for s in sessions:
             s.recorder.close()
@@ -146,3 +153,77 @@ def test_the_robots_collide_with_each_other_and_the_scene_but_not_with_themselve
     assert may_touch(h1[0], gr1[0]) and all(may_touch(a, b) for a in h1[:20] for b in gr1[:20])
     assert not any(may_touch(a, b) for a in h1 for b in h1[:20])  # never itself
     assert not any(may_touch(a, b) for a in gr1 for b in gr1[:20])
+
+
+def _neck_policy(path: Path, robot: str, turn: float) -> Path:
+    """A tiny ACT whose every action is ``robot``'s home pose with the neck turned by ``turn``."""
+    torch = pytest.importorskip("torch")
+    from studio.policy.act import ACT
+    from studio.policy.checkpoint import save_checkpoint
+    from studio.policy.config import PolicyConfig
+
+    spec = load_robot(robot)
+    torch.manual_seed(0)
+    model = ACT(PolicyConfig.tiny(chunk=8), spec.nu)
+    home = np.asarray(spec.home, dtype=float)
+    target = home.copy()
+    target[spec.indices("neck")[0]] += turn
+    with torch.no_grad():
+        model.action_head.weight.zero_()
+        model.action_head.bias.zero_()
+    model.set_stats(home, np.ones(spec.nu), target, np.ones(spec.nu))
+    meta = {"action_names": list(spec.action_names), "fps": 30, "robot": spec.name}
+    return save_checkpoint(path, model, meta)
+
+
+def test_each_robot_runs_a_policy_of_its_own_and_a_reset_leaves_the_other_robot_be(tmp_path: Path):
+    """The Policy panel and API act on the robot named: the GR-1's policy turns only the GR-1's
+    head, the H1's policy is refused for the GR-1, the H1 shows no rollout, and resetting the
+    GR-1's scene puts the GR-1 back while the H1 stays where it is and the clock runs on."""
+    from studio.config import ServeConfig
+    from studio.errors import StudioError
+    from studio.server.actions import Studio
+    from studio.server.commands import PolicyCommand
+    from studio.server.control import Refused
+    from tests.conftest import wait_until
+
+    policies = tmp_path / "policies"
+    policies.mkdir()
+    gr1 = str(_neck_policy(policies / "gr1.pt", "gr1_gripper", 0.3))
+    h1 = str(_neck_policy(policies / "h1.pt", "h1_inspire", 0.3))
+    app = Studio(
+        SessionConfig(scene="handover", data_root=str(tmp_path / "data"), width=64, height=48),
+        ServeConfig(policies=policies),
+    )
+    app.start()
+    try:
+        a, b = app.sessions
+        actor = app.control.issue("api", "API client {n}")
+        app.control.take(actor, 1)
+        with pytest.raises(StudioError, match="trained on h1_inspire"):
+            app.policy(actor, PolicyCommand.START, h1, robot=1)
+        with pytest.raises(Refused):  # robot 0's control is not this actor's
+            app.policy(actor, PolicyCommand.START, h1, robot=0)
+        assert app.rollouts == {}
+        neck = b.spec.indices("neck")[0]
+        q_a, q_b = a.backend.read().q.copy(), b.backend.read().q.copy()
+        st = app.policy(actor, PolicyCommand.START, gr1, robot=1)
+        assert st["rollout"]["state"] == "running" and app.policy_status(0)["rollout"] is None
+        assert wait_until(lambda: b.backend.read().q[neck] > q_b[neck] + 0.2, 30.0)
+        assert np.abs(a.backend.read().q - q_a).max() < 0.01  # the H1 holds still
+        # the H1's own policy turns its head meanwhile, then stops there
+        app.control.take(actor, 0)
+        app.policy(actor, PolicyCommand.START, h1, robot=0)
+        h1_neck = a.spec.indices("neck")[0]
+        assert wait_until(lambda: a.backend.read().q[h1_neck] > q_a[h1_neck] + 0.2, 30.0)
+        app.policy(actor, PolicyCommand.STOP, robot=0)
+        a_before, t_before = a.backend.read().q.copy(), a.backend.read().time
+        app.policy(actor, PolicyCommand.RESET, robot=1)
+        assert np.abs(b.backend.read().q - q_b).max() < 0.02  # the GR-1 is back as it started
+        # the H1 is where it was (still settling from its stop), its head turned
+        assert np.abs(a.backend.read().q - a_before).max() < 0.05
+        assert a.backend.read().q[h1_neck] > q_a[h1_neck] + 0.2
+        assert a.backend.read().time >= t_before  # the recordings' clock did not run back
+        assert app.policy_status(1)["rollout"]["state"] == "stopped"
+    finally:
+        app.stop()

@@ -63,7 +63,7 @@ class Studio:
         self.looks: dict[int, list[float]] = {}  # yaw, pitch from drag-to-look (rad), by robot
         #: the robot each browser drives and sees through (its panel's choice), by actor key
         self.driving: dict[str, int] = {}
-        self.rollout: Any = None  # studio.rollout.Rollout while a policy is loaded
+        self.rollouts: dict[int, Any] = {}  # robot -> studio.rollout.Rollout, while a policy is loaded
         self.training: Any = None  # studio.policy.train.TrainingJob started from the panel
         self.ui: StudioUI | None = None
         # how devices reach the studio (set by the front server): its address, LAN mode's codes
@@ -173,7 +173,7 @@ class Studio:
             not self.feeds
             and not (self.ui is not None and self.ui.panels)
             and not session.busy
-            and not (self.rollout is not None and self.rollout.state != "stopped")
+            and not (self.rollouts.get(0) is not None and self.rollouts[0].state != "stopped")
         )
 
     def _named(self, kind: str, name: str | None, choices: dict[str, str]) -> str | None:
@@ -256,10 +256,12 @@ class Studio:
         return rec.status.as_dict()
 
     # -- policies -------------------------------------------------------------------------
-    def _drop_rollout(self) -> None:
-        if self.rollout is not None:
-            self.rollout.stop()
-            self.rollout = None
+    def _drop_rollout(self, robot: int | None = None) -> None:
+        """Stop and forget ``robot``'s rollout (None: every robot's)."""
+        for k in list(self.rollouts) if robot is None else [robot]:
+            r = self.rollouts.pop(k, None)
+            if r is not None:
+                r.stop()
 
     def checkpoints(self) -> list[str]:
         from studio.policy.train import list_checkpoints
@@ -273,48 +275,56 @@ class Studio:
         checkpoint: str | None = None,
         m: float | None = None,
         steps: int | None = None,
+        robot: int = 0,
     ) -> dict[str, Any]:
-        """Policy panel and API: status (anyone), start | stop | reset | train | train_stop (control)."""
+        """Policy panel and API: status (anyone), start | stop | reset | train | train_stop
+        (control of ``robot``). Each robot runs a policy of its own (made for it: another robot's
+        is refused); training, one at a time, learns from ``robot``'s dataset."""
+        session = self.robot(robot)
         if cmd is not PolicyCommand.STATUS:
             training = cmd in (PolicyCommand.TRAIN, PolicyCommand.TRAIN_STOP)
-            self.control.allow(actor, Action.TRAIN if training else Action.POLICY)
+            self.control.allow(actor, Action.TRAIN if training else Action.POLICY, robot)
+        rollout = self.rollouts.get(robot)
         if cmd is PolicyCommand.START:
-            if checkpoint is None and self.rollout is None:
+            if checkpoint is None and rollout is None:
                 raise StudioError("choose a checkpoint to start")
             if checkpoint is not None:
                 checkpoint = self._named("checkpoint", checkpoint, {c: c for c in self.checkpoints()})
             if checkpoint is not None and (
-                self.rollout is None
-                or self.rollout.checkpoint != checkpoint
-                or (m is not None and m != self.rollout.runner.aggregator.m)
+                rollout is None
+                or rollout.checkpoint != checkpoint
+                or (m is not None and m != rollout.runner.aggregator.m)
             ):
                 from studio.rollout import Rollout
 
-                self._drop_rollout()
-                self.rollout = Rollout(self.session, checkpoint, m=m)
-            self.rollout.start()
+                self._drop_rollout(robot)
+                rollout = self.rollouts[robot] = Rollout(session, checkpoint, m=m)
+            assert rollout is not None
+            rollout.start()
         elif cmd is PolicyCommand.STOP:
-            if self.rollout is not None:
-                self.rollout.stop()
+            if rollout is not None:
+                rollout.stop()
         elif cmd is PolicyCommand.RESET:
-            if self.rollout is not None:
-                self.rollout.reset()
+            if rollout is not None:
+                rollout.reset()
         elif cmd is PolicyCommand.TRAIN:
             from studio.policy.train import TrainingJob
 
             if self.training is not None and self.training.running:
                 raise StudioError(f"already training into {self.training.out}")
-            dataset = self.session.recorder.root
+            dataset = session.recorder.root
             out = self.serve_config.policies / f"{dataset.name}-{time.strftime('%Y%m%d-%H%M%S')}"
             self.training = TrainingJob(dataset, out, int(steps or 2000))
         elif cmd is PolicyCommand.TRAIN_STOP and self.training is not None:
             self.training.stop()
-        return self.policy_status()
+        return self.policy_status(robot)
 
-    def policy_status(self) -> dict[str, Any]:
+    def policy_status(self, robot: int = 0) -> dict[str, Any]:
+        """The checkpoints, ``robot``'s rollout and the training."""
+        rollout = self.rollouts.get(self.robot_index(robot))
         return {
             "checkpoints": self.checkpoints(),
-            "rollout": self.rollout.status() if self.rollout is not None else None,
+            "rollout": rollout.status() if rollout is not None else None,
             "training": self.training.status() if self.training is not None else None,
         }
 

@@ -301,9 +301,11 @@ class _ClientPanel:
             "Stop training": PolicyCommand.TRAIN_STOP,
         }[what]
         self._guarded(
-            lambda: studio.policy(self.actor, cmd, ckpt, float(self.pol_m.value), int(self.pol_steps.value))
+            lambda: studio.policy(
+                self.actor, cmd, ckpt, float(self.pol_m.value), int(self.pol_steps.value), self.k
+            )
         )
-        self.show_policy(studio.policy_status())
+        self.show_policy(studio.policy_status(self.k))
 
     def show_checkpoints(self) -> None:
         ckpts = self.ui.studio.checkpoints() or ["(none)"]
@@ -675,11 +677,11 @@ class StudioUI:
         for p in panels:
             with self.errors("show_recorder"):
                 p.show_recorder(*recs[min(p.k, len(recs) - 1)])
-        if self.studio.rollout is not None or self.studio.training is not None:
-            pst = self.studio.policy_status()
+        if self.studio.rollouts or self.studio.training is not None:
+            pst = [self.studio.policy_status(k) for k in range(len(self.studio.sessions))]
             for p in panels:
                 with self.errors("show_policy"):
-                    p.show_policy(pst)
+                    p.show_policy(pst[min(p.k, len(pst) - 1)])
         st = self.studio.session.stats()
         lat = [c.stats()["latency_ms_p50"] for c in self.studio.feeds.values()]
         lat_v = (
