@@ -29,6 +29,9 @@ from studio.robot import SIDES, RobotSpec
 from studio.safety import GuardConfig, SafetyFilter, TargetGuard
 from studio.sim import RobotBackend
 
+#: The least a real-time (SCHED_FIFO) loop sleeps between two ticks, even when behind (s).
+FIFO_YIELD_S = 0.0005
+
 
 @dataclass(frozen=True)
 class LoopConfig:
@@ -473,12 +476,14 @@ class TeleopLoop:
             self.tick_times.append(now)
             next_t += self.dt
             delay = next_t - time.perf_counter()
-            if delay > 0:
-                time.sleep(delay)
-            elif delay < -self.config.max_catch_up * self.dt:
+            if delay < -self.config.max_catch_up * self.dt:
                 # Stalled for long (a paused process, a suspended VM): drop the missed ticks rather
                 # than replaying them back to back. Shorter hiccups are caught up, keeping the rate.
-                next_t = time.perf_counter()
+                next_t, delay = time.perf_counter(), 0.0
+            if delay > 0 or self.scheduling == "fifo":
+                # a real-time loop that is behind still sleeps a little between ticks: while it
+                # runs, nothing of lower priority (the web server, the camera) runs on its core
+                time.sleep(max(delay, FIFO_YIELD_S))
 
     def _should_rest(self) -> bool:
         """Nobody needs the robot, no operator drives it, and it is still: stop ticking (and

@@ -1,3 +1,4 @@
+import threading
 import time
 from dataclasses import replace
 
@@ -206,3 +207,47 @@ def test_threaded_loop_keeps_ticking_through_garbage(spec: RobotSpec):
     assert loop.ticks > 20
     assert sum(loop.rejected.values()) > 0
     assert np.all(np.isfinite(loop.backend.data.qpos))
+
+
+@pytest.mark.parametrize("scheduling", ["fifo", "normal"])
+def test_a_real_time_loop_that_falls_behind_still_sleeps_between_ticks(
+    spec: RobotSpec, scheduling: str, monkeypatch: pytest.MonkeyPatch
+):
+    """Ticks that take longer than the period: a SCHED_FIFO loop sleeps FIFO_YIELD_S after each
+    (while it runs nothing of lower priority gets its core); a normal one catches up at once."""
+    import studio.teleop as teleop
+
+    loop, _ = make(spec)
+    loop.scheduling = scheduling
+    slept: list[float] = []
+
+    class _Time:
+        perf_counter = staticmethod(time.perf_counter)
+
+        @staticmethod
+        def sleep(s: float) -> None:
+            slept.append(s)
+            time.sleep(s)
+
+        thread_time = staticmethod(time.thread_time)
+        time = staticmethod(time.time)
+
+    real_tick = loop.tick
+
+    def slow_tick(*a, **kw):
+        out = real_tick(*a, **kw)
+        t_end = time.perf_counter() + 1.5 * loop.dt
+        while time.perf_counter() < t_end:
+            pass
+        return out
+
+    monkeypatch.setattr(teleop, "time", _Time)
+    monkeypatch.setattr(loop, "tick", slow_tick)
+    stop = threading.Timer(0.5, loop._stop.set)
+    stop.start()
+    loop._ticking()
+    assert loop.ticks > 5
+    if scheduling == "fifo":
+        assert len(slept) >= loop.ticks - 1 and min(slept) >= teleop.FIFO_YIELD_S, slept
+    else:
+        assert slept == []  # behind every tick: no sleep
