@@ -40,7 +40,7 @@ from tqdm import tqdm
 
 from studio.dataset import LeRobotDataset, studio_features
 from studio.errors import StudioError
-from studio.evaluate import scripted_operator
+from studio.evaluate import scripted_operator, task_robots
 from studio.recorder import Recorder, record_headless
 from studio.replay import Replayer
 from studio.robot import load_robot
@@ -197,6 +197,13 @@ def collect(config: CollectConfig, progress: TextIO | None = sys.stderr) -> list
             is not this collection's.
     """
     task = load_task(config.task)
+    robots = task_robots(config.task, config.robot)
+    if len(robots) > 1:
+        raise CollectError(
+            f"task {config.task}: its scene holds {len(robots)} robots ({', '.join(robots)}); `studio "
+            "collect` records one robot's scripted demonstrations. Record a hand-over live instead: "
+            f"`studio serve --scene {task.scene.parent.name}`, one operator per robot, each into a dataset of its own"
+        )
     spec = load_robot(config.robot)
     objects = config.objects if config.objects is not None else task.objects(spec)
     root = config.dataset.expanduser()
