@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import concurrent.futures
 import time
 
 import av
@@ -186,6 +187,8 @@ def test_a_peer_gets_the_steady_encoder_and_the_frames() -> None:
         await peers.close()
         return len(got), peers.stats()["video"]
 
-    n, video = asyncio.run(run())
+    # a loop of its own on a thread of its own: an earlier test may leave this thread's loop set
+    with concurrent.futures.ThreadPoolExecutor(1) as pool:
+        n, video = pool.submit(lambda: asyncio.run(run())).result(timeout=60)
     assert n >= 5
     assert video["frames"] >= 5 and video["keyframes"] >= 1 and video["bitrate"] == 500_000, video
