@@ -22,7 +22,7 @@ import numpy as np
 from studio.errors import StudioError, unknown
 from studio.robot import load_robot
 from studio.scripted import OPERATORS, PlannedOperator
-from studio.sim import MujocoBackend, World, scene_robots
+from studio.sim import backends_in_scene, scene_robots
 from studio.tasks import ObjectResult, TaskRun, load_task
 from studio.teleop import TeleopLoop
 
@@ -80,12 +80,7 @@ def _episode(
     robot's backend (its judges see every robot's hands). The task's per-robot data is looked up
     by each loaded robot's name."""
     spec_t = load_task(task)
-    placed = scene_robots(spec_t.scene)
-    if placed is None:
-        backends = [MujocoBackend(load_robot(robot), spec_t.scene)]
-    else:
-        world = World([(load_robot(name), place) for name, place in placed], spec_t.scene)
-        backends = [world.backend(k) for k in range(len(placed))]
+    backends = backends_in_scene(spec_t.scene, [load_robot(n) for n in task_robots(task, robot)])
     loops = [TeleopLoop(b.spec, b) for b in backends]
     run = TaskRun(spec_t, backends[0], len(layout) if layout is not None else objects)
     run.reset(seed, layout)

@@ -182,8 +182,8 @@ class VideoCounts:
     restarts: int = 0  # new encoders (a bitrate change)
     requests: int = 0  # keyframes the receivers asked for (picture loss)
     deferred: int = 0  # of them not answered at once (KEYFRAME_MIN_S)
-    rate_changes: int = 0  # receivers' bitrate estimates not followed (RATE_HOLD_S, RATE_STEP)
-    rate_held: int = 0
+    rate_changes: int = 0  # receivers' bitrate estimates followed (each a new encoder)
+    rate_held: int = 0  # those not followed (RATE_HOLD_S, RATE_STEP)
     bitrate: int = 0  # what the newest encoder aims at (bit/s)
     bitrate_asked: int = 0  # the newest estimate a receiver sent (bit/s)
 
