@@ -107,7 +107,8 @@ def eval(
             those).
         episodes: how many episodes.
         seed: episode i is reset with seed + i.
-        operator: "scripted", or a policy checkpoint (a file, or a training folder's last.pt).
+        operator: "scripted", "default" (the policy the robot ships for the task, under
+            robots/NAME/policies/), or a policy checkpoint (a file, or a training folder's last.pt).
         out: where the results go.
         device: where a policy runs (cpu, cuda).
         heatmap: one-object trials over a grid of cells of the spawn area, instead of episodes.
@@ -121,6 +122,12 @@ def eval(
     """
     from studio.evaluate import evaluate, format_table
 
+    if operator == "default":
+        from studio.policy.checkpoint import default_policy
+        from studio.robot import load_robot
+
+        spec = load_robot(robot)
+        operator = str(default_policy(spec.root, spec.name, task))
     if operator != "scripted" and not Path(operator).exists():
         raise StudioError(f"operator {operator!r} is neither 'scripted' nor a policy checkpoint")
     if heatmap:
@@ -153,7 +160,7 @@ def eval(
 
 
 def train(
-    dataset: Path,
+    dataset: tuple[Path, ...],
     out: Path = Path("policy"),
     config: Literal["tiny", "paper"] = "tiny",
     backbone: Literal["dinov2_vits14", "resnet18", "tiny_cnn"] | None = None,
@@ -173,11 +180,14 @@ def train(
     minutes: float | None = None,
     stride: int = 1,
     lr_schedule: Literal["constant", "cosine"] = "constant",
+    val_episodes: int = 0,
+    keep_every: int | None = None,
 ) -> None:
     """Train an ACT policy on a recorded dataset; checkpoints, losses.csv and loss.png go to OUT.
 
     Args:
-        dataset: a LeRobot v3 dataset recorded by the studio.
+        dataset: a LeRobot v3 dataset recorded by the studio, or several of one robot and rate
+            (collections run side by side).
         out: the training folder (OUT/last.pt is the checkpoint).
         config: "tiny" (CPU: 3-layer CNN on 64x80) or "paper" (DINOv2 ViT-S/14 on 224x308 stereo,
             hidden 512, 4 + 7 layers, chunk 60: needs a GPU).
@@ -201,6 +211,9 @@ def train(
             policy whose chunk spans three times the motion.
         lr_schedule: "constant" (the paper's) or "cosine": the learning rates fall to 0 at
             --steps (a run stopped sooner by --minutes ends above 0).
+        val_episodes: hold out the last this many episodes and write the policy's open-loop L1
+            on them (val_l1) to losses.csv at every checkpoint.
+        keep_every: keep a copy of the checkpoint every this many steps (OUT/step_NNNNNN.pt).
     """
     from studio.policy.config import PolicyConfig
     from studio.policy.train import TrainConfig
@@ -225,7 +238,7 @@ def train(
     summary = run_train(
         policy,
         TrainConfig(
-            dataset,
+            dataset if len(dataset) > 1 else dataset[0],
             out,
             steps,
             save_every,
@@ -235,6 +248,8 @@ def train(
             threads=threads,
             minutes=minutes,
             stride=stride,
+            val_episodes=val_episodes,
+            keep_every=keep_every,
         ),
     )
     print(

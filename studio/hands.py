@@ -6,6 +6,8 @@ back of the hand; see :mod:`studio.frames`), the same convention as the robots' 
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from studio.frames import pose, rot
@@ -64,10 +66,19 @@ def synthetic_hand(side: str, curl: float = 0.0, pinch: float = 0.0) -> np.ndarr
         pinch: 0 none, 1 thumb tip on the index tip.
 
     Returns:
-        ``(25, 4, 4)`` joint poses in the wrist frame: x along the bone toward the tip, z dorsal.
+        ``(25, 4, 4)`` joint poses in the wrist frame: x along the bone toward the tip, z dorsal
+        (a new array: the caller may change it).
     """
     if side not in ("left", "right"):
         raise ValueError(f"unknown side {side!r}; sides: left, right")
+    return _synthetic_hand(side, float(curl), float(pinch)).copy()
+
+
+@functools.lru_cache(maxsize=512)
+def _synthetic_hand(side: str, curl: float, pinch: float) -> np.ndarray:
+    """:func:`synthetic_hand`, kept for the exact inputs seen last: a scripted operator holds a
+    hand's curl and pinch for most of its plan, and building the pose took a third of a
+    scripted episode's time."""
     t = 1.0 if side == "right" else -1.0
     out = np.tile(np.eye(4), (NUM_JOINTS, 1, 1))
     z_up = np.array([0.0, 0.0, 1.0])
@@ -103,4 +114,5 @@ def synthetic_hand(side: str, curl: float = 0.0, pinch: float = 0.0) -> np.ndarr
     dorsal = rot("x", -t * opp) @ np.array([0.0, -t * 0.3, 1.0])
     for i in range(4):
         out[1 + i] = pose(_frame(dirs[i], dorsal), pts[i])
+    out.flags.writeable = False  # shared by every call with these inputs
     return out

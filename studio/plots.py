@@ -21,14 +21,24 @@ RATE_COLOURS = LinearSegmentedColormap.from_list(
 
 
 def save_losses(history: list[dict[str, float]], path: Path) -> None:
-    """The loss curve of a training run (log scale: the total, L1 + KL, and the L1 part) against
-    the step, as a PNG."""
+    """The loss curve of a training run (log scale: the total, L1 + KL, the L1 part and, where
+    measured, the held-out L1) against the step, as a PNG."""
     fig, ax = plt.subplots(figsize=(7.2, 4.2), dpi=100, layout="constrained")
     try:
         if history:
             steps = [h["step"] for h in history]
             ax.plot(steps, [max(h["loss"], 1e-6) for h in history], label="loss (L1 + KL)", color="tab:blue")
             ax.plot(steps, [max(h["l1"], 1e-6) for h in history], label="L1", color="tab:green")
+            val = [h for h in history if "val_l1" in h]
+            if val:
+                ax.plot(
+                    [h["step"] for h in val],
+                    [max(h["val_l1"], 1e-6) for h in val],
+                    label="held-out L1",
+                    color="tab:red",
+                    marker="o",
+                    markersize=3,
+                )
             ax.set_yscale("log")
             ax.legend(loc="upper right")
         ax.set_xlabel("step")

@@ -290,6 +290,37 @@ def test_a_stride_trains_a_slower_policy_on_every_stride_th_action(
     assert PolicyRunner(out).fps == one.fps / 3
 
 
+def test_training_on_several_datasets_holds_out_episodes_and_keeps_snapshots(
+    episode_dataset: Path, tmp_path: Path
+) -> None:
+    """Two datasets' episodes are numbered in order; the last ``val_episodes`` are held out and
+    their open-loop L1 is written at every checkpoint (and only there); ``keep_every`` keeps a
+    copy of the checkpoint."""
+    from studio.policy.train import read_history
+
+    config = PolicyConfig.tiny(chunk=4, batch=4)
+    both = ChunkDataset([episode_dataset, episode_dataset], config)
+    assert len(both.episodes) == 2 and len(both) == 2 * len(ChunkDataset(episode_dataset, config))
+    with pytest.raises(PolicyError, match="episode 2 asked for"):
+        ChunkDataset([episode_dataset, episode_dataset], config, episodes=[2])
+    out = tmp_path / "run"
+    cfg = TrainConfig(
+        (episode_dataset, episode_dataset), out, steps=6, save_every=3, val_episodes=1, keep_every=3
+    )
+    train(config, cfg, on_progress=None, log_every=1)
+    rows = read_history(out / "losses.csv")
+    assert [r["step"] for r in rows] == [1, 2, 3, 4, 5, 6]
+    assert [r["step"] for r in rows if "val_l1" in r] == [3, 6]
+    assert all(0 < r["val_l1"] < 10 for r in rows if "val_l1" in r)
+    assert sorted(p.name for p in out.glob("step_*.pt")) == ["step_000003.pt", "step_000006.pt"]
+    meta = load_policy(out)[1]["meta"]
+    assert meta["episodes"] == 1 and meta["val_episodes"] == 1 and len(meta["dataset"]) == 2
+    with pytest.raises(PolicyError, match="leave none"):
+        train(
+            config, TrainConfig(episode_dataset, tmp_path / "r2", steps=1, val_episodes=1), on_progress=None
+        )
+
+
 def test_training_resumes_where_it_stopped_and_refuses_to_overwrite(
     episode_dataset: Path, tmp_path: Path
 ) -> None:
@@ -431,3 +462,53 @@ def test_training_runs_under_torchrun_with_two_processes(episode_dataset: Path, 
     assert r.returncode == 0, r.stderr[-2000:]
     _, payload = load_policy(out)
     assert payload["step"] == 3
+
+
+def test_a_robot_ships_a_default_policy_per_task(
+    episode_dataset: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``robots/NAME/policies/TASK.pt`` is the policy the robot ships for a task: ``studio eval
+    --operator default`` takes it, the server lists it first for a session of that task and
+    starts it, and a task the robot ships nothing for is refused with what it does ship."""
+    import shutil
+
+    from studio import cli
+    from studio.config import ServeConfig, SessionConfig
+    from studio.policy.checkpoint import default_policy, shipped_policies
+    from studio.server.actions import Studio
+    from studio.server.commands import PolicyCommand
+
+    robots = tmp_path / "robots"
+    shutil.copytree(Path(__file__).parent / "fixtures" / "robots" / "h1_standin", robots / "h1_standin")
+    monkeypatch.setenv("STUDIO_ROBOTS_PATH", str(robots))
+    spec = load_robot("h1_standin")
+    assert spec.root == robots / "h1_standin" and shipped_policies(spec.root) == {}
+    train(
+        PolicyConfig.tiny(chunk=5, batch=4),
+        TrainConfig(episode_dataset, tmp_path / "run", steps=1),
+        on_progress=None,
+    )
+    shipped = spec.root / "policies" / "can_sorting.pt"
+    shipped.parent.mkdir()
+    shutil.copyfile(tmp_path / "run" / "last.pt", shipped)
+    assert default_policy(spec.root, spec.name, "can_sorting") == shipped
+    with pytest.raises(
+        PolicyError, match=r"ships no policy for task can_insertion \(it ships policies for can_sorting"
+    ):
+        cli.eval(task="can_insertion", robot="h1_standin", operator="default", out=tmp_path / "eval")
+    app = Studio(
+        SessionConfig(
+            robot="h1_standin", scene="can_sorting", dataset=str(tmp_path / "ds"), width=64, height=48
+        ),
+        ServeConfig(policies=tmp_path / "policies"),
+    )
+    try:
+        assert app.checkpoints() == [str(shipped)]
+        actor = app.control.issue("api", "API client {n}")
+        app.control.take(actor)
+        st = app.policy(actor, PolicyCommand.START, str(shipped))
+        assert st["checkpoints"] == [str(shipped)] and st["rollout"]["checkpoint"] == str(shipped)
+        app.policy(actor, PolicyCommand.STOP)
+    finally:
+        app._drop_rollout()
+        app.session.recorder.close()

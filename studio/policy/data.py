@@ -10,6 +10,7 @@ each action differs more from the state it is sent from.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -46,49 +47,75 @@ class Episode:
 
 
 class ChunkDataset:
-    """The episodes of a dataset, ready to sample training batches from.
+    """The episodes of one or more datasets, ready to sample training batches from.
 
     Args:
-        root: the dataset's directory. config: the policy (image size, cameras, chunk).
-        episodes: which episodes (all by default). stride: recorded frames between the
-            policy's steps (its rate is the dataset's fps / stride).
+        roots: a dataset's directory, or several (recorded for the same robot, action layout
+            and frame rate: collections run side by side, say). config: the policy (image size,
+            cameras, chunk). episodes: which episodes (all by default), numbered over the
+            datasets in the order given. stride: recorded frames between the policy's steps
+            (its rate is the datasets' fps / stride).
     """
 
     def __init__(
-        self, root: str | Path, config: PolicyConfig, episodes: list[int] | None = None, stride: int = 1
+        self,
+        roots: str | Path | Sequence[str | Path],
+        config: PolicyConfig,
+        episodes: Sequence[int] | None = None,
+        stride: int = 1,
     ) -> None:
         if stride < 1:
             raise PolicyError(f"stride {stride}: give 1 (every recorded frame) or more")
-        try:
-            self.dataset = LeRobotDataset(root)
-        except DatasetError as e:
-            raise PolicyError(f"cannot train on {root}: {e}") from e
-        ds = self.dataset
-        if ds.num_episodes == 0:
-            raise PolicyError(f"dataset {root} has no episodes")
-        feats = ds.features
-        for key in ("observation.state", "action"):
-            if key not in feats:
-                raise PolicyError(f"dataset {root} has no {key!r} feature")
+        paths = [Path(roots)] if isinstance(roots, str | Path) else [Path(r) for r in roots]
+        if not paths:
+            raise PolicyError("no dataset to train on")
+        self.datasets: list[LeRobotDataset] = []
+        for root in paths:
+            try:
+                self.datasets.append(LeRobotDataset(root))
+            except DatasetError as e:
+                raise PolicyError(f"cannot train on {root}: {e}") from e
         keys = IMAGE_KEYS[: config.n_cameras]
-        for key in keys:
-            if key not in ds.video_keys:
-                raise PolicyError(f"dataset {root} has no {key!r} video; videos: {', '.join(ds.video_keys)}")
+        for root, ds in zip(paths, self.datasets, strict=True):
+            if ds.num_episodes == 0:
+                raise PolicyError(f"dataset {root} has no episodes")
+            for key in ("observation.state", "action"):
+                if key not in ds.features:
+                    raise PolicyError(f"dataset {root} has no {key!r} feature")
+            for key in keys:
+                if key not in ds.video_keys:
+                    raise PolicyError(
+                        f"dataset {root} has no {key!r} video; videos: {', '.join(ds.video_keys)}"
+                    )
+        self.dataset = first = self.datasets[0]
+        self.action_names = list(first.features["action"].get("names") or [])
+        self.image_hw = tuple(int(v) for v in first.features[keys[0]]["shape"][:2])
+        for root, ds in zip(paths[1:], self.datasets[1:], strict=True):
+            ds.check_layout(first.recorded_robot, self.action_names)
+            if ds.fps != first.fps:
+                raise PolicyError(
+                    f"{root} is recorded at {ds.fps} fps, {paths[0]} at {first.fps}: train on one rate"
+                )
         self.config = config
-        self.action_names = list(feats["action"].get("names") or [])
-        self.image_hw = tuple(int(v) for v in feats[keys[0]]["shape"][:2])
         self.stride = stride
-        self.fps = ds.fps / stride  # the policy's step rate
-        ids = list(range(ds.num_episodes)) if episodes is None else episodes
+        self.fps = first.fps / stride  # the policy's step rate
+        index = [(ds, i) for ds in self.datasets for i in range(ds.num_episodes)]
+        ids = list(range(len(index))) if episodes is None else list(episodes)
+        bad = [i for i in ids if not 0 <= i < len(index)]
+        if bad:
+            raise PolicyError(
+                f"episode {bad[0]} asked for; the datasets hold {len(index)} (0 to {len(index) - 1})"
+            )
         self.episodes: list[Episode] = []
         for i in ids:
-            fr = ds.frames(i)
+            ds, j = index[i]
+            fr = ds.frames(j)
             cams = []
             for key in keys:
-                video = ds.video(i, key)
+                video = ds.video(j, key)
                 if len(video) != len(fr["action"]):
                     raise PolicyError(
-                        f"episode {i}: {len(video)} frames of {key} but {len(fr['action'])} actions"
+                        f"{ds.root} episode {j}: {len(video)} frames of {key} but {len(fr['action'])} actions"
                     )
                 cams.append(resize_images(video, config.image_hw))
             self.episodes.append(

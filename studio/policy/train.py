@@ -13,6 +13,7 @@ from __future__ import annotations
 import csv
 import math
 import os
+import shutil
 import sys
 import time
 from collections.abc import Callable
@@ -25,6 +26,7 @@ import torch
 import torch.distributed as dist
 from tqdm import tqdm
 
+from studio.dataset import LeRobotDataset
 from studio.plots import save_losses
 from studio.policy.act import ACT
 from studio.policy.augment import Augment
@@ -35,15 +37,19 @@ from studio.policy.data import ChunkDataset
 
 @dataclass(frozen=True)
 class TrainConfig:
-    """dataset: the LeRobot v3 dataset. out: where checkpoints and plots go. steps: optimiser
+    """dataset: the LeRobot v3 dataset, or several of the same robot and rate (their episodes
+    are numbered in the order given). out: where checkpoints and plots go. steps: optimiser
     steps in all. save_every: steps between checkpoints. seed: batches and initialisation.
     device: ``cpu``, ``cuda`` or ``auto``. resume: continue from ``out/last.pt``. episodes: a
     subset of the dataset's episodes (all by default). threads: torch CPU threads (0: torch's
     default). minutes: stop (and checkpoint) once this much training time has passed, even
     before ``steps``. stride: recorded frames between the policy's steps (it then runs at the
-    dataset's fps / stride)."""
+    dataset's fps / stride). val_episodes: the last this many episodes are held out, and the
+    policy's open-loop L1 on them (``val_l1``, normalised units, no latent: as it runs) is
+    written to the history every ``save_every`` steps. keep_every: a copy of the checkpoint
+    every this many steps (``step_NNNNNN.pt``), to evaluate the policy along its training."""
 
-    dataset: Path
+    dataset: Path | tuple[Path, ...]
     out: Path
     steps: int = 2000
     save_every: int = 500
@@ -54,12 +60,20 @@ class TrainConfig:
     threads: int = 0
     minutes: float | None = None
     stride: int = 1
+    val_episodes: int = 0
+    keep_every: int | None = None
 
     def __post_init__(self) -> None:
         if self.steps < 1 or self.save_every < 1:
             raise PolicyError("steps and save_every must be at least 1")
         if self.stride < 1:
             raise PolicyError("stride must be at least 1")
+        if self.val_episodes < 0 or (self.keep_every is not None and self.keep_every < 1):
+            raise PolicyError("val_episodes must be at least 0, keep_every at least 1")
+
+    @property
+    def datasets(self) -> tuple[Path, ...]:
+        return self.dataset if isinstance(self.dataset, tuple) else (self.dataset,)
 
 
 @dataclass(frozen=True)
@@ -90,11 +104,23 @@ def _device(name: str) -> torch.device:
     return torch.device(name)
 
 
+#: the columns of losses.csv; ``val_l1`` only on the rows where the held-out set was measured
+HISTORY_FIELDS = ["step", "loss", "l1", "kl", "seconds", "val_l1"]
+
+
+def read_history(path: Path) -> list[dict[str, float]]:
+    """losses.csv as rows of floats (a column a row lacks, as ``val_l1`` mostly, is left out)."""
+    if not path.exists():
+        return []
+    with open(path, newline="") as f:
+        return [{k: float(v) for k, v in row.items() if v not in ("", None)} for row in csv.DictReader(f)]
+
+
 def _write_history(history: list[dict[str, float]], out: Path, plot: bool = True) -> None:
     out.mkdir(parents=True, exist_ok=True)
     tmp = out / "losses.csv.partial"
     with open(tmp, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=["step", "loss", "l1", "kl", "seconds"])
+        w = csv.DictWriter(f, fieldnames=HISTORY_FIELDS)
         w.writeheader()
         w.writerows(history)
     os.replace(tmp, out / "losses.csv")  # a reader (the policy panel) never sees half a file
@@ -158,13 +184,23 @@ def train(
     if payload is not None:  # a resumed run keeps the rate it was started at
         stride = int(payload["meta"].get("stride", 1))
     episodes = list(cfg.episodes) if cfg.episodes is not None else None
-    data = ChunkDataset(cfg.dataset, policy, episodes, stride=stride)
+    val: ChunkDataset | None = None
+    if cfg.val_episodes:
+        if episodes is None:
+            episodes = list(range(sum(LeRobotDataset(d).num_episodes for d in cfg.datasets)))
+        if cfg.val_episodes >= len(episodes):
+            raise PolicyError(
+                f"{cfg.val_episodes} held-out episodes leave none of {len(episodes)} to train on"
+            )
+        episodes, held = episodes[: -cfg.val_episodes], episodes[-cfg.val_episodes :]
+        val = ChunkDataset(cfg.datasets, policy, held, stride=stride)
+    data = ChunkDataset(cfg.datasets, policy, episodes, stride=stride)
     if payload is not None:
         trained = list(payload["meta"].get("action_names") or [])
         if trained and trained != data.action_names:
             raise PolicyError(
                 f"{ckpt_path} was trained on robot {payload['meta'].get('robot')!r} ({len(trained)} "
-                f"actions); {cfg.dataset} holds robot {data.dataset.recorded_robot!r} "
+                f"actions); {cfg.datasets[0]} holds robot {data.dataset.recorded_robot!r} "
                 f"({len(data.action_names)} actions): resume on its own dataset, or train anew"
             )
     torch.manual_seed(cfg.seed)
@@ -197,8 +233,9 @@ def train(
         "stride": data.stride,
         "control_rate": studio_info.get("control_rate"),
         "recorded_hw": list(data.image_hw),
-        "dataset": str(cfg.dataset),
+        "dataset": [str(d) for d in cfg.datasets] if len(cfg.datasets) > 1 else str(cfg.datasets[0]),
         "episodes": len(data.episodes),
+        "val_episodes": cfg.val_episodes,
         "frames": len(data),
     }
     rng = np.random.default_rng(cfg.seed + 1000 * rank + step)
@@ -223,14 +260,20 @@ def train(
         step += 1
         elapsed = seconds0 + time.perf_counter() - t_start
         last = step == cfg.steps or (deadline is not None and time.perf_counter() >= deadline)
-        if step % log_every == 0 or last or step == first + 1:
+        saving = step % cfg.save_every == 0 or last
+        if step % log_every == 0 or saving or step == first + 1:
             history.append({"step": step, **parts, "seconds": round(elapsed, 2)})
             if rank == 0:
                 _write_history(history, out, plot=False)
                 if on_progress is not None:
                     on_progress(Progress(step, cfg.steps, parts["loss"], parts["l1"], parts["kl"], elapsed))
-        if rank == 0 and (step % cfg.save_every == 0 or last):
+        if rank == 0 and saving:
+            if val is not None:
+                history[-1]["val_l1"] = held_out_l1(model, val, device)  # this step's row (logged above)
+                model.train()
             save_checkpoint(ckpt_path, model, {**meta, "history": history}, optim, step)
+            if cfg.keep_every is not None and step % cfg.keep_every == 0:
+                shutil.copyfile(ckpt_path, out / f"step_{step:06d}.pt")
             _write_history(history, out)
         if last:
             break
@@ -255,6 +298,26 @@ def _loss(
     s, a, pad = b["state"].to(device), b["actions"].to(device), b["is_pad"].to(device)
     pred, mu, logvar = net(s, images.to(device), a, pad)
     return model.loss_terms(pred, mu, logvar, a, pad)
+
+
+def held_out_l1(
+    model: ACT, val: ChunkDataset, device: torch.device, frames: int = 256, batch: int = 32
+) -> float:
+    """The policy's L1 (normalised units, padding left out) on up to ``frames`` frames spread
+    evenly over the held-out episodes, predicted as a rollout predicts: no latent, no
+    augmentation. The same frames every time, so that values along a run compare."""
+    model.eval()
+    idx = np.linspace(0, len(val) - 1, min(frames, len(val))).round().astype(int)
+    total, count = 0.0, 0.0
+    with torch.no_grad():
+        for i in range(0, len(idx), batch):
+            b = val.batch(idx[i : i + batch])
+            pred, _, _ = model(b["state"].to(device), b["images"].to(device))
+            target = (b["actions"].to(device) - model.action_mean) / model.action_std
+            valid = (~b["is_pad"].to(device)).unsqueeze(-1).to(pred.dtype)
+            total += float(((pred - target).abs() * valid).sum())
+            count += float(valid.sum()) * pred.shape[-1]
+    return round(total / max(count, 1.0), 6)
 
 
 def list_checkpoints(root: Path) -> list[Path]:
@@ -306,11 +369,7 @@ class TrainingJob:
         return self.proc.poll() is None
 
     def history(self) -> list[dict[str, float]]:
-        p = self.out / "losses.csv"
-        if not p.exists():
-            return []
-        with open(p, newline="") as f:
-            return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
+        return read_history(self.out / "losses.csv")
 
     def status(self) -> dict[str, Any]:
         code = self.proc.poll()

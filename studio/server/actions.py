@@ -263,10 +263,15 @@ class Studio:
             if r is not None:
                 r.stop()
 
-    def checkpoints(self) -> list[str]:
+    def checkpoints(self, robot: int = 0) -> list[str]:
+        """What ``robot`` can run: the policy its robot ships for this scene's task first
+        (``robots/NAME/policies/TASK.pt``), then the checkpoints under the policies folder."""
+        from studio.policy.checkpoint import shipped_policies
         from studio.policy.train import list_checkpoints
 
-        return [str(p) for p in list_checkpoints(self.serve_config.policies)]
+        session = self.robot(robot)
+        shipped = shipped_policies(session.spec.root).get(session.config.scene_name)
+        return [str(p) for p in ([shipped] if shipped else []) + list_checkpoints(self.serve_config.policies)]
 
     def policy(
         self,
@@ -289,7 +294,7 @@ class Studio:
             if checkpoint is None and rollout is None:
                 raise StudioError("choose a checkpoint to start")
             if checkpoint is not None:
-                checkpoint = self._named("checkpoint", checkpoint, {c: c for c in self.checkpoints()})
+                checkpoint = self._named("checkpoint", checkpoint, {c: c for c in self.checkpoints(robot)})
             if checkpoint is not None and (
                 rollout is None
                 or rollout.checkpoint != checkpoint
@@ -323,7 +328,7 @@ class Studio:
         """The checkpoints, ``robot``'s rollout and the training."""
         rollout = self.rollouts.get(self.robot_index(robot))
         return {
-            "checkpoints": self.checkpoints(),
+            "checkpoints": self.checkpoints(robot),
             "rollout": rollout.status() if rollout is not None else None,
             "training": self.training.status() if self.training is not None else None,
         }

@@ -110,7 +110,7 @@ class _ClientPanel:
             if ui.studio.session.replayer is not None:
                 self.rep_frame.max = max(1, len(ui.studio.session.replayer) - 1)
         with gui.add_folder("Policy", expand_by_default=False):
-            ckpts = ui.studio.checkpoints()
+            ckpts = ui.studio.checkpoints(self.k)
             self.pol_ckpt = gui.add_dropdown(
                 "Checkpoint", ckpts or ["(none)"], initial_value=(ckpts or ["(none)"])[0]
             )
@@ -221,6 +221,7 @@ class _ClientPanel:
             g = loop.grip(side)
             slider.value = 0.0 if g is None else g
         self.rec_dataset.value = self.session.recorder.status.dataset  # type: ignore[misc]
+        self.show_checkpoints()  # the policies its robot ships for this task
 
     def show_pairing(self, url: str) -> None:
         if self.pair is not None:
@@ -308,7 +309,7 @@ class _ClientPanel:
         self.show_policy(studio.policy_status(self.k))
 
     def show_checkpoints(self) -> None:
-        ckpts = self.ui.studio.checkpoints() or ["(none)"]
+        ckpts = self.ui.studio.checkpoints(self.k) or ["(none)"]
         current = self.pol_ckpt.value
         self.pol_ckpt.options = ckpts
         if current not in ckpts:
