@@ -118,7 +118,7 @@ def eval(
             quicker check of a policy, whose every step renders both eyes).
         temporal_m: a policy's temporal aggregation decay m in w_i = exp(-m i), i = 0 the
             oldest prediction (default: the checkpoint's; 0 averages evenly, larger weighs
-            the older predictions more).
+            the older predictions more, negative the newest).
     """
     from studio.evaluate import evaluate, format_table
 
@@ -142,8 +142,8 @@ def eval(
         return
     if objects is not None and objects < 1:
         raise StudioError(f"objects {objects}: at least one per episode")
-    if temporal_m is not None and (operator == "scripted" or temporal_m < 0):
-        raise StudioError("--temporal-m is a policy's (a checkpoint operator), and at least 0")
+    if temporal_m is not None and (operator == "scripted" or not abs(temporal_m) <= 1.0):
+        raise StudioError("--temporal-m is a policy's (a checkpoint operator), within -1 and 1")
     result = evaluate(
         task,
         robot,

@@ -183,6 +183,15 @@ def test_temporal_aggregation_matches_a_hand_computed_example() -> None:
     assert even(1) == pytest.approx([6.0])
     with pytest.raises(ValueError, match="finite"):
         agg.add(4, np.full((3, 1), np.nan))
+    newest = TemporalAggregator(2, m=-1.0)  # a negative m weighs the newest prediction more
+    newest.add(0, np.array([[0.0], [4.0]]))
+    newest.add(1, np.array([[8.0], [9.0]]))
+    assert newest(1) == pytest.approx([(4.0 + np.e * 8.0) / (1.0 + np.e)])
+    for bad in (1.5, -2.0, float("nan")):
+        with pytest.raises(ValueError, match="within -1 and 1"):
+            TemporalAggregator(2, m=bad)
+        with pytest.raises(PolicyError, match="within -1 and 1"):
+            PolicyConfig.tiny(temporal_m=bad)
 
 
 def test_augmentation_is_the_same_draw_for_both_eyes_and_identity_when_off() -> None:

@@ -3,8 +3,9 @@
 At every policy step t the policy predicts a chunk for steps t .. t+k-1. The action executed at
 step t is the weighted mean of every prediction made for t so far, the oldest first, with
 weights w_i = exp(-m i) (i = 0 for the oldest): a larger m weighs the older predictions more
-(as in ACT, where a smaller m incorporates new observations faster), m = 0 averages evenly. As
-in ACT, the weights are normalised to sum to one.
+(as in ACT, where a smaller m incorporates new observations faster), m = 0 averages evenly, and
+a negative m (beyond ACT) weighs the newest more, for a policy that must follow what it sees
+now. As in ACT, the weights are normalised to sum to one.
 """
 
 from __future__ import annotations
@@ -12,6 +13,9 @@ from __future__ import annotations
 from collections import deque
 
 import numpy as np
+
+#: the decays m may take: at |m| = 1 a 30-step chunk's weights already span 13 orders of magnitude
+M_LIMIT = 1.0
 
 
 class TemporalAggregator:
@@ -22,8 +26,8 @@ class TemporalAggregator:
     """
 
     def __init__(self, chunk: int, m: float = 0.01) -> None:
-        if chunk < 1 or m < 0:
-            raise ValueError("chunk must be >= 1 and m >= 0")
+        if chunk < 1 or not abs(m) <= M_LIMIT:
+            raise ValueError(f"chunk must be >= 1 and m within -{M_LIMIT:g} and {M_LIMIT:g}, not {m}")
         self.chunk, self.m = chunk, m
         self._chunks: deque[tuple[int, np.ndarray]] = deque()
 

@@ -86,8 +86,10 @@ class PolicyConfig:
         for name in ("hidden", "ff", "heads", "enc_layers", "dec_layers", "latent", "chunk", "batch"):
             if getattr(self, name) < 1:
                 raise PolicyError(f"{name} must be at least 1")
-        if self.temporal_m < 0:
-            raise PolicyError("temporal_m must be >= 0")
+        if not abs(self.temporal_m) <= 1.0:
+            raise PolicyError(
+                "temporal_m must be within -1 and 1 (negative: the newest predictions weigh more)"
+            )
 
     @staticmethod
     def paper(**changes: Any) -> PolicyConfig:

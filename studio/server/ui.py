@@ -114,7 +114,7 @@ class _ClientPanel:
             self.pol_ckpt = gui.add_dropdown(
                 "Checkpoint", ckpts or ["(none)"], initial_value=(ckpts or ["(none)"])[0]
             )
-            self.pol_m = gui.add_number("Aggregation m", 0.01, min=0.0, max=1.0, step=0.005)
+            self.pol_m = gui.add_number("Aggregation m", 0.01, min=-1.0, max=1.0, step=0.005)
             self.pol_buttons = gui.add_button_group("Rollout", ["Start policy", "Stop policy", "Reset scene"])
             self.pol_refresh = gui.add_button("Refresh checkpoints")
             self.pol_status = gui.add_markdown(
