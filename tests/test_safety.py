@@ -49,7 +49,8 @@ class Watch:
 
     def __call__(self, inp: OperatorInput | None) -> None:
         loop = self.loop
-        held = loop.ik.forward(np.concatenate([loop.safety.last[i] for i in loop._arm_idx]))
+        arms = [loop.spec.indices(f"{side}_arm") for side in ("left", "right")]
+        held = loop.ik.forward(np.concatenate([loop.safety.last[i] for i in arms]))
         loop.tick(inp, now=inp.stamp if inp is not None else 0.0)
         T = loop.targets
         for k, g in enumerate(loop.guards):

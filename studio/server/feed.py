@@ -133,6 +133,8 @@ class Feed:
 
     @property
     def clients(self) -> dict[int, FeedClient]:
+        """The feed's readers, by viser client id: the studio holds them (``Studio.feeds``), so
+        that its stats and handovers see them; the feed only adds and drops them."""
         return self.studio.feeds
 
     async def start(self) -> None:
