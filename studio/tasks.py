@@ -142,6 +142,10 @@ class TaskSpec:
     # a cloth task: its one object is this cloth, judged by the stages' checks
     cloth: ClothSpec | None = None
     checks: dict[str, ClothCheck] = field(default_factory=dict)  # stage -> what it asks
+    # judged over (placed, lost, timed out), an object stays this long (s) before the next comes
+    # (when the task brings them on: a policy's episode, the live studio), as long as its
+    # scripted demonstrations wait for the hand to get back to rest
+    next_after: float = 0.0
     sequential: bool = False  # a stage counts only once the stage before it has
     hands: tuple[str, ...] = ("dexterous", "gripper")  # the hand kinds its scripted operator works with
 
@@ -225,6 +229,7 @@ def load_task(name: str, scenes_dir: Path = SCENES_DIR) -> TaskSpec:
             cloth=cloth,
             checks={s: _check(d["success"].get(s, {})) for s in d["stages"] if cloth is not None},
             sequential=bool(d.get("sequential", False)),
+            next_after=float(d["episode"].get("next_after", 0.0)),
             hands=tuple(str(h) for h in d.get("hands", ("dexterous", "gripper"))),
         )
     except (KeyError, TypeError, ValueError, ClothError, tomllib.TOMLDecodeError) as e:
@@ -338,6 +343,7 @@ class TaskRun:
         spec = replace(spec, spawn=((x0 + dx, x1 + dx), (y0, y1), z + self.lift))
         spec = replace(spec, checks={s: _moved(c, self.shift) for s, c in spec.checks.items()})
         self.spec, self.backend = spec, backend
+        self._over_since: float | None = None  # when the object in play was first judged over
         self.n_objects = spec.objects(backend.spec) if objects is None else objects
         m = backend.model
         self.cloth: Cloth | None = None
@@ -549,8 +555,12 @@ class TaskRun:
             elapsed = float(d.time) - self._spawn_time
             gone = p[2] < 0.5  # fell off the table
             wrong = any(self.inside(name, r) for r in self.spec.regions if r != target)
-            over = res.stages[final] or gone or elapsed > self.spec.seconds_per_object
-            if advance and (over or (wrong and v < 0.05)):
+            over = res.stages[final] or gone or elapsed > self.spec.seconds_per_object or (wrong and v < 0.05)
+            if not over:
+                self._over_since = None
+            elif self._over_since is None:
+                self._over_since = float(d.time)
+            if advance and over and float(d.time) - self._over_since >= self.spec.next_after:
                 self._next()
 
     def rates(self) -> dict[str, float]:
@@ -762,6 +772,7 @@ class TaskRun:
         self._place(name, (x, y, z))
         self._spawn_time = float(self.backend.data.time)
         self._held_since = None
+        self._over_since = None
         stages = {s: False for s in self.spec.stages}
         self.results.append(ObjectResult(name, kind.name, (x, y), stages, kind.target_of(name)))
 

@@ -153,7 +153,15 @@ def test_place_is_detected_only_in_the_right_bin(run: TaskRun, right_bin: bool):
     _settle(run)
     run.step()
     assert run.results[0].stages["place"] is right_bin
-    assert run.current == 1, "the next can comes when this one rests in a bin"
+    # the next can comes once this one has rested in a bin as long as the scripted demonstrations
+    # take to get the hand back (the task's next_after), not at once
+    assert run.spec.next_after > 0 and run.current == 0
+    _settle(run, run.spec.next_after - 0.1)
+    run.step()
+    assert run.current == 0
+    _settle(run, 0.15)
+    run.step()
+    assert run.current == 1
     assert run.current_object() is not None
 
 
@@ -161,7 +169,7 @@ def test_an_episode_ends_after_every_can(run: TaskRun):
     run.reset(3)
     spots = [(-0.045, -0.045), (0.045, -0.045), (-0.045, 0.045), (0.045, 0.045), (0.0, 0.0)]
     placed = {"bin_left": 0, "bin_right": 0}
-    for _ in range(run.n_objects):
+    for i in range(run.n_objects):
         name, kind = run.current_object()  # type: ignore[misc]
         target = next(k.target for k in run.spec.kinds if k.name == kind)
         c = run.backend.data.xpos[run._region_body[target]]
@@ -170,6 +178,12 @@ def test_an_episode_ends_after_every_can(run: TaskRun):
         run._place(name, (float(c[0]) + dx, float(c[1]) + dy, float(c[2]) + 0.07))
         _settle(run, 0.4)
         run.step()
+        for _ in range(round(run.spec.next_after / 0.1) + 10):  # judged, then next_after on
+            if run.current != i:
+                break
+            _settle(run, 0.1)
+            run.step()
+        assert run.current == i + 1
     assert run.done and run.rates() == {"pick": 0.0, "place": 1.0}
 
 

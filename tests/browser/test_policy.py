@@ -8,6 +8,7 @@ import time
 import urllib.error
 import urllib.request
 from collections.abc import Iterator
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -53,14 +54,52 @@ def _post(server: Server, path: str, body: dict) -> dict:
         return json.loads(r.read())
 
 
+SHIPPED = Path(__file__).resolve().parents[2] / "robots" / "h1_inspire" / "policies" / "can_sorting.pt"
+
+
+def test_a_fresh_studio_lists_the_shipped_policy_and_one_click_runs_it(server, browser):
+    """A fresh ``studio serve`` (the default robot and scene, no policies folder): the Policy
+    panel lists the policy the H1 ships for can sorting, and Start makes the arm move."""
+    st = server.get("api/policy")
+    assert st["checkpoints"] and Path(st["checkpoints"][0]) == SHIPPED, st["checkpoints"]
+    ctx, page = open_page(browser, server.url)
+    try:
+        take_control(page)
+        before = server.get("api/state")["joints"]
+        page.get_by_text("Policy", exact=True).first.click()  # open the folder
+        page.get_by_role("button", name="Start policy").dispatch_event("click")
+        server.wait(
+            lambda: (
+                (r := server.get("api/policy")["rollout"]) and r["state"] == "running" and r["steps"] > 10
+            ),
+            timeout=60,
+            what="the shipped policy to step",
+        )
+
+        def moved() -> float:
+            now = server.get("api/state")["joints"]
+            return max(abs(now[n] - before[n]) for n in before if "shoulder" in n or "elbow" in n)
+
+        server.wait(lambda: moved() > 0.05, timeout=60, what="the policy to move the arms")
+        page.get_by_text("policy drives").first.wait_for(timeout=10000)
+        page.get_by_role("button", name="Stop policy").dispatch_event("click")
+        server.wait(lambda: server.get("api/policy")["rollout"]["state"] == "stopped", what="stopped")
+    finally:
+        ctx.close()
+
+
 def test_policy_panel_starts_a_rollout_that_turns_the_head(policy_server, browser):
     st = policy_server.get("api/policy")
-    assert len(st["checkpoints"]) == 1 and st["checkpoints"][0].endswith("demo/last.pt")
+    # the policy the robot ships first, then the policies folder's
+    assert [Path(c) for c in st["checkpoints"][:1]] == [SHIPPED]
+    assert len(st["checkpoints"]) == 2 and st["checkpoints"][1].endswith("demo/last.pt")
     ctx, page = open_page(browser, policy_server.url)
     try:
         take_control(page)
         yaw0 = next(iter(policy_server.get("api/state")["neck"].values()))
         page.get_by_text("Policy", exact=True).first.click()  # open the folder
+        page.get_by_label("Checkpoint").dispatch_event("click")
+        page.get_by_role("option", name=st["checkpoints"][1]).dispatch_event("click")
         page.get_by_role("button", name="Start policy").click()
         policy_server.wait(
             lambda: (
