@@ -558,9 +558,10 @@ class TaskRun:
             over = res.stages[final] or gone or elapsed > self.spec.seconds_per_object or (wrong and v < 0.05)
             if not over:
                 self._over_since = None
-            elif self._over_since is None:
+                return
+            if self._over_since is None:
                 self._over_since = float(d.time)
-            if advance and over and float(d.time) - self._over_since >= self.spec.next_after:
+            if advance and float(d.time) - self._over_since >= self.spec.next_after:
                 self._next()
 
     def rates(self) -> dict[str, float]:
