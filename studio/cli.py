@@ -159,6 +159,56 @@ def eval(
     print(f"wrote {out / 'results.json'} and {out / 'results.csv'}")
 
 
+def correct(
+    operator: str,
+    dataset: Path,
+    task: str = "can_sorting",
+    robot: str = DEFAULT_ROBOT,
+    episodes: int = 10,
+    seed: int = 2000,
+    pick_s: float = 9.0,
+    place_s: float = 15.0,
+    objects: int | None = None,
+    device: str = "cpu",
+) -> None:
+    """Run a policy on seeded episodes; where it stalls, the task's scripted operator takes over
+    (the headset's takeover path), finishes the object and hands back, and each takeover is
+    recorded into DATASET as an episode marked correction. Train on demonstrations plus
+    corrections with `studio train --dataset DEMOS DATASET`. Rerun to go on (seeds already run
+    are skipped).
+
+    Args:
+        operator: the policy checkpoint (a file, a training folder, or "default": the robot's).
+        dataset: where the corrections go (at the policy's image size and rate).
+        task: a task of one robot.
+        robot: the robot.
+        episodes: policy episodes to run.
+        seed: episode i is reset with seed + i (keep them apart from the demonstrations' and
+            the evaluation's).
+        pick_s: take over an object not lifted this long (s) after it appeared.
+        place_s: take over an object not placed this long after it appeared.
+        objects: objects per episode (default: the task's).
+        device: where the policy runs.
+    """
+    from studio.corrections import Stall
+    from studio.corrections import correct as run_correct
+
+    def format_rates(rates: dict[str, float]) -> str:
+        return ", ".join(f"{k} {100 * v:.0f} %" for k, v in rates.items())
+
+    if operator == "default":
+        from studio.policy.checkpoint import default_policy
+        from studio.robot import load_robot
+
+        spec = load_robot(robot)
+        operator = str(default_policy(spec.root, spec.name, task))
+    s = run_correct(task, robot, operator, episodes, seed, dataset, Stall(pick_s, place_s), device, objects)
+    print(
+        f"{s['episodes']} episodes, {s['corrections']} corrections into {dataset}; "
+        f"with help {format_rates(s['rates_with_help'])}; the policy alone {format_rates(s['rates_alone'])}"
+    )
+
+
 def train(
     dataset: tuple[Path, ...],
     out: Path = Path("policy"),
@@ -502,6 +552,7 @@ def main(argv: list[str] | None = None) -> int:
         "robots": robots,
         "replay": replay,
         "render-dataset": render_dataset,
+        "correct": correct,
         "eval": eval,
         "collect": collect,
         "train": train,

@@ -189,6 +189,41 @@ def _check_existing(root: Path, config: CollectConfig, robot: str, objects: int,
     return ds.num_episodes
 
 
+def task_recorder(
+    root: Path,
+    backend: MujocoBackend,
+    task: Any,
+    config: CollectConfig,
+    how: dict[str, Any],
+    end_gesture: bool = True,
+) -> Recorder:
+    """The recorder of a collection into ``root``: the robot's features at ``config``'s image
+    size and rate, the frames rendered from ``backend``'s model when saved, and ``how`` the
+    episodes were made stored in meta/info.json (``studio.collect``)."""
+    spec = backend.spec
+    hw = (config.height, config.width)
+    return Recorder(
+        root,
+        studio_features(spec.action_names, hw, backend.state_size),
+        config.fps,
+        hw,
+        frame_every=config.frame_every,
+        robot_type=spec.name,
+        extra_info={
+            "studio": {
+                "robot": spec.name,
+                "scene": task.scene.parent.name,
+                "control_rate": config.rate,
+                "camera": {"fovx_deg": spec.camera.fovx_deg, "fovy_deg": spec.camera.fovy_deg},
+                "collect": how,
+            }
+        },
+        task=task.description or task.name,
+        end_gesture=end_gesture,
+        model=backend.model,
+    )
+
+
 def collect(config: CollectConfig, progress: TextIO | None = sys.stderr) -> list[CollectedEpisode]:
     """Record episodes until the dataset holds ``config.episodes``; returns those recorded now.
 
@@ -217,31 +252,12 @@ def collect(config: CollectConfig, progress: TextIO | None = sys.stderr) -> list
             )
         return []
     backend = _StoredPrecision(spec, task.scene)
-    hw = (config.height, config.width)
-    recorder = Recorder(
+    recorder = task_recorder(
         root,
-        studio_features(spec.action_names, hw, backend.state_size),
-        config.fps,
-        hw,
-        frame_every=config.frame_every,
-        robot_type=spec.name,
-        extra_info={
-            "studio": {
-                "robot": spec.name,
-                "scene": scene,
-                "control_rate": config.rate,
-                "camera": {"fovx_deg": spec.camera.fovx_deg, "fovy_deg": spec.camera.fovy_deg},
-                "collect": {
-                    "task": task.name,
-                    "objects": objects,
-                    "seed": config.seed,
-                    "operator": "scripted",
-                },
-            }
-        },
-        task=task.description or task.name,
-        end_gesture=True,
-        model=backend.model,
+        backend,
+        task,
+        config,
+        {"task": task.name, "objects": objects, "seed": config.seed, "operator": "scripted"},
     )
     if progress is not None and first:
         print(

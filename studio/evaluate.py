@@ -127,12 +127,14 @@ def run_policy_episode(
     runner: Any,
     max_seconds: float | None = None,
     objects: int | None = None,
+    corrector: Callable[[TaskRun, TeleopLoop], Any] | None = None,
 ) -> EpisodeOutcome:
     """One episode driven by a trained policy (a :class:`studio.policy.runner.PolicyRunner`):
     at every dataset frame the head camera's stereo pair is rendered at the recorded size from
     the simulator, the policy steps, and the loop holds its aggregated action for the frame's
     control ticks (through the safety filter). The task brings on the next object when one is
-    placed, lost or timed out."""
+    placed, lost or timed out. ``corrector(run, loop)``: makes a
+    :class:`studio.corrections.Corrector` that takes over where the policy stalls."""
     from studio.camera import StereoRenderer
 
     runner.check_robot(load_robot(robot))
@@ -145,17 +147,30 @@ def run_policy_episode(
     every = max(1, round(loop.config.rate / runner.fps))
     h, w = runner.recorded_hw
     renderer = StereoRenderer(backend.model, w, h)
+    fix = corrector(run, loop) if corrector is not None else None
     t, k = 0.0, 0
     try:
         while not run.done and t < limit:
-            if k % every == 0:
-                js = backend.read()
-                loop.set_action(runner.step(js.q, renderer.render(backend.data.qpos)))
-            loop.tick(None, now=t)
+            inp = fix(t) if fix is not None else None
+            if inp is not None:  # the operator took over: the policy lets go
+                assert fix is not None
+                loop.set_action(None)
+                loop.tick(inp, now=t)
+                fix.on_sample(loop.samples.get())
+                k = 0
+            else:
+                if fix is not None and fix.handed_back:
+                    runner.reset()  # its old chunks describe a robot that is no longer there
+                if k % every == 0:
+                    js = backend.read()
+                    loop.set_action(runner.step(js.q, renderer.render(backend.data.qpos)))
+                loop.tick(None, now=t)
+                k += 1
             run.step(advance=True)
             t += loop.dt
-            k += 1
     finally:
+        if fix is not None:
+            fix.close()
         renderer.close()
     return EpisodeOutcome(seed, list(run.results), t)
 

@@ -564,6 +564,11 @@ class TaskRun:
             if advance and float(d.time) - self._over_since >= self.spec.next_after:
                 self._next()
 
+    @property
+    def spawn_time(self) -> float:
+        """The simulated time (s) at which the object in play appeared."""
+        return self._spawn_time
+
     def rates(self) -> dict[str, float]:
         """Success rate per stage over the objects judged so far."""
         n = max(1, len(self.results))
