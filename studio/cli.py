@@ -221,6 +221,7 @@ def train(
     batch: int | None = None,
     lr: float | None = None,
     chunk: int | None = None,
+    image_hw: tuple[int, int] | None = None,
     augment: bool = True,
     save_every: int = 500,
     seed: int = 0,
@@ -250,6 +251,8 @@ def train(
         batch: batch size (paper 45, tiny 16).
         lr: learning rate.
         chunk: actions per prediction (paper 60).
+        image_hw: the size (height width, px) images are resized to for the policy (tiny 64 80,
+            paper 224 308).
         augment: the paper's image augmentations.
         save_every: steps between checkpoints.
         seed: initialisation and batches.
@@ -281,6 +284,7 @@ def train(
         ("batch", batch),
         ("lr", lr),
         ("chunk", chunk),
+        ("image_hw", image_hw),
     ):
         if v is not None:
             changes[k] = v
