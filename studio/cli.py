@@ -122,12 +122,7 @@ def eval(
     """
     from studio.evaluate import evaluate, format_table
 
-    if operator == "default":
-        from studio.policy.checkpoint import default_policy
-        from studio.robot import load_robot
-
-        spec = load_robot(robot)
-        operator = str(default_policy(spec.root, spec.name, task))
+    operator = _shipped(operator, robot, task)
     if operator != "scripted" and not Path(operator).exists():
         raise StudioError(f"operator {operator!r} is neither 'scripted' nor a policy checkpoint")
     if heatmap:
@@ -142,7 +137,7 @@ def eval(
         return
     if objects is not None and objects < 1:
         raise StudioError(f"objects {objects}: at least one per episode")
-    if temporal_m is not None and (operator == "scripted" or not abs(temporal_m) <= 1.0):
+    if temporal_m is not None and (operator == "scripted" or not abs(temporal_m) <= _m_limit()):
         raise StudioError("--temporal-m is a policy's (a checkpoint operator), within -1 and 1")
     result = evaluate(
         task,
@@ -157,6 +152,23 @@ def eval(
     )
     print(format_table(result))
     print(f"wrote {out / 'results.json'} and {out / 'results.csv'}")
+
+
+def _m_limit() -> float:
+    from studio.policy.aggregate import M_LIMIT  # torch's side of the studio: only when asked
+
+    return M_LIMIT
+
+
+def _shipped(operator: str, robot: str, task: str) -> str:
+    """``operator`` itself, or for "default" the policy ``robot`` ships for ``task``."""
+    if operator != "default":
+        return operator
+    from studio.policy.checkpoint import default_policy
+    from studio.robot import load_robot
+
+    spec = load_robot(robot)
+    return str(default_policy(spec.root, spec.name, task))
 
 
 def correct(
@@ -196,13 +208,8 @@ def correct(
     def format_rates(rates: dict[str, float]) -> str:
         return ", ".join(f"{k} {100 * v:.0f} %" for k, v in rates.items())
 
-    if operator == "default":
-        from studio.policy.checkpoint import default_policy
-        from studio.robot import load_robot
-
-        spec = load_robot(robot)
-        operator = str(default_policy(spec.root, spec.name, task))
-    s = run_correct(task, robot, operator, episodes, seed, dataset, Stall(pick_s, place_s), device, objects)
+    checkpoint = _shipped(operator, robot, task)
+    s = run_correct(task, robot, checkpoint, episodes, seed, dataset, Stall(pick_s, place_s), device, objects)
     print(
         f"{s['episodes']} episodes, {s['corrections']} corrections into {dataset}; "
         f"with help {format_rates(s['rates_with_help'])}; the policy alone {format_rates(s['rates_alone'])}"
@@ -292,7 +299,7 @@ def train(
     summary = run_train(
         policy,
         TrainConfig(
-            dataset if len(dataset) > 1 else dataset[0],
+            dataset,
             out,
             steps,
             save_every,

@@ -84,10 +84,6 @@ class Corrector:
         self._object = -1
         self._seq = 0
 
-    @property
-    def correcting(self) -> bool:
-        return self._op is not None
-
     def __call__(self, t: float) -> OperatorInput | None:
         run = self.run
         self.handed_back = False
@@ -115,7 +111,7 @@ class Corrector:
 
         run, loop = self.run, self.loop
         op = scripted_operator(run, loop)
-        op.take_over(loop.ik.forward(), t)
+        op.take_over(loop.ik.forward())
         op.seq = self._seq  # its samples come after the last correction's
         self._op, self._object = op, run.current
         name = run.results[-1].object
@@ -169,6 +165,7 @@ def correct(
     import torch
 
     from studio.collect import CollectConfig, task_recorder
+    from studio.dataset import LeRobotDataset
     from studio.evaluate import run_policy_episode, task_robots
     from studio.policy.runner import PolicyRunner
     from studio.robot import load_robot
@@ -189,14 +186,11 @@ def correct(
     h, w = runner.recorded_hw
     root = dataset.expanduser()
     done = {int(e["seed"]) for e in _log(root)}
+    if (root / "meta" / "info.json").exists():  # corrections of another robot do not go in
+        LeRobotDataset(root).check_layout(spec.name, spec.action_names)
     how = {"task": spec_t.name, "operator": "corrections", "policy": str(checkpoint), "seed": seed}
     config = CollectConfig(task, spec.name, episodes, seed, root, width=w, height=h, fps=fps)
     recorder = task_recorder(root, MujocoBackend(spec, spec_t.scene), spec_t, config, how, end_gesture=False)
-    if recorder.root.exists() and (root / "meta" / "info.json").exists():
-        recorder_info = json.loads((root / "meta" / "info.json").read_text()).get("studio", {})
-        if recorder_info.get("robot") not in (None, spec.name):
-            recorder.close()
-            raise StudioError(f"{root} holds robot {recorder_info.get('robot')!r}, not {spec.name!r}")
     name = Path(checkpoint).name if Path(checkpoint).name != "last.pt" else Path(checkpoint).parent.name
     try:
         for i in range(episodes):

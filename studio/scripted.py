@@ -335,11 +335,10 @@ class PlannedOperator:
             self._look = seg.look
         return self._input(t, self._targets, self._curls)
 
-    def take_over(self, T_ee: np.ndarray, t: float) -> None:
+    def take_over(self, T_ee: np.ndarray) -> None:
         """Take over a robot mid-object (a correction, :mod:`studio.corrections`): the hands
         start from ``T_ee`` (2, 4, 4), where the robot's end effectors are in its frame, open,
-        and the object in play is planned afresh from its first part at time ``t``."""
-        del t  # the plan starts at the next call's time
+        and the object in play is planned afresh from its first part at the next call's time."""
         self._targets = np.array(T_ee, dtype=float).copy()
         self._curls = np.zeros(2)
         self._planned_for, self._part, self._plan = -1, 0, []

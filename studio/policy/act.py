@@ -215,12 +215,20 @@ class ACT(nn.Module):
         """The loss from a training forward's outputs (used under DistributedDataParallel too)."""
         if mu is None or logvar is None:
             raise PolicyError("the loss needs a training forward (with actions)")
-        target = (actions - self.action_mean) / self.action_std
-        valid = (~is_pad).unsqueeze(-1).to(pred.dtype)
-        l1 = ((pred - target).abs() * valid).sum() / (valid.sum() * self.n).clamp(min=1.0)
+        err, count = self.l1_sum(pred, actions, is_pad)
+        l1 = err / count.clamp(min=1.0)
         kl = (-0.5 * (1 + logvar - mu.pow(2) - logvar.exp())).sum(-1).mean()
         total = l1 + self.config.kl_weight * kl
         return total, {"loss": float(total.detach()), "l1": float(l1.detach()), "kl": float(kl.detach())}
+
+    def l1_sum(
+        self, pred: torch.Tensor, actions: torch.Tensor, is_pad: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """The summed absolute error of normalised predictions against raw ``actions`` over the
+        real (unpadded) ones, and how many values it sums: the L1 is their ratio."""
+        target = (actions - self.action_mean) / self.action_std
+        valid = (~is_pad).unsqueeze(-1).to(pred.dtype)
+        return ((pred - target).abs() * valid).sum(), valid.sum() * self.n
 
     @torch.no_grad()
     def predict(self, state: torch.Tensor, images: torch.Tensor) -> torch.Tensor:

@@ -12,6 +12,7 @@ from dataclasses import asdict, dataclass, fields, replace
 from typing import Any, Literal
 
 from studio.errors import StudioError
+from studio.policy.aggregate import M_LIMIT
 
 Backbone = Literal["dinov2_vits14", "resnet18", "tiny_cnn"]
 Cameras = Literal["stereo", "left"]
@@ -86,9 +87,9 @@ class PolicyConfig:
         for name in ("hidden", "ff", "heads", "enc_layers", "dec_layers", "latent", "chunk", "batch"):
             if getattr(self, name) < 1:
                 raise PolicyError(f"{name} must be at least 1")
-        if not abs(self.temporal_m) <= 1.0:
+        if not abs(self.temporal_m) <= M_LIMIT:
             raise PolicyError(
-                "temporal_m must be within -1 and 1 (negative: the newest predictions weigh more)"
+                f"temporal_m must be within -{M_LIMIT:g} and {M_LIMIT:g} (negative: the newest predictions weigh more)"
             )
 
     @staticmethod

@@ -313,10 +313,9 @@ def held_out_l1(
         for i in range(0, len(idx), batch):
             b = val.batch(idx[i : i + batch])
             pred, _, _ = model(b["state"].to(device), b["images"].to(device))
-            target = (b["actions"].to(device) - model.action_mean) / model.action_std
-            valid = (~b["is_pad"].to(device)).unsqueeze(-1).to(pred.dtype)
-            total += float(((pred - target).abs() * valid).sum())
-            count += float(valid.sum()) * pred.shape[-1]
+            err, n = model.l1_sum(pred, b["actions"].to(device), b["is_pad"].to(device))
+            total += float(err)
+            count += float(n)
     return round(total / max(count, 1.0), 6)
 
 
