@@ -159,22 +159,33 @@ def encode_jpeg(images: np.ndarray, quality: int = 75) -> bytes:
 
 
 def die_with_parent() -> None:
-    """Linux: have the kernel end this process when its parent dies, however the parent dies
-    (a SIGKILL leaves no chance to stop the renderer politely).
+    """End this process (a multiprocessing child) when its parent process dies, however the
+    parent dies: a SIGKILL leaves it no chance to stop the renderer or a save politely.
 
-    A parent that died before this ran sends no signal: a child that finds itself orphaned
-    exits at once. (A save process the studio started just before it was killed went on, took
-    the episode queued for it and saved it beside the next studio's save of the same episode:
-    one's clean-up deleted the other's video, and the episode was counted without it.)"""
-    import ctypes
-    import signal
+    A daemon thread waits on the parent's sentinel (a pipe the kernel closes when the parent
+    exits) and exits the process. Not PR_SET_PDEATHSIG: the kernel sends that when the *thread*
+    that started the child ends, so a save started from the recorder's thread was killed half
+    way when the recorder closed, with the studio alive (and could leave the pool's result
+    queue locked for the next save process, which then hung the close).
 
-    with contextlib.suppress(OSError, AttributeError):
-        libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    A parent that died before this ran: the child exits at once. (A save process the studio
+    started just before it was killed went on, took the episode queued for it and saved it
+    beside the next studio's save of the same episode: one's clean-up deleted the other's
+    video, and the episode was counted without it.)"""
+    from multiprocessing.connection import wait
+
     parent = multiprocessing.parent_process()
-    if parent is not None and parent.pid is not None and os.getppid() != parent.pid:
-        os._exit(0)  # orphaned before the signal was asked for
+    if parent is None or parent.pid is None:
+        return
+    sentinel = parent.sentinel
+    if os.getppid() != parent.pid or wait([sentinel], timeout=0):
+        os._exit(0)  # orphaned already
+
+    def watch() -> None:
+        wait([sentinel])
+        os._exit(0)
+
+    threading.Thread(target=watch, name="die-with-parent", daemon=True).start()
 
 
 def _render_worker(

@@ -300,6 +300,51 @@ def test_a_save_process_whose_studio_died_before_it_started_does_not_go_on(tmp_p
     assert not flag.exists(), "an orphaned child went on after its parent died"
 
 
+_THREAD_SPAWNED = """
+import multiprocessing, os, sys, threading, time
+
+def child(flag):
+    from studio.camera import die_with_parent
+    die_with_parent()
+    open(flag + ".ready", "w").close()
+    time.sleep(1.0)  # past the end of the thread that started it
+    open(flag, "w").write("went on")
+    time.sleep(60)  # until the parent dies
+
+if __name__ == "__main__":
+    box = []
+    def start():
+        p = multiprocessing.get_context("spawn").Process(target=child, args=(sys.argv[1],))
+        p.start()
+        box.append(p)
+        while not os.path.exists(sys.argv[1] + ".ready"):  # the child has asked to die with us
+            time.sleep(0.02)
+    t = threading.Thread(target=start)
+    t.start()
+    t.join()  # the thread that started the child is gone; the parent lives on
+    print(box[0].pid, flush=True)
+    sys.stdin.readline()  # until the test ends it
+    os._exit(0)
+"""
+
+
+def test_a_child_outlives_the_thread_that_started_it_and_ends_with_its_parent(tmp_path: Path):
+    """A save process started from the recorder's thread goes on when that thread ends (the
+    recorder closing, the studio alive), and still ends when the studio process dies."""
+    script, flag = tmp_path / "parent.py", tmp_path / "flag"
+    script.write_text(_THREAD_SPAWNED)
+    parent = subprocess.Popen(
+        [sys.executable, str(script), str(flag)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True
+    )
+    assert parent.stdin is not None and parent.stdout is not None
+    pid = int(parent.stdout.readline())
+    assert wait_until(flag.exists, timeout=60), "the child died with the thread that started it"
+    assert _alive(pid)
+    parent.kill()
+    parent.wait(timeout=30)
+    assert wait_until(lambda: not _alive(pid), timeout=30), "the child outlived its parent"
+
+
 def _alive(pid: int) -> bool:
     try:
         os.kill(pid, 0)
