@@ -240,6 +240,8 @@ def train(
     lr_schedule: Literal["constant", "cosine"] = "constant",
     val_episodes: int = 0,
     keep_every: int | None = None,
+    keypoints: int | None = None,
+    state_noise: float | None = None,
 ) -> None:
     """Train an ACT policy on a recorded dataset; checkpoints, losses.csv and loss.png go to OUT.
 
@@ -274,6 +276,9 @@ def train(
         val_episodes: hold out the last this many episodes and write the policy's open-loop L1
             on them (val_l1) to losses.csv at every checkpoint.
         keep_every: keep a copy of the checkpoint every this many steps (OUT/step_NNNNNN.pt).
+        keypoints: K spatial-softmax keypoints per camera as the image tokens (0: ACT's grid of
+            feature cells).
+        state_noise: Gaussian noise (std, normalised units) on the state input while training.
     """
     from studio.policy.config import PolicyConfig
     from studio.policy.train import TrainConfig
@@ -292,6 +297,8 @@ def train(
         ("lr", lr),
         ("chunk", chunk),
         ("image_hw", image_hw),
+        ("keypoints", keypoints),
+        ("state_noise", state_noise),
     ):
         if v is not None:
             changes[k] = v

@@ -4,6 +4,7 @@ that reload exactly or fail clearly, and a policy driving the simulated robot.""
 
 from __future__ import annotations
 
+import math
 import re
 import warnings
 from pathlib import Path
@@ -15,7 +16,7 @@ torch = pytest.importorskip("torch")
 
 from studio.dataset import studio_features  # noqa: E402
 from studio.operator import ScriptedOperator  # noqa: E402
-from studio.policy.act import ACT  # noqa: E402
+from studio.policy.act import ACT, SpatialSoftmax  # noqa: E402
 from studio.policy.aggregate import TemporalAggregator  # noqa: E402
 from studio.policy.augment import Augment  # noqa: E402
 from studio.policy.backbones import ResNet18  # noqa: E402
@@ -379,6 +380,51 @@ def test_checkpoints_reload_to_identical_outputs(tmp_path: Path) -> None:
     b = _batch(config, 28, B=2)
     assert torch.equal(model.predict(b["state"], b["images"]), again.predict(b["state"], b["images"]))
     assert payload["meta"]["fps"] == 30
+
+
+def test_spatial_softmax_keypoints_find_a_spot_with_sub_cell_precision() -> None:
+    """A score map peaked on one cell of a 16 x 20 grid: at a high temperature the keypoint
+    is the cell's centre in [-1, 1] (x, y); a spot between two cells lands between them."""
+    kp = SpatialSoftmax(1, 1)
+    with torch.no_grad():
+        kp.score.weight.fill_(1.0)
+        kp.score.bias.zero_()
+        kp.log_temp.fill_(math.log(0.01))
+    feats = torch.zeros(2, 1, 16, 20)
+    feats[0, 0, 3, 15] = 1.0
+    feats[1, 0, 8, 4:6] = 1.0  # two cells lit: halfway
+    xy = kp(feats)
+    assert xy.shape == (2, 1, 2)
+    xs, ys = torch.linspace(-1, 1, 20), torch.linspace(-1, 1, 16)
+    assert torch.allclose(xy[0, 0], torch.stack([xs[15], ys[3]]), atol=1e-4)
+    assert torch.allclose(xy[1, 0], torch.stack([(xs[4] + xs[5]) / 2, ys[8]]), atol=1e-4)
+
+
+def test_a_keypoint_policy_with_state_noise_trains_reloads_and_predicts_without_noise(tmp_path: Path) -> None:
+    config = PolicyConfig.tiny(keypoints=8, state_noise=0.5)
+    assert PolicyConfig.from_dict(config.to_dict()) == config
+    torch.manual_seed(0)
+    model = ACT(config, 28)
+    b = _batch(config, 28)
+    total, _ = model.loss(b["state"], b["images"], b["actions"], b["is_pad"])
+    total.backward()
+    for p in (model.keypoints.score.weight, model.backbone.net.net[0].weight, model.keypoint_embed):
+        assert p.grad is not None and float(p.grad.abs().sum()) > 0  # the image path learns
+    model.train()
+    torch.manual_seed(1)
+    noisy = model(b["state"], b["images"])[0]
+    torch.manual_seed(2)
+    assert not torch.allclose(noisy, model(b["state"], b["images"])[0])  # noise in training
+    model.eval()
+    path = save_checkpoint(
+        tmp_path / "k.pt", model, {"action_names": [f"j{i}" for i in range(28)], "fps": 20}
+    )
+    again, _ = load_policy(path)
+    assert again.config.keypoints == 8
+    # at inference the state is used as given: the same input, the same actions
+    assert torch.equal(model.predict(b["state"], b["images"]), again.predict(b["state"], b["images"]))
+    with pytest.raises(PolicyError, match="keypoints and state_noise"):
+        PolicyConfig.tiny(keypoints=-1)
 
 
 def test_a_corrupt_checkpoint_gives_a_clear_error(tmp_path: Path) -> None:

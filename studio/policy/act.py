@@ -87,6 +87,26 @@ class _DecoderLayer(nn.Module):
         return self.norm3(x + self.drop(self.ff(x)))
 
 
+class SpatialSoftmax(nn.Module):
+    """K keypoints from a feature map: a 1x1 convolution gives K score maps, a softmax over
+    each map's cells (with a learned temperature) weighs the cells' centres in [-1, 1], and
+    ``forward`` returns the expected positions (B, K, 2) as (x, y)."""
+
+    def __init__(self, channels: int, k: int) -> None:
+        super().__init__()
+        self.score = nn.Conv2d(channels, k, 1)
+        self.log_temp = nn.Parameter(torch.zeros(()))
+
+    def forward(self, feats: torch.Tensor) -> torch.Tensor:
+        h, w = feats.shape[-2:]
+        logits = self.score(feats).flatten(2) / self.log_temp.exp()  # (B, K, h*w)
+        weights = logits.softmax(dim=-1)
+        ys = torch.linspace(-1.0, 1.0, h, device=feats.device, dtype=feats.dtype)
+        xs = torch.linspace(-1.0, 1.0, w, device=feats.device, dtype=feats.dtype)
+        grid = torch.stack(torch.meshgrid(xs, ys, indexing="xy"), dim=-1).reshape(h * w, 2)
+        return weights @ grid
+
+
 class ACT(nn.Module):
     """The ACT policy for a robot with ``n_joints`` joints in its action layout.
 
@@ -107,7 +127,14 @@ class ACT(nn.Module):
         self.config, self.n = config, n_joints
         c = config
         self.backbone = Backbone(c, load_weights)
-        self.input_proj = nn.Conv2d(self.backbone.channels, c.hidden, 1)
+        self.input_proj: nn.Module
+        if c.keypoints:  # one token per keypoint: its position, projected, plus its identity
+            self.keypoints = SpatialSoftmax(self.backbone.channels, c.keypoints)
+            self.input_proj = nn.Linear(2, c.hidden)
+            self.keypoint_embed = nn.Parameter(torch.zeros(c.keypoints, c.hidden))
+            nn.init.normal_(self.keypoint_embed, std=0.02)
+        else:
+            self.input_proj = nn.Conv2d(self.backbone.channels, c.hidden, 1)
         self.camera_embed = nn.Parameter(torch.zeros(c.n_cameras, c.hidden))
         # the CVAE encoder
         self.cls_embed = nn.Parameter(torch.zeros(1, 1, c.hidden))
@@ -153,6 +180,12 @@ class ACT(nn.Module):
         B, n_cam = images.shape[:2]
         if n_cam != self.config.n_cameras:
             raise PolicyError(f"policy takes {self.config.n_cameras} camera image(s), got {n_cam}")
+        if self.config.keypoints:
+            xy = self.keypoints(self.backbone(images.flatten(0, 1)))  # (B*K, P, 2)
+            tokens = self.input_proj(xy) + self.keypoint_embed[None]
+            P, D = tokens.shape[1:]
+            pos = self.camera_embed[:, None, :].expand(n_cam, P, D).reshape(1, n_cam * P, D)
+            return tokens.reshape(B, n_cam * P, D), pos.expand(B, -1, -1)
         feats = self.input_proj(self.backbone(images.flatten(0, 1)))  # (B*K, D, h, w)
         _, D, h, w = feats.shape
         feats = feats.reshape(B, n_cam, D, h * w).permute(0, 1, 3, 2)  # (B, K, h*w, D)
@@ -169,6 +202,8 @@ class ACT(nn.Module):
         c = self.config
         B = state.shape[0]
         s = (state - self.state_mean) / self.state_std
+        if self.training and c.state_noise > 0:
+            s = s + c.state_noise * torch.randn_like(s)
         if actions is not None:
             a = (actions - self.action_mean) / self.action_std
             x = torch.cat(

@@ -86,9 +86,10 @@ class ResNet18(nn.Module):
 
 
 class TinyCNN(nn.Module):
-    """Three stride-2 convolutions (width 64): (B, 64, H/8, W/8). For CPU training and tests."""
+    """Three convolutions (width 64), the first two of stride 2 and the last of ``last_stride``:
+    (B, 64, H/8, W/8) by default, (B, 64, H/4, W/4) with 1. For CPU training and tests."""
 
-    def __init__(self, width: int = 64) -> None:
+    def __init__(self, width: int = 64, last_stride: int = 2) -> None:
         super().__init__()
         self.net = nn.Sequential(
             nn.Conv2d(3, width // 2, 5, 2, 2),
@@ -97,7 +98,7 @@ class TinyCNN(nn.Module):
             nn.Conv2d(width // 2, width, 3, 2, 1),
             nn.GroupNorm(8, width),
             nn.ReLU(),
-            nn.Conv2d(width, width, 3, 2, 1),
+            nn.Conv2d(width, width, 3, last_stride, 1),
             nn.ReLU(),
         )
 
@@ -106,12 +107,12 @@ class TinyCNN(nn.Module):
         return out
 
 
-def _bare(name: str) -> tuple[nn.Module, int]:
-    if name == "dinov2_vits14":
+def _bare(config: PolicyConfig) -> tuple[nn.Module, int]:
+    if config.backbone == "dinov2_vits14":
         return DinoV2(), 384
-    if name == "resnet18":
+    if config.backbone == "resnet18":
         return ResNet18(), 512
-    return TinyCNN(), 64
+    return TinyCNN(last_stride=1 if config.keypoints else 2), 64
 
 
 class Backbone(nn.Module):
@@ -129,7 +130,7 @@ class Backbone(nn.Module):
         w = config.backbone_weights
         self.net: nn.Module
         if not load_weights:  # the weights come from a checkpoint next: build, do not load
-            self.net, self.channels = _bare(config.backbone)
+            self.net, self.channels = _bare(config)
         elif config.backbone == "dinov2_vits14":
             self.net, self.channels = dinov2_vits14(w), 384
         elif config.backbone == "resnet18":
@@ -143,7 +144,7 @@ class Backbone(nn.Module):
             else:
                 load_state(self.net, w, "ResNet18")
         else:
-            self.net, self.channels = TinyCNN(), 64
+            self.net, self.channels = _bare(config)
         self.register_buffer("mean", torch.tensor(IMAGENET_MEAN).view(1, 3, 1, 1), persistent=False)
         self.register_buffer("std", torch.tensor(IMAGENET_STD).view(1, 3, 1, 1), persistent=False)
         if self.frozen:

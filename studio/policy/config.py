@@ -44,6 +44,12 @@ class PolicyConfig:
     (the paper's), or ``cosine``: both learning rates fall along a half cosine to 0 at the
     training run's last step (its ``steps``; a run stopped earlier by time ends above 0). augment: the paper's image
     augmentations during training. temporal_m: temporal aggregation's m in w_i = exp(-m i).
+    keypoints: 0 gives ACT's image tokens (one per cell of the backbone's feature map); K > 0
+        replaces them by K spatial-softmax keypoints per camera (Levine et al. 2016): each
+        token is an expected image position (x, y), so a small object's place is read with
+        sub-cell precision. The tiny CNN then keeps a stride-4 map (16 x 20 at 64 x 80).
+    state_noise: training only, Gaussian noise of this std (in the state's normalised units)
+        on the state input, so the policy cannot read the whole motion from the joints alone.
     """
 
     backbone: Backbone = "dinov2_vits14"
@@ -67,6 +73,8 @@ class PolicyConfig:
     lr_schedule: LrSchedule = "constant"
     augment: bool = True
     temporal_m: float = 0.01
+    keypoints: int = 0
+    state_noise: float = 0.0
 
     def __post_init__(self) -> None:
         if self.backbone not in BACKBONES:
@@ -87,6 +95,8 @@ class PolicyConfig:
         for name in ("hidden", "ff", "heads", "enc_layers", "dec_layers", "latent", "chunk", "batch"):
             if getattr(self, name) < 1:
                 raise PolicyError(f"{name} must be at least 1")
+        if self.keypoints < 0 or not self.state_noise >= 0:
+            raise PolicyError("keypoints and state_noise must be at least 0")
         if not abs(self.temporal_m) <= M_LIMIT:
             raise PolicyError(
                 f"temporal_m must be within -{M_LIMIT:g} and {M_LIMIT:g} (negative: the newest predictions weigh more)"
