@@ -344,11 +344,13 @@ def collect(
     from a headset, and ends each episode with the ending gesture. Episode i uses seed + i and
     stores its seed and task outcome. Rerun the same command after an interruption: it goes on
     after the last complete episode. Images are small by default (every frame keeps its full
-    simulator state: `studio render-dataset` draws them again at any size).
+    simulator state: `studio render-dataset` draws them again at any size). A task whose scene
+    holds its own robots (handover) records them all at once, each into a dataset of its own,
+    `DATASET-<k>-<robot>`.
 
     Args:
         task: a task under scenes/ (a folder with task.toml).
-        robot: the robot.
+        robot: the robot (not used where the task's scene holds its own).
         episodes: how many episodes the dataset holds when done.
         seed: episode i is reset with seed + i.
         dataset: the dataset directory (created, or continued).
@@ -360,22 +362,23 @@ def collect(
             for several ticks and, contact being chaotic, may end differently).
         verify: then replay every episode in simulation and check it ends in the same outcome.
     """
-    from studio.collect import CollectConfig
+    from studio.collect import CollectConfig, dataset_roots
     from studio.collect import collect as run_collect
     from studio.collect import verify as verify_episodes
     from studio.dataset import LeRobotDataset
 
     cfg = CollectConfig(task, robot, episodes, seed, dataset, objects, width, height, fps)
     done = run_collect(cfg)
-    n = LeRobotDataset(dataset).num_episodes
+    roots = dataset_roots(cfg)  # a scene of several robots: one dataset beside `dataset` for each
+    n = min(LeRobotDataset(r).num_episodes for r in roots)
     if done:
         wall = np.array([e.wall for e in done])
         print(
-            f"collected {len(done)} episodes into {dataset} ({n} in all): "
+            f"collected {len(done)} episodes into {', '.join(map(str, roots))} ({n} in all): "
             f"{wall.mean():.1f} s an episode to simulate (min {wall.min():.1f}, max {wall.max():.1f})"
         )
     if verify:
-        checks = verify_episodes(dataset, list(range(min(n, episodes))), progress=sys.stderr)
+        checks = verify_episodes(roots[0], list(range(min(n, episodes))), progress=sys.stderr)
         bad = [c.index for c in checks if not c.same]
         print(f"replay reaches the recorded outcome in {len(checks) - len(bad)}/{len(checks)} episodes")
         if bad:

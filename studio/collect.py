@@ -38,13 +38,13 @@ from typing import Any, TextIO
 import numpy as np
 from tqdm import tqdm
 
-from studio.dataset import LeRobotDataset, studio_features
+from studio.dataset import LeRobotDataset, robot_dataset, studio_features
 from studio.errors import StudioError
 from studio.evaluate import scripted_operator, task_robots
-from studio.recorder import Recorder, record_headless
+from studio.recorder import Recorder
 from studio.replay import Replayer
 from studio.robot import load_robot
-from studio.sim import MujocoBackend, qpos_of_state
+from studio.sim import MujocoBackend, backends_in_scene, qpos_of_state
 from studio.tasks import ObjectResult, TaskRun, load_task
 from studio.teleop import LoopConfig, TeleopLoop
 
@@ -212,6 +212,7 @@ def task_recorder(
         extra_info={
             "studio": {
                 "robot": spec.name,
+                "index": backend.index,
                 "scene": task.scene.parent.name,
                 "control_rate": config.rate,
                 "camera": {"fovx_deg": spec.camera.fovx_deg, "fovy_deg": spec.camera.fovy_deg},
@@ -221,47 +222,57 @@ def task_recorder(
         task=task.description or task.name,
         end_gesture=end_gesture,
         model=backend.model,
+        camera_prefix=backend.prefix,
     )
+
+
+def dataset_roots(config: CollectConfig) -> list[Path]:
+    """The datasets ``config`` records into: its ``dataset``, or, for a task whose scene holds
+    several robots, one beside it for each (:func:`~studio.dataset.robot_dataset`)."""
+    names = task_robots(config.task, config.robot)
+    base = config.dataset.expanduser()
+    if len(names) == 1:
+        return [base]
+    return [robot_dataset(base, k, load_robot(n).name) for k, n in enumerate(names)]
 
 
 def collect(config: CollectConfig, progress: TextIO | None = sys.stderr) -> list[CollectedEpisode]:
     """Record episodes until the dataset holds ``config.episodes``; returns those recorded now.
+
+    A task whose scene holds its own robots (a hand-over's two) records every robot at once, each
+    with its scripted operator, into a dataset of its own beside ``config.dataset``
+    (:func:`~studio.dataset.robot_dataset`), on the one simulated clock; each episode ends on its
+    robot's ending gesture. Resuming goes on from the dataset with the fewest episodes; one that
+    already holds an episode recorded again (killed between two saves) is not written twice.
 
     Raises:
         CollectError, TaskError, RobotSpecError: for an unknown task or robot, or a dataset that
             is not this collection's.
     """
     task = load_task(config.task)
-    robots = task_robots(config.task, config.robot)
-    if len(robots) > 1:
-        raise CollectError(
-            f"task {config.task}: its scene holds {len(robots)} robots ({', '.join(robots)}); `studio "
-            "collect` records one robot's scripted demonstrations. Record a hand-over live instead: "
-            f"`studio serve --scene {task.scene.parent.name}`, one operator per robot, each into a dataset of its own"
-        )
-    spec = load_robot(config.robot)
-    objects = config.objects if config.objects is not None else task.objects(spec)
-    root = config.dataset.expanduser()
+    specs = [load_robot(n) for n in task_robots(config.task, config.robot)]
+    objects = config.objects if config.objects is not None else task.objects(specs[0])
+    base = config.dataset.expanduser()
+    roots = dataset_roots(config)
     scene = task.scene.parent.name
-    first = _check_existing(root, config, spec.name, objects, scene)
+    have = [
+        _check_existing(root, config, s.name, objects, scene) for root, s in zip(roots, specs, strict=True)
+    ]
+    first = min(have)
     if first >= config.episodes:
         if progress is not None:
             print(
-                f"{root} already holds {first} episodes (asked for {config.episodes}): nothing to do",
+                f"{', '.join(map(str, roots))} already hold {first} episodes (asked for {config.episodes}): "
+                "nothing to do",
                 file=progress,
             )
         return []
-    backend = _StoredPrecision(spec, task.scene)
-    recorder = task_recorder(
-        root,
-        backend,
-        task,
-        config,
-        {"task": task.name, "objects": objects, "seed": config.seed, "operator": "scripted"},
-    )
+    backends = backends_in_scene(task.scene, specs, _StoredPrecision)
+    how = {"task": task.name, "objects": objects, "seed": config.seed, "operator": "scripted"}
+    recorders = [task_recorder(root, b, task, config, how) for b, root in zip(backends, roots, strict=True)]
     if progress is not None and first:
         print(
-            f"{root}: {first} episodes there, continuing with episode {first} (seed {config.seed + first})",
+            f"{base}: {first} episodes there, continuing with episode {first} (seed {config.seed + first})",
             file=progress,
         )
     bar = tqdm(
@@ -276,73 +287,91 @@ def collect(config: CollectConfig, progress: TextIO | None = sys.stderr) -> list
     out: list[CollectedEpisode] = []
     try:
         for i in range(first, config.episodes):
-            out.append(_collect_one(config, task, spec, backend, recorder, objects, i))
-            while recorder.status.saving > 1:  # at most one episode waits for its save
+            # a dataset that already holds episode i (the others lost it to a kill) records it not again
+            takes = [r for r, n in zip(recorders, have, strict=True) if n <= i]
+            out.append(_collect_one(config, task, backends, recorders, takes, objects, i))
+            while any(r.status.saving > 1 for r in recorders):  # at most one episode waits for its save
                 time.sleep(0.1)
-            if recorder.status.error:
-                raise CollectError(recorder.status.error)
+            _raise_save_error(recorders)
             e = out[-1]
-            note = f"last: seed {e.seed} {_summary(e.objects, task.stages)}, saving {recorder.status.saving}"
+            saving = sum(r.status.saving for r in recorders)
+            note = f"last: seed {e.seed} {_summary(e.objects, task.stages)}, saving {saving}"
             bar.set_postfix_str(note, refresh=False)
             bar.update(1)
-        recorder.wait_saved(timeout=3600)
-        if recorder.status.error:
-            raise CollectError(recorder.status.error)
+        for r in recorders:
+            r.wait_saved(timeout=3600)
+        _raise_save_error(recorders)
     finally:
-        recorder.close()
+        for r in recorders:
+            r.close()
         bar.close()
     return out
+
+
+def _raise_save_error(recorders: list[Recorder]) -> None:
+    for r in recorders:
+        if r.status.error:
+            raise CollectError(r.status.error)
 
 
 def _collect_one(
     config: CollectConfig,
     task: Any,
-    spec: Any,
-    backend: MujocoBackend,
-    recorder: Recorder,
+    backends: list[MujocoBackend],
+    recorders: list[Recorder],
+    takes: list[Recorder],
     objects: int,
     index: int,
 ) -> CollectedEpisode:
-    """One episode from a fresh scene and loop (so that it depends on its seed alone)."""
+    """One episode from a fresh scene and loops (so that it depends on its seed alone), every
+    robot's loop ticked in turn at each simulated instant, recorded by ``takes`` of
+    ``recorders`` (one per robot) until each has seen its robot's ending gesture."""
     seed = config.seed + index
     t0 = time.perf_counter()
-    backend.reset()
-    loop = TeleopLoop(spec, backend, LoopConfig(rate=config.rate))
-    run = TaskRun(task, backend, objects)
+    backends[0].world.reset()
+    loops = [TeleopLoop(b.spec, b, LoopConfig(rate=config.rate)) for b in backends]
+    run = TaskRun(task, backends[0], objects)
     run.reset(seed)
     # the first state as the dataset stores it: where a replay starts
-    backend.set_sim_state(backend.sim_state().astype(np.float32).astype(np.float64))
-    loop.reset()
-    op = scripted_operator(run, loop)
+    backends[0].set_sim_state(backends[0].sim_state().astype(np.float32).astype(np.float64))
+    for loop in loops:
+        loop.reset()
+    ops = [scripted_operator(run, loop) for loop in loops]
     advanced: list[float] = []
-    last_t = [0.0]
-
-    def judge(t: float) -> None:
-        last_t[0] = t
-        if run.done:
-            return
-        run.step(advance=False)
-        if op.finished_plan(t):
-            run.next_object()
-            advanced.append(float(backend.data.time))
-            recorder.annotate(outcome=_results_json(run.results), advanced_at=json.dumps(advanced))
-
-    frames = record_headless(
-        loop,
-        op,
-        recorder,
-        objects * task.seconds_per_object + _ENDING_SECONDS,
-        after_tick=judge,
-        meta={"seed": seed, "outcome": _results_json([]), "advanced_at": "[]"},
-    )
+    for r in takes:
+        r.start({"seed": seed, "outcome": _results_json([]), "advanced_at": "[]"})
+    dt, last_t = loops[0].dt, 0.0
+    for i in range(round((objects * task.seconds_per_object + _ENDING_SECONDS) * config.rate)):
+        t = i * dt
+        for loop, op, r in zip(loops, ops, recorders, strict=True):
+            inp = op(t)
+            loop.inputs.put(inp)
+            loop.tick(now=inp.stamp)
+            sample = loop.samples.get()
+            assert sample is not None
+            if r in takes:
+                r.on_sample(sample)
+        last_t = t
+        if not run.done:
+            run.step(advance=False)
+            if all(op.finished_plan(t) for op in ops):
+                run.next_object()
+                advanced.append(float(backends[0].data.time))
+                for r in takes:
+                    r.annotate(outcome=_results_json(run.results), advanced_at=json.dumps(advanced))
+        if all(r.status.state != "recording" for r in takes):
+            break  # every ending gesture closed its episode
+    ended = all(r.status.state != "recording" for r in takes)
+    for r in takes:
+        r.stop()
     return CollectedEpisode(
         index,
         seed,
         list(run.results),
-        frames,
-        last_t[0],
+        max(r.status.frames for r in takes),
+        last_t,
         time.perf_counter() - t0,
-        recorder.gesture is not None and recorder.gesture.since is not None,
+        ended,
     )
 
 
@@ -373,7 +402,9 @@ def verify(
 
     Each replay starts from the episode's recorded first state and sends its recorded actions;
     objects come on at the recorded simulated times, drawn from the episode's seed as when it
-    was collected.
+    was collected. A dataset of one of a scene's several robots replays with the others' (the
+    datasets beside it, :func:`~studio.dataset.robot_dataset`), all at once as they were
+    recorded; a robot whose episode ended first holds its last action while the others go on.
     """
     ds = LeRobotDataset(dataset)
     info = _studio_info(ds)
@@ -381,29 +412,38 @@ def verify(
     if not isinstance(c, dict):
         raise CollectError(f"{dataset} was not collected by `studio collect` (no task outcome to compare)")
     task = load_task(str(c["task"]))
-    spec = load_robot(str(info["robot"]))
-    backend = MujocoBackend(spec, task.scene)
-    which = list(range(ds.num_episodes)) if episodes is None else episodes
+    specs = [load_robot(n) for n in task_robots(task.name, str(info["robot"]))]
+    datasets = [ds] if len(specs) == 1 else _beside(Path(dataset), info, specs)
+    backends = backends_in_scene(task.scene, specs)
+    rate = float(info.get("control_rate", 60.0))
+    which = list(range(min(d.num_episodes for d in datasets))) if episodes is None else episodes
     out = []
     for k, i in enumerate(which):
         meta = ds.episode_meta(i)
-        run = TaskRun(task, backend, int(c["objects"]))
+        run = TaskRun(task, backends[0], int(c["objects"]))
         run.reset(int(meta["seed"]))
-        rep = Replayer(ds, i, backend, float(info.get("control_rate", 60.0)))
-        rep.seek(0)
+        reps = [Replayer(d, i, b, rate) for d, b in zip(datasets, backends, strict=True)]
+        reps[0].seek(0)  # the whole scene's state, every robot's
+        world = backends[0]
         pending = list(json.loads(meta["advanced_at"]))
-        half_step = 0.5 * backend.timestep
+        half_step = 0.5 * world.timestep
         error = 0.0
-        for f in range(len(rep)):
-            rep.step()
+        for f in range(max(len(r) for r in reps)):
+            for r in reps:
+                if r.index < len(r):
+                    r.step()
+                else:  # over: its last action held while the others go on
+                    for _ in range(r.ticks_per_frame):
+                        r.backend.advance(r.dt)
             if not run.done:
                 run.step(advance=False)
-                while pending and backend.data.time >= pending[0] - half_step:
+                while pending and world.data.time >= pending[0] - half_step:
                     run.next_object()
                     pending.pop(0)
-            if f + 1 < len(rep):
-                q = qpos_of_state(backend.model, rep.states[f + 1])
-                error = max(error, float(np.abs(backend.data.qpos - q).max()))
+            for r in reps:
+                if f + 1 < len(r):
+                    q = qpos_of_state(world.model, r.states[f + 1])
+                    error = max(error, float(np.abs(world.data.qpos - q).max()))
         while pending and not run.done:  # brought on after the last frame was taken
             run.next_object()
             pending.pop(0)
@@ -419,3 +459,21 @@ def verify(
                 flush=True,
             )
     return out
+
+
+def _beside(dataset: Path, info: dict[str, Any], specs: list[Any]) -> list[LeRobotDataset]:
+    """The datasets a collection in a scene of several robots recorded, ``dataset`` among them."""
+    index, robot = info.get("index"), str(info["robot"])
+    suffix = f"-{index}-{robot}"
+    if not isinstance(index, int) or not dataset.name.endswith(suffix):
+        raise CollectError(
+            f"{dataset}: not named as robot {index} {robot} of its scene's collection (...{suffix})"
+        )
+    base = dataset.with_name(dataset.name[: -len(suffix)])
+    roots = [robot_dataset(base, k, s.name) for k, s in enumerate(specs)]
+    missing = [str(r) for r in roots if not (r / "meta" / "info.json").exists()]
+    if missing:
+        raise CollectError(
+            f"{dataset} replays with the other robots' datasets; missing: {', '.join(missing)}"
+        )
+    return [LeRobotDataset(r) for r in roots]

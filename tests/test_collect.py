@@ -177,11 +177,3 @@ def test_eval_and_collect_take_a_robot_folder_as_its_name(one_can: Path, tmp_pat
     assert collect(_config(one_can, robot=folder), progress=None) == [], "the same collection, complete"
     result = evaluate("can_sorting", folder, episodes=0, seed=0)
     assert result["robot"] == H1
-
-
-def test_collect_refuses_a_task_of_several_robots_and_says_what_to_do(tmp_path: Path):
-    with pytest.raises(
-        CollectError, match=r"holds 2 robots \(h1_inspire, gr1_gripper\).*studio serve --scene handover"
-    ):
-        collect(CollectConfig(task="handover", dataset=tmp_path / "ds", **SMALL), progress=None)
-    assert not (tmp_path / "ds").exists()

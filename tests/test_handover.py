@@ -91,3 +91,45 @@ def test_the_scripted_pair_hands_the_can_over_and_sets_it_down():
     assert r.stages == {"pick": True, "pass": True, "place": True}, r
     assert min(gaps) > 0.0, f"the H1's hand went {-100 * min(gaps):.1f} cm into the GR-1's gripper"
     assert o.seconds < load_task("handover").seconds_per_object  # done before it timed out
+
+
+def test_a_hand_over_is_collected_into_a_dataset_per_robot_that_replays_and_renders_again(tmp_path: Path):
+    """`studio collect --task handover`: both robots at once, each into its own dataset on the
+    one clock, each episode ended by its robot's gesture; replaying both together reaches the
+    recorded outcome; a robot's dataset renders again through its own eyes; a rerun after a
+    kill that lost one robot's save records that episode again only for that robot."""
+    import shutil
+
+    import cv2
+    import numpy as np
+
+    from studio.collect import CollectConfig, collect, dataset_roots, verify
+    from studio.dataset import IMAGE_KEYS, LeRobotDataset
+    from studio.rerender import rerender
+
+    cfg = CollectConfig(task="handover", episodes=1, dataset=tmp_path / "ds", width=64, height=48)
+    roots = dataset_roots(cfg)
+    assert roots == [tmp_path / "ds-0-h1_inspire", tmp_path / "ds-1-gr1_gripper"]
+    (ep,) = collect(cfg, progress=None)
+    assert ep.ended_by_gesture and all(ep.objects[0].stages.values()), ep.objects
+    a, b = (LeRobotDataset(r) for r in roots)
+    assert [a.recorded_robot, b.recorded_robot] == ["h1_inspire", "gr1_gripper"]
+    fa, fb = a.frames(0), b.frames(0)
+    assert fa["action"].shape[1] == 28 and fb["action"].shape[1] == 19
+    n = min(len(fa["timestamp"]), len(fb["timestamp"]))
+    assert n > 600
+    np.testing.assert_allclose(fa["timestamp"][:n], fb["timestamp"][:n])
+    (check,) = verify(roots[1])
+    assert check.same and check.state_error < 1e-5, (check.recorded, check.replayed, check.state_error)
+    # the GR-1's dataset again, twice the size, still the GR-1's own view (not the H1's)
+    assert rerender(roots[1], tmp_path / "big", 128, 96) == 1
+    big = LeRobotDataset(tmp_path / "big").video(0, IMAGE_KEYS[0])[0]
+    assert big.shape[:2] == (96, 128)
+    again = cv2.resize(big, (64, 48), interpolation=cv2.INTER_AREA).astype(float)
+    own, other = (float(np.abs(again - d.video(0, IMAGE_KEYS[0])[0].astype(float)).mean()) for d in (b, a))
+    assert own < 0.5 * other, (own, other)
+    # the H1's save lost: the rerun records the episode again, for the H1 alone
+    shutil.rmtree(roots[0])
+    assert len(collect(cfg, progress=None)) == 1
+    assert [LeRobotDataset(r).num_episodes for r in roots] == [1, 1]
+    assert LeRobotDataset(roots[0]).frames(0)["action"].shape == fa["action"].shape
