@@ -242,6 +242,7 @@ def train(
     keep_every: int | None = None,
     keypoints: int | None = None,
     state_noise: float | None = None,
+    state_noise_on: Literal["all", "arms"] | None = None,
 ) -> None:
     """Train an ACT policy on a recorded dataset; checkpoints, losses.csv and loss.png go to OUT.
 
@@ -279,6 +280,7 @@ def train(
         keypoints: K spatial-softmax keypoints per camera as the image tokens (0: ACT's grid of
             feature cells).
         state_noise: Gaussian noise (std, normalised units) on the state input while training.
+        state_noise_on: "all" joints or the "arms" only.
     """
     from studio.policy.config import PolicyConfig
     from studio.policy.train import TrainConfig
@@ -299,6 +301,7 @@ def train(
         ("image_hw", image_hw),
         ("keypoints", keypoints),
         ("state_noise", state_noise),
+        ("state_noise_on", state_noise_on),
     ):
         if v is not None:
             changes[k] = v

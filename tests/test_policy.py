@@ -25,7 +25,7 @@ from studio.policy.config import PolicyConfig, PolicyError  # noqa: E402
 from studio.policy.data import ChunkDataset  # noqa: E402
 from studio.policy.dinov2 import DinoV2, dinov2_vits14  # noqa: E402
 from studio.policy.runner import PolicyRunner  # noqa: E402
-from studio.policy.train import TrainConfig, train  # noqa: E402
+from studio.policy.train import TrainConfig, arm_mask, train  # noqa: E402
 from studio.recorder import Recorder, record_headless  # noqa: E402
 from studio.robot import load_robot  # noqa: E402
 from studio.sim import MujocoBackend  # noqa: E402
@@ -425,6 +425,19 @@ def test_a_keypoint_policy_with_state_noise_trains_reloads_and_predicts_without_
     assert torch.equal(model.predict(b["state"], b["images"]), again.predict(b["state"], b["images"]))
     with pytest.raises(PolicyError, match="keypoints and state_noise"):
         PolicyConfig.tiny(keypoints=-1)
+    # noise on the arms only: the hands and the neck go in exact
+    spec = load_robot("h1_standin")
+    mask = arm_mask(spec.name, list(spec.action_names))
+    arms = {j for a in spec.arms for j in a.joints}
+    assert mask.tolist() == [float(n in arms) for n in spec.action_names] and 0 < mask.sum() < len(mask)
+    model.train()
+    model.noise_mask.zero_()
+    torch.manual_seed(1)
+    a = model(b["state"], b["images"])[0]
+    torch.manual_seed(2)
+    assert torch.equal(a, model(b["state"], b["images"])[0])  # nothing masked in: no noise
+    with pytest.raises(PolicyError, match="state_noise_on"):
+        PolicyConfig.tiny(state_noise_on="hands")  # type: ignore[arg-type]
 
 
 def test_a_corrupt_checkpoint_gives_a_clear_error(tmp_path: Path) -> None:

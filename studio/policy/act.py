@@ -118,6 +118,7 @@ class ACT(nn.Module):
 
     state_mean: torch.Tensor
     state_std: torch.Tensor
+    noise_mask: torch.Tensor
     action_mean: torch.Tensor
     action_std: torch.Tensor
     cvae_pos: torch.Tensor
@@ -159,6 +160,8 @@ class ACT(nn.Module):
             self.register_buffer(name, torch.zeros(n_joints))
         for name in ("state_std", "action_std"):
             self.register_buffer(name, torch.ones(n_joints))
+        # which state inputs get training noise (config.state_noise); set by the trainer
+        self.register_buffer("noise_mask", torch.ones(n_joints), persistent=False)
 
     def set_stats(
         self, state_mean: np.ndarray, state_std: np.ndarray, action_mean: np.ndarray, action_std: np.ndarray
@@ -203,7 +206,7 @@ class ACT(nn.Module):
         B = state.shape[0]
         s = (state - self.state_mean) / self.state_std
         if self.training and c.state_noise > 0:
-            s = s + c.state_noise * torch.randn_like(s)
+            s = s + c.state_noise * self.noise_mask * torch.randn_like(s)
         if actions is not None:
             a = (actions - self.action_mean) / self.action_std
             x = torch.cat(

@@ -17,6 +17,7 @@ from studio.policy.aggregate import M_LIMIT
 Backbone = Literal["dinov2_vits14", "resnet18", "tiny_cnn"]
 Cameras = Literal["stereo", "left"]
 LrSchedule = Literal["constant", "cosine"]
+NoiseOn = Literal["all", "arms"]
 LR_SCHEDULES: tuple[str, ...] = ("constant", "cosine")
 BACKBONES: tuple[str, ...] = ("dinov2_vits14", "resnet18", "tiny_cnn")
 CAMERAS: tuple[str, ...] = ("stereo", "left")
@@ -50,6 +51,8 @@ class PolicyConfig:
         sub-cell precision. The tiny CNN then keeps a stride-4 map (16 x 20 at 64 x 80).
     state_noise: training only, Gaussian noise of this std (in the state's normalised units)
         on the state input, so the policy cannot read the whole motion from the joints alone.
+    state_noise_on: ``all`` joints, or the ``arms`` only (the hands and neck exact: whether a
+        hand has closed stays known).
     """
 
     backbone: Backbone = "dinov2_vits14"
@@ -75,6 +78,7 @@ class PolicyConfig:
     temporal_m: float = 0.01
     keypoints: int = 0
     state_noise: float = 0.0
+    state_noise_on: NoiseOn = "all"
 
     def __post_init__(self) -> None:
         if self.backbone not in BACKBONES:
@@ -95,6 +99,8 @@ class PolicyConfig:
         for name in ("hidden", "ff", "heads", "enc_layers", "dec_layers", "latent", "chunk", "batch"):
             if getattr(self, name) < 1:
                 raise PolicyError(f"{name} must be at least 1")
+        if self.state_noise_on not in ("all", "arms"):
+            raise PolicyError(f"state_noise_on is 'all' or 'arms', not {self.state_noise_on!r}")
         if self.keypoints < 0 or not self.state_noise >= 0:
             raise PolicyError("keypoints and state_noise must be at least 0")
         if not abs(self.temporal_m) <= M_LIMIT:

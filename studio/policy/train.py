@@ -86,6 +86,18 @@ class Progress:
     seconds: float
 
 
+def arm_mask(robot: str | None, names: list[str]) -> np.ndarray:
+    """1 for the robot's arm joints among the state's ``names``, 0 for the rest."""
+    from studio.robot import load_robot
+
+    if robot is None:
+        raise PolicyError("state_noise_on arms: the dataset does not say which robot it holds")
+    arms = {j for a in load_robot(robot).arms for j in a.joints}
+    if not arms & set(names):
+        raise PolicyError(f"state_noise_on arms: none of robot {robot}'s arm joints is in the state")
+    return np.array([n in arms for n in names], dtype=np.float32)
+
+
 def lr_factor(schedule: str, step: int, steps: int) -> float:
     """The learning rates' multiplier for optimiser step ``step`` (0-based) of ``steps``:
     1 throughout for ``constant``; ``cosine`` falls from 1 (step 0) to 0 (step ``steps``)."""
@@ -205,6 +217,8 @@ def train(
             )
     torch.manual_seed(cfg.seed)
     model = ACT(policy, data.n_joints, load_weights=payload is None).to(device)
+    if policy.state_noise_on == "arms":
+        model.noise_mask.copy_(torch.as_tensor(arm_mask(data.dataset.recorded_robot, data.action_names)))
     if payload is None:
         model.set_stats(*data.stats())
     else:
