@@ -243,6 +243,9 @@ def train(
     keypoints: int | None = None,
     state_noise: float | None = None,
     state_noise_on: Literal["all", "arms"] | None = None,
+    state_lag: float | None = None,
+    state_lag_on: Literal["stage", "all"] | None = None,
+    init: Path | None = None,
 ) -> None:
     """Train an ACT policy on a recorded dataset; checkpoints, losses.csv and loss.png go to OUT.
 
@@ -281,6 +284,13 @@ def train(
             feature cells).
         state_noise: Gaussian noise (std, normalised units) on the state input while training.
         state_noise_on: "all" joints or the "arms" only.
+        state_lag: seconds: while training, the state input comes from a random earlier frame
+            up to this far back (the action chunk stays the current one), so the policy must read
+            from the image where the motion goes, not from its first centimetres.
+        state_lag_on: "stage": only in the first --state-lag seconds of each stage (each new
+            object), never before the stage began; "all": half of all frames.
+        init: fine-tune: start from this checkpoint's weights (same architecture settings),
+            with a fresh optimiser and --lr-schedule.
     """
     from studio.policy.config import PolicyConfig
     from studio.policy.train import TrainConfig
@@ -302,6 +312,8 @@ def train(
         ("keypoints", keypoints),
         ("state_noise", state_noise),
         ("state_noise_on", state_noise_on),
+        ("state_lag", state_lag),
+        ("state_lag_on", state_lag_on),
     ):
         if v is not None:
             changes[k] = v
@@ -321,6 +333,7 @@ def train(
             stride=stride,
             val_episodes=val_episodes,
             keep_every=keep_every,
+            init=init,
         ),
     )
     print(

@@ -4,9 +4,11 @@ that reload exactly or fail clearly, and a policy driving the simulated robot.""
 
 from __future__ import annotations
 
+import json
 import math
 import re
 import warnings
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -65,7 +67,9 @@ def episode_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
         extra_info={"studio": {"robot": spec.name, "scene": "can_sorting", "control_rate": 60.0}},
     )
     op = ScriptedOperator.for_loop(loop, period=2.0, grip_period=2.0)
-    record_headless(loop, op, rec, seconds=4.0)
+    record_headless(
+        loop, op, rec, seconds=4.0, meta={"advanced_at": json.dumps([1.5])}
+    )  # a second stage at 1.5 s
     rec.wait_saved()
     rec.close()
     return root
@@ -423,7 +427,7 @@ def test_a_keypoint_policy_with_state_noise_trains_reloads_and_predicts_without_
     assert again.config.keypoints == 8
     # at inference the state is used as given: the same input, the same actions
     assert torch.equal(model.predict(b["state"], b["images"]), again.predict(b["state"], b["images"]))
-    with pytest.raises(PolicyError, match="keypoints and state_noise"):
+    with pytest.raises(PolicyError, match="keypoints, state_noise and state_lag"):
         PolicyConfig.tiny(keypoints=-1)
     # noise on the arms only: the hands and the neck go in exact
     spec = load_robot("h1_standin")
@@ -438,6 +442,66 @@ def test_a_keypoint_policy_with_state_noise_trains_reloads_and_predicts_without_
     assert torch.equal(a, model(b["state"], b["images"])[0])  # nothing masked in: no noise
     with pytest.raises(PolicyError, match="state_noise_on"):
         PolicyConfig.tiny(state_noise_on="hands")  # type: ignore[arg-type]
+
+
+def test_a_state_lag_takes_the_state_from_earlier_in_the_same_stage(episode_dataset: Path) -> None:
+    """--state-lag 0.5 at 30 fps: in the first 15 frames of each stage (the episode's start and
+    its advanced_at, 1.5 s: frame 45) a training batch's state comes from a random frame since
+    the stage began, never before it; later frames and evaluation batches keep their own state,
+    and the images and actions stay the current frame's. ``all``: half of every frame's states
+    come from up to 15 frames back."""
+    ds = ChunkDataset(episode_dataset, PolicyConfig.tiny(chunk=4, state_lag=0.5))
+    ep = ds.episodes[0]
+    assert ep.stages.tolist() == [0, 45]
+    rng = np.random.default_rng(0)
+    drawn = {t: {ds.state_frame(ep, t, rng) for _ in range(300)} for t in (10, 50, 59, 60, 80)}
+    assert drawn[10] == set(range(11)) and drawn[50] == set(range(45, 51))
+    assert drawn[59] <= set(range(45, 60)) and len(drawn[59]) > 10
+    assert drawn[60] == {60} and drawn[80] == {80}
+    assert ds.state_frame(ep, 50, None) == 50
+    b = ds.batch(np.full(40, 50), rng)
+    states = b["state"].numpy()
+    assert all(any(np.array_equal(s, ep.state[u]) for u in range(45, 51)) for s in states)
+    assert any(not np.array_equal(s, ep.state[50]) for s in states)  # the arm moves: lags show
+    assert np.array_equal(b["actions"][0].numpy(), ep.action[50:54])
+    assert np.array_equal(ds.batch(np.full(3, 50))["state"].numpy(), np.repeat(ep.state[50:51], 3, 0))
+    ds.config = replace(ds.config, state_lag_on="all")
+    draws = [ds.state_frame(ep, 100, rng) for _ in range(400)]
+    assert set(draws) <= set(range(85, 101)) and 0.35 < draws.count(100) / 400 < 0.7
+    with pytest.raises(PolicyError, match="state_lag_on"):
+        PolicyConfig.tiny(state_lag_on="never")  # type: ignore[arg-type]
+    with pytest.raises(PolicyError, match="state_lag"):
+        PolicyConfig.tiny(state_lag=-1.0)
+
+
+def test_fine_tuning_starts_from_a_checkpoint_of_the_same_architecture(
+    episode_dataset: Path, tmp_path: Path
+) -> None:
+    """--init: the run starts from the checkpoint's weights and normalisation (with a zero
+    learning rate it ends where it began) under its own settings, with its own optimiser;
+    another architecture or --resume with it is refused clearly."""
+    config = PolicyConfig.tiny(chunk=4, batch=4)
+    train(config, TrainConfig(episode_dataset, tmp_path / "a", steps=3), on_progress=None)
+    base, _ = load_policy(tmp_path / "a")
+    still = replace(config, lr=0.0, lr_backbone=0.0, weight_decay=0.0, state_lag=0.5)
+    s = train(
+        still,
+        TrainConfig(episode_dataset, tmp_path / "b", steps=2, init=tmp_path / "a" / "last.pt"),
+        on_progress=None,
+    )
+    assert s["steps"] == 2
+    tuned, payload = load_policy(tmp_path / "b")
+    assert payload["step"] == 2 and payload["config"]["state_lag"] == 0.5
+    b = _batch(base.config, base.n, B=2)
+    assert torch.allclose(base.predict(b["state"], b["images"]), tuned.predict(b["state"], b["images"]))
+    with pytest.raises(PolicyError, match="another architecture"):
+        train(
+            replace(config, hidden=32),
+            TrainConfig(episode_dataset, tmp_path / "c", steps=1, init=tmp_path / "a" / "last.pt"),
+            on_progress=None,
+        )
+    with pytest.raises(PolicyError, match="not both"):
+        TrainConfig(episode_dataset, tmp_path / "a", resume=True, init=tmp_path / "a" / "last.pt")
 
 
 def test_a_corrupt_checkpoint_gives_a_clear_error(tmp_path: Path) -> None:

@@ -18,6 +18,7 @@ Backbone = Literal["dinov2_vits14", "resnet18", "tiny_cnn"]
 Cameras = Literal["stereo", "left"]
 LrSchedule = Literal["constant", "cosine"]
 NoiseOn = Literal["all", "arms"]
+LagOn = Literal["stage", "all"]
 LR_SCHEDULES: tuple[str, ...] = ("constant", "cosine")
 BACKBONES: tuple[str, ...] = ("dinov2_vits14", "resnet18", "tiny_cnn")
 CAMERAS: tuple[str, ...] = ("stereo", "left")
@@ -53,6 +54,13 @@ class PolicyConfig:
         on the state input, so the policy cannot read the whole motion from the joints alone.
     state_noise_on: ``all`` joints, or the ``arms`` only (the hands and neck exact: whether a
         hand has closed stays known).
+    state_lag: training only, seconds: the state input is taken from a random earlier frame (up
+        to this far back) while the action chunk stays the one from now, so the first motion of
+        a demonstration, already in the state, cannot tell the policy where it is going: only
+        the image can (the "copycat" failure of behaviour cloning from proprioception).
+    state_lag_on: ``stage``: only in the first ``state_lag`` seconds of each stage of the task
+        (the episode's start and each time it advanced to the next object), never reaching back
+        before the stage began; ``all``: every frame, half of them lagged.
     """
 
     backbone: Backbone = "dinov2_vits14"
@@ -79,6 +87,8 @@ class PolicyConfig:
     keypoints: int = 0
     state_noise: float = 0.0
     state_noise_on: NoiseOn = "all"
+    state_lag: float = 0.0
+    state_lag_on: LagOn = "stage"
 
     def __post_init__(self) -> None:
         if self.backbone not in BACKBONES:
@@ -101,8 +111,12 @@ class PolicyConfig:
                 raise PolicyError(f"{name} must be at least 1")
         if self.state_noise_on not in ("all", "arms"):
             raise PolicyError(f"state_noise_on is 'all' or 'arms', not {self.state_noise_on!r}")
-        if self.keypoints < 0 or not self.state_noise >= 0:
-            raise PolicyError("keypoints and state_noise must be at least 0")
+        if self.state_lag_on not in ("stage", "all"):
+            raise PolicyError(f"state_lag_on is 'stage' or 'all', not {self.state_lag_on!r}")
+        if self.keypoints < 0 or not self.state_noise >= 0 or not 0 <= self.state_lag < 1e3:
+            raise PolicyError(
+                "keypoints, state_noise and state_lag must be at least 0 (state_lag in seconds)"
+            )
         if not abs(self.temporal_m) <= M_LIMIT:
             raise PolicyError(
                 f"temporal_m must be within -{M_LIMIT:g} and {M_LIMIT:g} (negative: the newest predictions weigh more)"

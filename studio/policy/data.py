@@ -6,10 +6,15 @@ at frame t and the action chunk t, t+s, .. t+(k-1)s, padded with the episode's l
 marked as padding) past its end. The stride s (1 by default) trains a policy that steps at a
 fraction of the recorded rate (``fps`` / s): a chunk then spans s times as much motion, and
 each action differs more from the state it is sent from.
+
+With the configuration's ``state_lag``, a training batch's state comes from a random earlier
+frame (see :class:`~studio.policy.config.PolicyConfig`); the stages it keys on are the episode's
+start and the times in its ``advanced_at`` metadata (written by ``studio collect``).
 """
 
 from __future__ import annotations
 
+import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -44,6 +49,7 @@ class Episode:
     state: np.ndarray  # (n, J)
     action: np.ndarray  # (n, J)
     images: np.ndarray  # (n, K, h, w, 3) uint8
+    stages: np.ndarray  # (m,) frames at which a stage of the task began, the first 0
 
 
 class ChunkDataset:
@@ -123,6 +129,7 @@ class ChunkDataset:
                     fr["observation.state"].astype(np.float32),
                     fr["action"].astype(np.float32),
                     np.stack(cams, axis=1),
+                    _stage_frames(ds, j, len(fr["action"])),
                 )
             )
         self.n_joints = self.episodes[0].action.shape[1]
@@ -138,8 +145,22 @@ class ChunkDataset:
         a = np.concatenate([e.action for e in self.episodes])
         return s.mean(0), s.std(0), a.mean(0), a.std(0)
 
-    def item(self, index: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Frame ``index`` over all episodes: state, images, action chunk, padding mask."""
+    def state_frame(self, ep: Episode, t: int, rng: np.random.Generator | None) -> int:
+        """The frame whose state goes with frame ``t``'s images and actions: ``t`` itself, or,
+        with a ``state_lag`` and an ``rng`` (training), a random earlier one."""
+        lag = round(self.config.state_lag * self.dataset.fps)
+        if rng is None or lag == 0:
+            return t
+        if self.config.state_lag_on == "all":
+            return int(rng.integers(max(0, t - lag), t + 1)) if rng.random() < 0.5 else t
+        begun = int(ep.stages[np.searchsorted(ep.stages, t, side="right") - 1])
+        return int(rng.integers(begun, t + 1)) if t - begun < lag else t
+
+    def item(
+        self, index: int, rng: np.random.Generator | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Frame ``index`` over all episodes: state, images, action chunk, padding mask. ``rng``:
+        draw the state's lag (training)."""
         e = int(np.searchsorted(self._starts, index, side="right") - 1)
         t = index - int(self._starts[e])
         ep = self.episodes[e]
@@ -149,13 +170,25 @@ class ChunkDataset:
         if len(chunk) < k:
             pad[len(chunk) :] = True
             chunk = np.concatenate([chunk, np.repeat(ep.action[-1:], k - len(chunk), axis=0)])
-        return ep.state[t], ep.images[t], chunk, pad
+        return ep.state[self.state_frame(ep, t, rng)], ep.images[t], chunk, pad
 
-    def batch(self, indices: np.ndarray) -> dict[str, torch.Tensor]:
-        items = [self.item(int(i)) for i in indices]
+    def batch(self, indices: np.ndarray, rng: np.random.Generator | None = None) -> dict[str, torch.Tensor]:
+        """The frames ``indices`` as tensors; ``rng``: a training batch (the state's lag drawn)."""
+        items = [self.item(int(i), rng) for i in indices]
         return {
             "state": torch.from_numpy(np.stack([it[0] for it in items])),
             "images": to_tensor(np.stack([it[1] for it in items])),
             "actions": torch.from_numpy(np.stack([it[2] for it in items])),
             "is_pad": torch.from_numpy(np.stack([it[3] for it in items])),
         }
+
+
+def _stage_frames(ds: LeRobotDataset, episode: int, n: int) -> np.ndarray:
+    """Frame 0 and the frames at which the episode's task advanced (its ``advanced_at`` times)."""
+    raw = ds.episode_meta(episode).get("advanced_at") or "[]"
+    try:
+        times = [float(t) for t in json.loads(raw)]
+    except (TypeError, ValueError) as e:
+        raise PolicyError(f"{ds.root} episode {episode}: unreadable advanced_at {raw!r}") from e
+    frames = {0, *(min(n - 1, max(0, round(t * ds.fps))) for t in times)}
+    return np.array(sorted(frames), dtype=np.int64)

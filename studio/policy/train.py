@@ -47,7 +47,9 @@ class TrainConfig:
     dataset's fps / stride). val_episodes: the last this many episodes are held out, and the
     policy's open-loop L1 on them (``val_l1``, normalised units, no latent: as it runs) is
     written to the history every ``save_every`` steps. keep_every: a copy of the checkpoint
-    every this many steps (``step_NNNNNN.pt``), to evaluate the policy along its training."""
+    every this many steps (``step_NNNNNN.pt``), to evaluate the policy along its training.
+    init: start from this checkpoint's weights and normalisation (fine-tuning, with a fresh
+    optimiser and schedule); the policy's architecture must be the checkpoint's."""
 
     dataset: Path | tuple[Path, ...]
     out: Path
@@ -62,8 +64,13 @@ class TrainConfig:
     stride: int = 1
     val_episodes: int = 0
     keep_every: int | None = None
+    init: Path | None = None
 
     def __post_init__(self) -> None:
+        if self.init is not None and self.resume:
+            raise PolicyError(
+                "give --init (fine-tune from a checkpoint) or --resume (continue OUT), not both"
+            )
         if self.steps < 1 or self.save_every < 1:
             raise PolicyError("steps and save_every must be at least 1")
         if self.stride < 1:
@@ -96,6 +103,25 @@ def arm_mask(robot: str | None, names: list[str]) -> np.ndarray:
     if not arms & set(names):
         raise PolicyError(f"state_noise_on arms: none of robot {robot}'s arm joints is in the state")
     return np.array([n in arms for n in names], dtype=np.float32)
+
+
+def _start_from(model: ACT, path: Path, action_names: list[str]) -> None:
+    """Load ``path``'s weights and normalisation into ``model`` (--init)."""
+    init = read_checkpoint(path)
+    trained = list(init["meta"].get("action_names") or [])
+    if trained and trained != action_names:
+        raise PolicyError(
+            f"{path} was trained on robot {init['meta'].get('robot')!r} ({len(trained)} actions); the "
+            f"dataset holds another layout ({len(action_names)} actions): fine-tune on its own robot's data"
+        )
+    try:
+        model.load_state_dict(init["model"], strict=True)
+    except RuntimeError as e:
+        first = str(e).splitlines()[1:2] or [str(e)]
+        raise PolicyError(
+            f"{path} has another architecture than the one asked for ({first[0].strip()}): give the "
+            f"settings it was trained with: {init['config']}"
+        ) from e
 
 
 def lr_factor(schedule: str, step: int, steps: int) -> float:
@@ -219,7 +245,9 @@ def train(
     model = ACT(policy, data.n_joints, load_weights=payload is None).to(device)
     if policy.state_noise_on == "arms":
         model.noise_mask.copy_(torch.as_tensor(arm_mask(data.dataset.recorded_robot, data.action_names)))
-    if payload is None:
+    if payload is None and cfg.init is not None:
+        _start_from(model, cfg.init, data.action_names)
+    elif payload is None:
         model.set_stats(*data.stats())
     else:
         model.load_state_dict(payload["model"], strict=True)
@@ -265,7 +293,7 @@ def train(
         f = lr_factor(policy.lr_schedule, step, cfg.steps)
         for g, lr in zip(optim.param_groups, base_lrs, strict=True):
             g["lr"] = lr * f
-        b = data.batch(rng.integers(0, len(data), size=policy.batch))
+        b = data.batch(rng.integers(0, len(data), size=policy.batch), rng)
         images = aug(b["images"], gen) if aug is not None else b["images"]
         loss, parts = _loss(net, model, b, images, device)
         optim.zero_grad(set_to_none=True)
