@@ -211,7 +211,8 @@ def correct(
     checkpoint = _shipped(operator, robot, task)
     s = run_correct(task, robot, checkpoint, episodes, seed, dataset, Stall(pick_s, place_s), device, objects)
     print(
-        f"{s['episodes']} episodes, {s['corrections']} corrections into {dataset}; "
+        f"{s['episodes']} episodes, {s['corrections']} corrections ({s['kept']} kept: their object "
+        f"through the last stage) into {dataset}; "
         f"with help {format_rates(s['rates_with_help'])}; the policy alone {format_rates(s['rates_alone'])}"
     )
 

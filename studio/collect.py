@@ -41,7 +41,7 @@ from tqdm import tqdm
 from studio.dataset import LeRobotDataset, robot_dataset, studio_features
 from studio.errors import StudioError
 from studio.evaluate import scripted_operator, task_robots
-from studio.recorder import Recorder
+from studio.recorder import Recorder, record_scene
 from studio.replay import Replayer
 from studio.robot import load_robot
 from studio.sim import MujocoBackend, backends_in_scene, qpos_of_state
@@ -338,29 +338,25 @@ def _collect_one(
         loop.reset()
     ops = [scripted_operator(run, loop) for loop in loops]
     advanced: list[float] = []
-    for r in takes:
-        r.start({"seed": seed, "outcome": _results_json([]), "advanced_at": "[]"})
-    dt, last_t = loops[0].dt, 0.0
-    for i in range(round((objects * task.seconds_per_object + _ENDING_SECONDS) * config.rate)):
-        t = i * dt
-        for loop, op, r in zip(loops, ops, recorders, strict=True):
-            inp = op(t)
-            loop.inputs.put(inp)
-            loop.tick(now=inp.stamp)
-            sample = loop.samples.get()
-            assert sample is not None
-            if r in takes:
-                r.on_sample(sample)
-        last_t = t
-        if not run.done:
-            run.step(advance=False)
-            if all(op.finished_plan(t) for op in ops):
-                run.next_object()
-                advanced.append(float(backends[0].data.time))
-                for r in takes:
-                    r.annotate(outcome=_results_json(run.results), advanced_at=json.dumps(advanced))
-        if all(r.status.state != "recording" for r in takes):
-            break  # every ending gesture closed its episode
+
+    def judge(t: float) -> None:
+        if run.done:
+            return
+        run.step(advance=False)
+        if all(op.finished_plan(t) for op in ops):
+            run.next_object()
+            advanced.append(float(backends[0].data.time))
+            for r in takes:
+                r.annotate(outcome=_results_json(run.results), advanced_at=json.dumps(advanced))
+
+    last_t = record_scene(
+        loops,
+        ops,
+        [r if r in takes else None for r in recorders],
+        objects * task.seconds_per_object + _ENDING_SECONDS,
+        after_tick=judge,
+        meta={"seed": seed, "outcome": _results_json([]), "advanced_at": "[]"},
+    )
     ended = all(r.status.state != "recording" for r in takes)
     for r in takes:
         r.stop()

@@ -6,7 +6,10 @@ The takeover goes the way a headset's does in the live studio (:mod:`studio.roll
 input reaches the loop, which lets go of the policy's action and re-anchors on the arms where
 the policy left them, so the operator starts from the robot's own pose (the scripted operator
 is told that pose, as a person sees it). The correction ends when the task brings on the next
-object (or the episode ends); the policy then drives again with a fresh aggregation. Training
+object (or the episode ends); the policy then drives again with a fresh aggregation. A
+correction that did not get its object through the task's last stage (the scripted operator,
+starting from wherever the policy left the arms, can fail too) is logged but not kept: it
+would teach a failure. Training
 on the demonstrations plus the corrections (``studio train --dataset DEMOS CORRECTIONS``) teaches
 the policy what to do from the states its own mistakes lead to, what demonstrations alone never
 show (HG-DAgger's idea, with the scripted operator as the expert).
@@ -125,11 +128,16 @@ class Corrector:
         assert self._op is not None
         self._seq = self._op.seq
         res = self.run.results[self._object] if self._object < len(self.run.results) else None
-        self.corrections[-1]["stages_after"] = dict(res.stages) if res is not None else {}
+        after = dict(res.stages) if res is not None else {}
+        kept = bool(after.get(self.run.spec.final_stage, False))
+        self.corrections[-1].update(stages_after=after, kept=kept)
         self._op = None
         self.handed_back = True
         if self.recorder is not None and self.recorder.status.state == "recording":
-            self.recorder.stop()
+            if kept:
+                self.recorder.stop()
+            else:
+                self.recorder.discard()
 
 
 #: one line per policy episode run (its seed, outcome and takeovers), beside the dataset's own
@@ -209,7 +217,8 @@ def correct(
             if progress is not None:
                 n = len(out.objects)
                 stages = " ".join(f"{k} {sum(r.stages[k] for r in out.objects)}/{n}" for k in spec_t.stages)
-                print(f"seed {s}: {stages} with {len(fixes)} corrections", file=progress)
+                kept = sum(bool(c.get("kept", True)) for c in fixes)
+                print(f"seed {s}: {stages} with {len(fixes)} corrections ({kept} kept)", file=progress)
     finally:
         recorder.close()
     return summarise(root, spec_t.stages)
@@ -236,6 +245,8 @@ def summarise(root: Path, stages: tuple[str, ...]) -> dict[str, Any]:
     return {
         "episodes": len(log),
         "corrections": sum(len(e["corrections"]) for e in log),
+        # those that got their object through the last stage, recorded (older logs: all were)
+        "kept": sum(bool(c.get("kept", True)) for e in log for c in e["corrections"]),
         "objects": len(objs),
         "rates_with_help": {
             k: float(np.mean([o["stages"][k] for o, _ in objs])) if objs else 0.0 for k in stages

@@ -128,13 +128,15 @@ def run_policy_episode(
     max_seconds: float | None = None,
     objects: int | None = None,
     corrector: Callable[[TaskRun, TeleopLoop], Any] | None = None,
+    watch: Callable[[TaskRun, float], None] | None = None,
 ) -> EpisodeOutcome:
     """One episode driven by a trained policy (a :class:`studio.policy.runner.PolicyRunner`):
     at every dataset frame the head camera's stereo pair is rendered at the recorded size from
     the simulator, the policy steps, and the loop holds its aggregated action for the frame's
     control ticks (through the safety filter). The task brings on the next object when one is
     placed, lost or timed out. ``corrector(run, loop)``: makes a
-    :class:`studio.corrections.Corrector` that takes over where the policy stalls."""
+    :class:`studio.corrections.Corrector` that takes over where the policy stalls. ``watch``: as
+    for :func:`run_episode`."""
     from studio.camera import StereoRenderer
 
     runner.check_robot(load_robot(robot))
@@ -167,6 +169,8 @@ def run_policy_episode(
                 loop.tick(None, now=t)
                 k += 1
             run.step(advance=True)
+            if watch is not None:
+                watch(run, t)
             t += loop.dt
     finally:
         if fix is not None:

@@ -38,7 +38,7 @@ import shutil
 import threading
 import time
 import uuid
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -673,6 +673,53 @@ def _why(e: Exception) -> str:
     return str(e)
 
 
+def record_scene(
+    loops: Sequence[Any],
+    operators: Sequence[Callable[[float], Any]],
+    recorders: Sequence[Recorder | None],
+    seconds: float,
+    after_tick: Callable[[float], None] | None = None,
+    meta: dict[str, Any] | None = None,
+    renderer: Any = None,
+) -> float:
+    """Record one episode of a scene's robots without threads (tests, scripted collection):
+    at each simulated instant every robot's loop is ticked in turn with its operator's input
+    at that time, the path the live studio takes, and its sample goes to its recorder (None:
+    that robot is not recorded this time). Frames are samples (the recorder renders them when
+    saving) or, with ``renderer`` (a StereoRenderer, for a one-robot scene), rendered here and
+    given with their images as a camera would. ``after_tick(t)`` runs after each instant (a
+    task judging the scene); ``meta`` goes with each episode. The episode ends after
+    ``seconds`` or once every recorder's ending gesture has closed it. Returns the last
+    instant's simulated time."""
+    takes = [r for r in recorders if r is not None]
+    if not takes:
+        raise ValueError("record_scene: no recorder to record with")
+    for r in takes:
+        r.start(meta)
+    t = 0.0
+    for i in range(round(seconds * loops[0].config.rate)):
+        t = i * loops[0].dt
+        for loop, operator, rec in zip(loops, operators, recorders, strict=True):
+            inp = operator(t)
+            loop.inputs.put(inp)
+            loop.tick(now=inp.stamp)
+            s = loop.samples.get()
+            assert s is not None  # a tick always publishes its sample
+            if rec is None:
+                continue
+            if renderer is None:
+                rec.on_sample(s)
+            elif s.tick % rec.frame_every == 0:
+                rec.on_frame(s, renderer.render(loop.backend.qpos_of(s.sim_state)), time.perf_counter())
+        if after_tick is not None:
+            after_tick(t)
+        if all(r.status.state != "recording" for r in takes):
+            break  # every ending gesture closed its episode
+    for r in takes:
+        r.stop()
+    return t
+
+
 def record_headless(
     loop: Any,
     operator: Any,
@@ -682,26 +729,6 @@ def record_headless(
     after_tick: Callable[[float], None] | None = None,
     meta: dict[str, Any] | None = None,
 ) -> int:
-    """Record one episode without threads: tick ``loop`` with ``operator(t)`` (sim time), the
-    same path the live studio takes, step by step (tests, scripted collection). Frames are
-    samples (the recorder renders them when saving) or, with ``renderer`` (a StereoRenderer),
-    rendered here and given with their images as a camera would. ``after_tick(t)`` runs after
-    each tick (a task judging the scene); ``meta`` goes with the episode. Returns the episode's
-    frames."""
-    recorder.start(meta)
-    backend = loop.backend
-    n = round(seconds * loop.config.rate)
-    for i in range(n):
-        loop.inputs.put(operator(i * loop.dt))
-        loop.tick(now=loop.inputs.get().stamp)
-        s = loop.samples.get()
-        if renderer is None:
-            recorder.on_sample(s)
-        elif s.tick % recorder.frame_every == 0:
-            recorder.on_frame(s, renderer.render(backend.qpos_of(s.sim_state)), time.perf_counter())
-        if after_tick is not None:
-            after_tick(i * loop.dt)
-        if recorder.status.state != "recording":
-            break  # the ending gesture closed it
-    recorder.stop()
+    """:func:`record_scene` for one robot. Returns the episode's frames."""
+    record_scene([loop], [operator], [recorder], seconds, after_tick, meta, renderer)
     return recorder.status.frames

@@ -85,3 +85,41 @@ def test_a_stalled_policy_is_corrected_from_where_the_arms_are_and_recorded(
         "can_sorting", "h1_standin", run_dir, 1, 2000, out, Stall(1.0, 12.0), objects=1, progress=None
     )
     assert s == summarise(out, ("pick", "place")) and LeRobotDataset(out).num_episodes == 1
+
+
+def test_a_correction_that_does_not_finish_its_object_is_logged_but_not_kept(
+    episode_dataset: Path,  # noqa: F811
+    tmp_path: Path,
+):
+    """The episode ends 1.5 s into a takeover, the can not yet placed: the correction is in the
+    corrector's log (kept False) and the dataset holds no episode of it."""
+    from studio.collect import CollectConfig, task_recorder
+    from studio.corrections import _Making
+    from studio.evaluate import run_policy_episode
+    from studio.policy.runner import PolicyRunner
+    from studio.robot import load_robot
+    from studio.sim import MujocoBackend
+    from studio.tasks import load_task
+
+    run_dir = tmp_path / "run"
+    train(
+        PolicyConfig.tiny(chunk=5, batch=4), TrainConfig(episode_dataset, run_dir, steps=1), on_progress=None
+    )
+    spec, task = load_robot("h1_standin"), load_task("can_sorting")
+    out = tmp_path / "corrections"
+    config = CollectConfig("can_sorting", spec.name, 1, 0, out, width=64, height=48, fps=30)
+    recorder = task_recorder(out, MujocoBackend(spec, task.scene), task, config, {}, end_gesture=False)
+    make = _Making(recorder, Stall(1.0, 12.0), {"seed": 0})
+    try:
+        run_policy_episode(
+            "can_sorting", spec.name, 0, PolicyRunner(run_dir), max_seconds=2.5, objects=1, corrector=make
+        )
+        recorder.wait_saved(timeout=120)
+    finally:
+        recorder.close()
+    assert make.made is not None
+    (fix,) = make.made.corrections
+    assert fix["kept"] is False and fix["stages_after"] == {"pick": False, "place": False}
+    assert recorder.status.state != "recording"
+    info = out / "meta" / "info.json"
+    assert not info.exists() or LeRobotDataset(out).num_episodes == 0

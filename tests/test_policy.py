@@ -553,7 +553,7 @@ def test_a_policy_action_drives_the_robot_and_an_operator_takes_over_without_a_j
 
 
 def test_studio_eval_runs_a_policy_checkpoint(episode_dataset: Path, tmp_path: Path) -> None:
-    from studio.evaluate import evaluate
+    from studio.evaluate import evaluate, run_policy_episode
 
     config = PolicyConfig.tiny(chunk=5, batch=4)
     out = tmp_path / "run"
@@ -577,6 +577,17 @@ def test_studio_eval_runs_a_policy_checkpoint(episode_dataset: Path, tmp_path: P
         gr1 = load_robot("gr1_gripper")
     with pytest.raises(PolicyError, match="trained on h1_standin"):
         PolicyRunner(out).check_robot(gr1)
+    seen: list[float] = []  # watch: called after every control tick with the run and the time
+    run_policy_episode(
+        "can_sorting",
+        "h1_standin",
+        0,
+        PolicyRunner(out),
+        max_seconds=0.25,
+        objects=1,
+        watch=lambda run, t: seen.append(t) if run.current_object() else None,
+    )
+    assert 15 <= len(seen) <= 16 and seen[0] == 0.0 and seen[-1] < 0.25 and np.allclose(np.diff(seen), 1 / 60)
 
 
 def test_training_runs_under_torchrun_with_two_processes(episode_dataset: Path, tmp_path: Path) -> None:
