@@ -741,6 +741,10 @@ class TaskRun:
         assert self.cloth is not None
         return self.cloth.point(self.backend.data, name)
 
+    def object_position(self, name: str) -> np.ndarray:
+        """Where object ``name`` stands now (3,), world, m (a cloth: its vertices' mean)."""
+        return self._pos(name).copy()
+
     def _pos(self, name: str) -> np.ndarray:
         if self.cloth is not None and name == self.cloth.spec.flex:
             return self.cloth.vertices(self.backend.data).mean(axis=0)
