@@ -23,7 +23,6 @@ rendered from the recorded simulator state (as a rollout sees them) instead of t
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -42,16 +41,13 @@ from studio.robot import load_robot  # noqa: E402
 from studio.sim import backend_in_scene  # noqa: E402
 
 
-def spawn_frames(ds: ChunkDataset, episodes: list[int], after: float) -> list[tuple[int, int]]:
-    """(index into ``ds.episodes``, frame) a little after each can of each episode came on."""
-    index = [(d, i) for d in ds.datasets for i in range(d.num_episodes)]
-    out = []
-    for k, e in enumerate(episodes):
-        d, i = index[e]
-        times = [0.0, *json.loads(d.episode_meta(i)["advanced_at"])]
-        n = len(ds.episodes[k].action)
-        out += [(k, f) for t in times if (f := round((t + after) * ds.fps)) < n]
-    return out
+def spawn_frames(ds: ChunkDataset, after: float) -> list[tuple[int, int]]:
+    """(index into ``ds.episodes``, frame) a little after each can of each episode came on
+    (the stages the dataset read from the episodes' ``advanced_at``)."""
+    lag = round(after * ds.dataset.fps)
+    return [
+        (k, f) for k, ep in enumerate(ds.episodes) for s in ep.stages if (f := int(s) + lag) < len(ep.action)
+    ]
 
 
 def main() -> None:
@@ -96,7 +92,7 @@ def probe(ckpt: Path, args: argparse.Namespace) -> str:
         pin.framesForwardKinematics(pm, pdata, q)
         return np.stack([pdata.oMf[s].translation.copy() for s in sites])  # (2, 3)
 
-    frames = spawn_frames(ds, args.episodes, args.after)
+    frames = spawn_frames(ds, args.after)
     render = None
     if args.rendered:
         studio = ds.dataset.info["studio"]

@@ -349,7 +349,7 @@ def _collect_one(
             for r in takes:
                 r.annotate(outcome=_results_json(run.results), advanced_at=json.dumps(advanced))
 
-    last_t = record_scene(
+    last_t, ended = record_scene(
         loops,
         ops,
         [r if r in takes else None for r in recorders],
@@ -357,9 +357,6 @@ def _collect_one(
         after_tick=judge,
         meta={"seed": seed, "outcome": _results_json([]), "advanced_at": "[]"},
     )
-    ended = all(r.status.state != "recording" for r in takes)
-    for r in takes:
-        r.stop()
     return CollectedEpisode(
         index,
         seed,

@@ -681,7 +681,7 @@ def record_scene(
     after_tick: Callable[[float], None] | None = None,
     meta: dict[str, Any] | None = None,
     renderer: Any = None,
-) -> float:
+) -> tuple[float, bool]:
     """Record one episode of a scene's robots without threads (tests, scripted collection):
     at each simulated instant every robot's loop is ticked in turn with its operator's input
     at that time, the path the live studio takes, and its sample goes to its recorder (None:
@@ -690,13 +690,14 @@ def record_scene(
     given with their images as a camera would. ``after_tick(t)`` runs after each instant (a
     task judging the scene); ``meta`` goes with each episode. The episode ends after
     ``seconds`` or once every recorder's ending gesture has closed it. Returns the last
-    instant's simulated time."""
+    instant's simulated time and whether every ending gesture closed its episode (False: the
+    time ran out first)."""
     takes = [r for r in recorders if r is not None]
     if not takes:
         raise ValueError("record_scene: no recorder to record with")
     for r in takes:
         r.start(meta)
-    t = 0.0
+    t, closed = 0.0, False
     for i in range(round(seconds * loops[0].config.rate)):
         t = i * loops[0].dt
         for loop, operator, rec in zip(loops, operators, recorders, strict=True):
@@ -714,10 +715,11 @@ def record_scene(
         if after_tick is not None:
             after_tick(t)
         if all(r.status.state != "recording" for r in takes):
-            break  # every ending gesture closed its episode
+            closed = True  # every ending gesture closed its episode
+            break
     for r in takes:
         r.stop()
-    return t
+    return t, closed
 
 
 def record_headless(

@@ -105,15 +105,21 @@ def arm_mask(robot: str | None, names: list[str]) -> np.ndarray:
     return np.array([n in arms for n in names], dtype=np.float32)
 
 
-def _start_from(model: ACT, path: Path, action_names: list[str]) -> None:
+def _check_layout(path: Path, payload: dict[str, Any], data: ChunkDataset, advice: str) -> None:
+    """Refuse a checkpoint trained on another action layout than the dataset's."""
+    trained = list(payload["meta"].get("action_names") or [])
+    if trained and trained != data.action_names:
+        raise PolicyError(
+            f"{path} was trained on robot {payload['meta'].get('robot')!r} ({len(trained)} "
+            f"actions); {data.dataset.root} holds robot {data.dataset.recorded_robot!r} "
+            f"({len(data.action_names)} actions): {advice}"
+        )
+
+
+def _start_from(model: ACT, path: Path, data: ChunkDataset) -> None:
     """Load ``path``'s weights and normalisation into ``model`` (--init)."""
     init = read_checkpoint(path)
-    trained = list(init["meta"].get("action_names") or [])
-    if trained and trained != action_names:
-        raise PolicyError(
-            f"{path} was trained on robot {init['meta'].get('robot')!r} ({len(trained)} actions); the "
-            f"dataset holds another layout ({len(action_names)} actions): fine-tune on its own robot's data"
-        )
+    _check_layout(path, init, data, "fine-tune on its own robot's data")
     try:
         model.load_state_dict(init["model"], strict=True)
     except RuntimeError as e:
@@ -234,19 +240,13 @@ def train(
         val = ChunkDataset(cfg.datasets, policy, held, stride=stride)
     data = ChunkDataset(cfg.datasets, policy, episodes, stride=stride)
     if payload is not None:
-        trained = list(payload["meta"].get("action_names") or [])
-        if trained and trained != data.action_names:
-            raise PolicyError(
-                f"{ckpt_path} was trained on robot {payload['meta'].get('robot')!r} ({len(trained)} "
-                f"actions); {cfg.datasets[0]} holds robot {data.dataset.recorded_robot!r} "
-                f"({len(data.action_names)} actions): resume on its own dataset, or train anew"
-            )
+        _check_layout(ckpt_path, payload, data, "resume on its own dataset, or train anew")
     torch.manual_seed(cfg.seed)
     model = ACT(policy, data.n_joints, load_weights=payload is None).to(device)
     if policy.state_noise_on == "arms":
         model.noise_mask.copy_(torch.as_tensor(arm_mask(data.dataset.recorded_robot, data.action_names)))
     if payload is None and cfg.init is not None:
-        _start_from(model, cfg.init, data.action_names)
+        _start_from(model, cfg.init, data)
     elif payload is None:
         model.set_stats(*data.stats())
     else:
