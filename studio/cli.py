@@ -353,6 +353,7 @@ def collect(
     width: int = 160,
     height: int = 120,
     fps: int = 60,
+    miss: float = 0.0,
     verify: bool = False,
 ) -> None:
     """Record scripted demonstrations of a task into a LeRobot v3 dataset.
@@ -377,6 +378,9 @@ def collect(
         fps: frames recorded per second: every control tick by default, so that a replay of the
             recorded actions is exactly the demonstration (fewer: a replay holds each action
             for several ticks and, contact being chaotic, may end differently).
+        miss: the scripted operator misses half its grasps on purpose by up to this much (m),
+            stops short of the object and goes the rest of the way before it closes: demonstrations
+            of coming back from a near miss, for a policy that must (can sorting; DART-like).
         verify: then replay every episode in simulation and check it ends in the same outcome.
     """
     from studio.collect import CollectConfig, dataset_roots
@@ -384,7 +388,7 @@ def collect(
     from studio.collect import verify as verify_episodes
     from studio.dataset import LeRobotDataset
 
-    cfg = CollectConfig(task, robot, episodes, seed, dataset, objects, width, height, fps)
+    cfg = CollectConfig(task, robot, episodes, seed, dataset, objects, width, height, fps, miss=miss)
     done = run_collect(cfg)
     roots = dataset_roots(cfg)  # a scene of several robots: one dataset beside `dataset` for each
     n = min(LeRobotDataset(r).num_episodes for r in roots)

@@ -71,6 +71,9 @@ class CollectConfig:
         fps: frames per second recorded (divides ``rate``; below it a replay holds each action
             for several ticks and is no longer exact).
         rate: control rate (Hz).
+        miss: the scripted operator misses half its grasps on purpose by up to this much (m) and
+            corrects before it closes (demonstrations of coming back from a near miss; can
+            sorting); the misses are drawn from each episode's seed.
     """
 
     task: str = "can_sorting"
@@ -83,8 +86,11 @@ class CollectConfig:
     height: int = 120
     fps: int = 60
     rate: float = 60.0
+    miss: float = 0.0
 
     def __post_init__(self) -> None:
+        if not (0.0 <= self.miss <= 0.1):
+            raise CollectError(f"miss {self.miss} m must be within 0..0.1")
         if self.episodes < 1:
             raise CollectError(f"episodes {self.episodes}: collect at least one")
         if self.objects is not None and self.objects < 1:
@@ -173,8 +179,8 @@ def _check_existing(root: Path, config: CollectConfig, robot: str, objects: int,
         raise CollectError(
             f"{where} by hand (no collection settings in meta/info.json); use another --dataset"
         )
-    for key, want in (("task", config.task), ("objects", objects)):
-        if c.get(key) != want:
+    for key, want in (("task", config.task), ("objects", objects), ("miss", config.miss)):
+        if c.get(key, 0.0 if key == "miss" else None) != want:
             raise CollectError(f"{where} with {key} {c.get(key)!r}, this collection's is {want!r}")
     if ds.fps != config.fps:
         raise CollectError(f"{where} at {ds.fps} fps; continue it with --fps {ds.fps}")
@@ -269,6 +275,8 @@ def collect(config: CollectConfig, progress: TextIO | None = sys.stderr) -> list
         return []
     backends = backends_in_scene(task.scene, specs, _StoredPrecision)
     how = {"task": task.name, "objects": objects, "seed": config.seed, "operator": "scripted"}
+    if config.miss:
+        how["miss"] = config.miss
     recorders = [task_recorder(root, b, task, config, how) for b, root in zip(backends, roots, strict=True)]
     if progress is not None and first:
         print(
@@ -336,7 +344,7 @@ def _collect_one(
     backends[0].set_sim_state(backends[0].sim_state().astype(np.float32).astype(np.float64))
     for loop in loops:
         loop.reset()
-    ops = [scripted_operator(run, loop) for loop in loops]
+    ops = [scripted_operator(run, loop, config.miss, seed) for loop in loops]
     advanced: list[float] = []
 
     def judge(t: float) -> None:

@@ -34,11 +34,13 @@ class EpisodeOutcome:
     seconds: float
 
 
-def scripted_operator(run: TaskRun, loop: TeleopLoop) -> PlannedOperator:
+def scripted_operator(run: TaskRun, loop: TeleopLoop, miss: float = 0.0, seed: int = 0) -> PlannedOperator:
     """The scripted operator the task names (its ``operator``: :data:`studio.scripted.OPERATORS`),
     holding as the task's ``[grasp]`` says, with the fields the robot's ``[tasks.<name>] grasp``
     replaces (any field of the operator's grasp type, :class:`~studio.scripted.Grasp`,
-    :class:`~studio.scripted.HandoverGrasp` or :class:`~studio.scripted.ClothGrasp`)."""
+    :class:`~studio.scripted.HandoverGrasp` or :class:`~studio.scripted.ClothGrasp`). ``miss``
+    (m): the operator misses on purpose and corrects (:class:`~studio.scripted.CanSortingOperator`;
+    an operator without it is refused), its misses drawn from ``seed``."""
     robot = loop.spec.name
     g = run.spec.grasp(loop.spec)
     cls = OPERATORS.get(run.spec.operator)
@@ -56,7 +58,16 @@ def scripted_operator(run: TaskRun, loop: TeleopLoop) -> PlannedOperator:
         grasp = cls.grasp_type(**kw)
     except (TypeError, ValueError) as e:
         raise StudioError(f"task {run.spec.name}: grasp for {robot}: {e}") from e
-    return cls(run, loop, grasp)
+    if not miss:
+        return cls(run, loop, grasp)
+    if "miss" not in {f.name for f in dataclasses.fields(cls)}:
+        raise StudioError(
+            f"task {run.spec.name}: its scripted operator ({run.spec.operator}) does not miss on purpose"
+        )
+    try:
+        return cls(run, loop, grasp, miss=miss, rng=np.random.default_rng([seed, 0x6D155]))  # type: ignore[call-arg]
+    except ValueError as e:
+        raise StudioError(f"task {run.spec.name}: {e}") from e
 
 
 def task_robots(task: str, robot: str) -> list[str]:

@@ -372,9 +372,39 @@ class PlannedOperator:
 
 @dataclass
 class CanSortingOperator(PlannedOperator):
-    """Sorts the cans of a :class:`TaskRun`, one at a time, then makes the ending gesture."""
+    """Sorts the cans of a :class:`TaskRun`, one at a time, then makes the ending gesture.
+
+    With ``miss`` (m) the operator misses on purpose, half of its grasps, and corrects: the hand
+    comes in to a point short of the can (along its way in, by ``miss`` / 2 to ``miss``; forward
+    or back and up or down by up to ``miss`` / 2 and ``miss`` / 4), stops there, then moves in
+    to the grasp and closes. Demonstrations made so show a hand that stops beside its can and
+    goes the rest of the way, which clean ones never do (the data-side remedy for compounding
+    errors of DART, Laskey et al. 2017). ``rng`` draws the misses (seed it from the episode's
+    seed for a collection that repeats).
+    """
 
     grasp: Grasp
+    miss: float = field(default=0.0, kw_only=True)
+    rng: np.random.Generator | None = field(default=None, kw_only=True)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not (0.0 <= self.miss <= 0.1) or not math.isfinite(self.miss):
+            raise ValueError(f"miss {self.miss} m must be within 0..0.1")
+        if self.miss and self.rng is None:
+            self.rng = np.random.default_rng()
+
+    def _missed(self, side: int, hold: np.ndarray) -> np.ndarray | None:
+        """Where this grasp's hand stops short of ``hold``, or None (no miss this time)."""
+        if not self.miss or self.rng is None or self.rng.random() < 0.5:
+            return None
+        way = self.grasp.out(side)
+        way = way / max(float(np.linalg.norm(way)), 1e-9)
+        m = self.miss
+        across = np.array([self.rng.uniform(-m / 2, m / 2), 0.0, self.rng.uniform(-m / 4, m / 4)])
+        if abs(way[0]) > 0.5:  # coming in from behind: the error across is sideways
+            across = across[[1, 0, 2]]
+        return hold + self.rng.uniform(m / 2, m) * way + across
 
     def _plan_part(self, t: float, part: int) -> list[_Phase]:
         name, kind = self.run.current_object()  # type: ignore[misc]
@@ -397,7 +427,13 @@ class CanSortingOperator(PlannedOperator):
         steps: list[_Step] = [
             (1.4, beside + np.array([0.0, 0.0, g.above]), R, 0.0, can),
             (0.9, beside, R, 0.0, can),
-            (0.7, hold, R, 0.0, can),
+        ]
+        short = self._missed(side, hold)
+        if short is not None:  # in to a point short of the can, a look, then the rest of the way
+            steps += [(0.7, short, R, 0.0, can), (0.3, short, R, 0.0, can), (0.5, hold, R, 0.0, can)]
+        else:
+            steps.append((0.7, hold, R, 0.0, can))
+        steps += [
             (0.8, hold, R, g.closure, can),
             (0.9, lift, R, g.closure, can),
             (1.6, over_bin, R, g.closure, bin_c),

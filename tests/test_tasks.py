@@ -508,3 +508,49 @@ def test_a_robot_that_stands_closer_gets_the_work_moved_toward_it(tmp_path):
     (folder / "robot.toml").write_text(src + "\n[tasks.can_sorting]\ncloser = 0.5\n")
     with pytest.raises(RobotSpecError, match=r"\[tasks.can_sorting\] closer must be"):
         load_robot(str(folder))
+
+
+def test_a_missing_operator_stops_short_of_the_can_and_goes_the_rest_of_the_way():
+    from studio.errors import StudioError
+    from studio.evaluate import scripted_operator
+    from studio.teleop import TeleopLoop
+
+    spec = load_robot("h1_inspire")
+    run = _task_run("can_sorting", spec)
+    run.reset(3)
+    loop = TeleopLoop(spec, run.backend)
+    clean = scripted_operator(run, loop)
+    plans = []
+    for seed in (5, 5, 6):
+        op = scripted_operator(run, loop, miss=0.03, seed=seed)
+        plans.append([op._plan_part(0.0, 0) for _ in range(40)])
+    side_steps = plans[0]
+    hold = clean._plan_part(0.0, 0)[2][1]  # the clean plan's third step: in to the grasp
+    (side,) = hold
+    p_hold = hold[side][0]
+    way = clean.grasp.out(side) / np.linalg.norm(clean.grasp.out(side))
+    missed = 0
+    for steps in side_steps:
+        assert steps[-8][1][side][0] == pytest.approx(p_hold)  # every grasp closes where a clean one does
+        assert steps[-7][1][side][0] == pytest.approx(p_hold)
+        assert (steps[-8][1][side][2], steps[-7][1][side][2]) == (0.0, clean.grasp.closure)
+        if len(steps) == len(clean._plan_part(0.0, 0)) + 2:
+            missed += 1
+            short = steps[2][1][side][0]
+            d = short - p_hold
+            assert 0.015 <= float(d @ way) <= 0.03  # short of the can, on its way in
+            assert steps[3][1][side][0] == pytest.approx(short)  # stops there
+            assert steps[4][1][side][0] == pytest.approx(p_hold)  # then goes the rest of the way, open
+            assert steps[4][1][side][2] == 0.0
+        else:
+            assert steps[2][1][side][0] == pytest.approx(p_hold)
+    assert 8 <= missed <= 32  # about half the grasps
+    # the misses repeat for a seed and change with it
+    flat = [[float(s[2][1][side][0][1]) for s in plan] for plan in plans]
+    assert flat[0] == flat[1] and flat[0] != flat[2]
+    with pytest.raises(StudioError, match=r"miss 0.5 m must be within 0..0.1"):
+        scripted_operator(run, loop, miss=0.5)
+    folding = load_task("folding")
+    towel = TaskRun(folding, MujocoBackend(load_robot("h1_standin"), folding.scene))
+    with pytest.raises(StudioError, match=r"does not miss on purpose"):
+        scripted_operator(towel, TeleopLoop(towel.backend.spec, towel.backend), miss=0.03)

@@ -89,13 +89,20 @@ def test_page_shows_the_robot_and_a_live_feed(server, browser):
         # the feed: both halves bright and different (two eyes)
         left, right = feed_brightness(page, "left"), feed_brightness(page, "right")
         assert left > 30 and right > 30
-        # and its frame-rate line under it (one frame drawn a second after the page loaded: on a
-        # loaded machine software WebGL can hold the page's frames below 1 a second)
+        # and its frame-rate line under it, which says what the page draws: over 4 s, the line's
+        # readings against the frames the page counted (software WebGL on a loaded machine can
+        # hold the page below a few frames a second, so the check is of agreement, not speed)
         page.wait_for_function(
             "/^[0-9]+[.][0-9] fps$/.test(document.getElementById('sf-stats').textContent)", timeout=30000
         )
-        fps = float(page.locator("#sf-stats").text_content().split()[0])
-        assert 0 <= fps < 100, fps  # the rate over the last second or more: low on a loaded machine
+        readings, n0, t0 = [], page.evaluate("window.studioFeed.drawn"), time.time()
+        for _ in range(8):
+            time.sleep(0.5)
+            readings.append(float(page.locator("#sf-stats").text_content().split()[0]))
+        rate = (page.evaluate("window.studioFeed.drawn") - n0) / (time.time() - t0)
+        line = float(np.median(readings))
+        assert 0 <= line < 100, readings
+        assert abs(line - rate) <= max(1.0, 0.5 * rate), (readings, rate)
     finally:
         ctx.close()
 

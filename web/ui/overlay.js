@@ -38,18 +38,22 @@
     stateEl.textContent = ws && ws.readyState === WebSocket.OPEN ? `live (${via()})` : "reconnecting";
   }
 
-  let frames = 0, lastFps = performance.now(); // frames drawn since lastFps, for the rate line
+  // the rate line: frames drawn over the last second, counted from the first frame drawn (not
+  // from the page's load, which a connection that takes seconds would make read 0.1 fps), and
+  // written every second whether frames come or not (a stalled feed reads 0.0, not its old rate)
+  let frames = 0, since = null;
   function counted() {
     feedState.drawn += 1;
-    frames += 1;
-    const now = performance.now();
-    if (now - lastFps > 1000) {
-      const fps = (frames * 1000) / (now - lastFps);
-      frames = 0;
-      lastFps = now;
-      statsEl.textContent = `${fps.toFixed(1)} fps`;
-    }
+    if (since === null) since = performance.now(); // the first frame starts the count
+    else frames += 1;
   }
+  setInterval(() => {
+    if (since === null) return;
+    const now = performance.now();
+    statsEl.textContent = `${((frames * 1000) / (now - since)).toFixed(1)} fps`;
+    frames = 0;
+    since = now;
+  }, 1000);
   function fit(w, h) {
     if (canvas.width !== w || canvas.height !== h) {
       canvas.width = w;
