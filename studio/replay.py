@@ -5,6 +5,11 @@ one frame at a time, each held for the frame's share of control ticks; ``seek`` 
 frame by restoring that frame's recorded state exactly. Recorded at the control rate, a replay
 reproduces the recorded joint trajectory to numerical precision; recorded at a lower rate it
 differs by what the unrecorded in-between commands did (see ``tests/test_recording.py``).
+
+In a scene of several robots one robot's dataset holds its own actions but the whole scene's
+state: such a replay (``follow_states``) plays by restoring each frame's recorded state, every
+robot and object as it was, rather than simulating one robot's actions beside robots that would
+stand still.
 """
 
 from __future__ import annotations
@@ -41,6 +46,8 @@ class Replayer:
         dataset: the dataset (or its directory). episode: which episode.
         backend: the simulated robot (same robot and scene as recorded).
         control_rate: the rate the actions were sent at while recording (Hz).
+        follow_states: play by restoring each frame's recorded state (a scene of several
+            robots) instead of simulating the recorded actions.
     """
 
     def __init__(
@@ -49,6 +56,7 @@ class Replayer:
         episode: int,
         backend: MujocoBackend,
         control_rate: float = 60.0,
+        follow_states: bool = False,
     ) -> None:
         self.dataset = dataset if isinstance(dataset, LeRobotDataset) else LeRobotDataset(dataset)
         self.episode = episode
@@ -68,6 +76,7 @@ class Replayer:
         self.fps = self.dataset.fps
         self.ticks_per_frame = max(1, round(control_rate / self.fps))
         self.dt = 1.0 / (self.fps * self.ticks_per_frame)
+        self.follow_states = follow_states
         self.index = 0
         self.playing = False
         self._lock = threading.Lock()
@@ -84,13 +93,18 @@ class Replayer:
             self.index = index
 
     def step(self) -> bool:
-        """Apply the current frame's action for one frame's time; False at the episode's end."""
+        """Apply the current frame's action for one frame's time (or, following states, restore
+        the next frame's); False at the episode's end."""
         with self._lock:
             if self.index >= len(self):
                 return False
-            self.backend.command(self.actions[self.index])
-            for _ in range(self.ticks_per_frame):
-                self.backend.advance(self.dt)
+            if self.follow_states:
+                if self.index + 1 < len(self):
+                    self.backend.set_sim_state(self.states[self.index + 1])
+            else:
+                self.backend.command(self.actions[self.index])
+                for _ in range(self.ticks_per_frame):
+                    self.backend.advance(self.dt)
             self.index += 1
             return self.index < len(self)
 

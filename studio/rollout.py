@@ -73,7 +73,7 @@ class Rollout:
     def start(self) -> Rollout:
         if self._thread is not None and self._thread.is_alive():
             return self
-        if self.session.replayer is not None:
+        if self.session.replaying is not None:
             raise StudioError("close the replay before starting a policy")
         self.runner.reset()
         self._stop.clear()

@@ -110,6 +110,8 @@ class Session:
             camera_prefix=self.backend.prefix,  # its own eyes, in a scene of several robots
         )
         self.loop.listeners.append(self.recorder.on_sample)
+        #: the sessions of every robot in this one's world, itself included (:func:`open_sessions`)
+        self.world_sessions: list[Session] = [self]
         self.replayer: Replayer | None = None
         self.replay_feed: list[bytes] = []
         self._replay_stop = threading.Event()
@@ -155,7 +157,7 @@ class Session:
 
     # -- recording --------------------------------------------------------------------------
     def record_start(self) -> None:
-        if self.replayer is not None:
+        if any(w.replayer is not None for w in self.world_sessions):
             raise StudioError("close the replay before recording")
         self.recorder.start()
 
@@ -163,25 +165,36 @@ class Session:
     def busy(self) -> bool:
         """Recording, saving or replaying: the loop must keep running unwatched."""
         st = self.recorder.status
-        return st.state == "recording" or st.saving > 0 or self.replayer is not None
+        return st.state == "recording" or st.saving > 0 or self.replaying is not None
 
     # -- replay -----------------------------------------------------------------------------
     def replay_open(self, episode: int, dataset: str | Path | None = None) -> Replayer:
-        """Stop teleoperation and put an episode on the robot (at its first frame, paused)."""
-        if self.recorder.status.state == "recording":
-            raise StudioError("stop recording before replaying")
-        if len(self.world.robots) > 1:  # a replay sets the whole scene, and stops this robot's clock
-            raise StudioError("replaying is for scenes of one robot; this scene holds several")
+        """Stop teleoperation and put an episode on the robot (at its first frame, paused).
+
+        In a scene of several robots the replay is the whole scene's: every robot's loop stops
+        (a replay sets the shared world's state and clock), the episode is played by its
+        recorded states (:class:`~studio.replay.Replayer` ``follow_states``: this robot's
+        dataset holds the scene's state but only its own actions), and every robot's camera
+        shows it. It is refused while any robot of the scene records; a replay another robot's
+        session has open is closed first."""
+        for w in self.world_sessions:
+            if w.recorder.status.state == "recording":
+                who = "" if w is self else f" ({w.spec.name}, robot {w.index + 1} of this scene)"
+                raise StudioError(f"stop recording{who} before replaying")
         root = Path(dataset) if dataset is not None else self.recorder.root
-        self.replay_close(restart=False)
         try:
-            rep = Replayer(root, episode, self.backend, self.config.rate)
+            rep = Replayer(
+                root, episode, self.backend, self.config.rate, follow_states=len(self.world_sessions) > 1
+            )
             left, right = (rep.dataset.video(episode, k) for k in IMAGE_KEYS)
         except (DatasetError, OSError) as e:
             raise StudioError(f"cannot replay: {e}") from e
+        for w in self.world_sessions:
+            w.replay_close(restart=False)
         # the recorded feed, kept compressed: one side-by-side JPEG per frame
         self.replay_feed = [encode_jpeg(np.stack([a, b]), 80) for a, b in zip(left, right, strict=False)]
-        self.loop.stop()
+        for w in self.world_sessions:
+            w.loop.stop()
         self.replayer = rep
         rep.seek(0)
         self._publish()
@@ -215,22 +228,32 @@ class Session:
             self._replay_thread = None
 
     def replay_close(self, restart: bool = True) -> None:
-        """End the replay; teleoperation resumes from where the robot is (no jump)."""
+        """End the replay; teleoperation resumes from where the robots are (no jump): every
+        robot's of the scene, each loop anchored afresh."""
         if self.replayer is None:
             return
         self.replay_pause()
         self.replayer = None
-        self.loop.reset()
-        if restart:
-            self.loop.start()
+        self.replay_feed = []
+        for w in self.world_sessions:
+            w.loop.reset()
+            if restart:
+                w.loop.start()
+
+    @property
+    def replaying(self) -> Session | None:
+        """The session of this scene whose replay is open (this one or another robot's), or None."""
+        return next((w for w in self.world_sessions if w.replayer is not None), None)
 
     def _publish(self) -> None:
-        """Hand the replayed state to the camera (as the loop does with its ticks)."""
-        js = self.backend.read()
-        self._replay_tick += self.frame_every
-        self.loop.samples.put(
-            TickSample(self._replay_tick, js.time, js.q, js.qd, js.q, self.backend.sim_state(), None)
-        )
+        """Hand the replayed state to the cameras (as the loops do with their ticks): this
+        robot's, and in a scene of several every robot's."""
+        for w in self.world_sessions:
+            js = w.backend.read()
+            w._replay_tick += w.frame_every
+            w.loop.samples.put(
+                TickSample(w._replay_tick, js.time, js.q, js.qd, js.q, w.backend.sim_state(), None)
+            )
 
     def body_poses(self) -> tuple[np.ndarray, np.ndarray]:
         """World positions (n, 3) and wxyz (n, 4) of the bodies in ``meshes``."""
@@ -334,4 +357,6 @@ def open_sessions(config: SessionConfig) -> list[Session]:
             data_root=str(root),
         )
         out.append(Session(cfg, world=world, index=k, shared=out[0] if out else None))
+    for s in out:
+        s.world_sessions = out
     return out

@@ -10,7 +10,7 @@ import pytest
 from studio.camera import StereoRenderer
 from studio.config import SessionConfig
 from studio.dataset import IMAGE_KEYS, LeRobotDataset
-from studio.errors import SceneError
+from studio.errors import SceneError, StudioError
 from studio.operator import ScriptedOperator
 from studio.rerender import rerender
 from studio.robot import load_robot
@@ -227,3 +227,57 @@ def test_each_robot_runs_a_policy_of_its_own_and_a_reset_leaves_the_other_robot_
         assert app.policy_status(1)["rollout"]["state"] == "stopped"
     finally:
         app.stop()
+
+
+def test_a_replay_in_a_scene_of_two_robots_plays_the_whole_scene_as_recorded(tmp_path: Path):
+    """Robot 2's take replayed: both loops stop, every frame puts both robots (and the scene) where
+    they were, both cameras get the replayed state, recording is refused meanwhile, and closing
+    hands both robots back to their operators where they stand."""
+    sessions = open_sessions(
+        SessionConfig(scene="handover", data_root=str(tmp_path), width=64, height=48, render_rate=30)
+    )
+    try:
+        ops = [ScriptedOperator.for_loop(s.loop, sim_time=True, radius=0.06) for s in sessions]
+        sessions[1].record_start()
+        for i in range(60):  # 1 s at 60 Hz; robot 1 is driven too but only robot 2 records
+            for s, op in zip(sessions, ops, strict=True):
+                s.loop.tick(op(i / 60), now=i / 60)
+        sessions[1].recorder.stop()
+        sessions[1].recorder.wait_saved()
+        recorded = LeRobotDataset(sessions[1].recorder.root).frames(0)["sim.state"]
+        model = sessions[0].backend.model
+        qs = [qpos_of_state(model, st) for st in recorded]
+        assert np.abs(qs[-1] - qs[0]).max() > 0.01  # the take moved something
+
+        sessions[0].record_start()  # robot 1's operator records: no replay meanwhile
+        with pytest.raises(
+            StudioError, match=r"stop recording \(h1_inspire, robot 1 of this scene\) before replaying"
+        ):
+            sessions[1].replay_open(0)
+        sessions[0].recorder.discard()
+
+        rep = sessions[1].replay_open(0)
+        assert rep.follow_states
+        assert all(s.replaying is sessions[1] for s in sessions)
+        with pytest.raises(StudioError, match=r"close the replay before recording"):
+            sessions[0].record_start()
+        n0 = [s.loop.samples.get().tick for s in sessions]  # type: ignore[union-attr]
+        for i in range(1, len(rep)):
+            assert rep.step()
+            np.testing.assert_allclose(sessions[0].backend.qpos(), qs[i], atol=1e-6)  # both robots, the can
+        sessions[1]._publish()
+        # every robot's camera is handed the replayed state
+        assert all(s.loop.samples.get().tick > n for s, n in zip(sessions, n0, strict=True))  # type: ignore[union-attr]
+        rep.seek(5)
+        np.testing.assert_allclose(sessions[0].backend.qpos(), qs[5], atol=1e-6)
+        sessions[1].replay_close(restart=False)
+        assert all(s.replaying is None for s in sessions)
+        # back to teleoperation from where the replay left both robots: the targets are there
+        for s in sessions:
+            ee = np.array([s.site_pose(a.ee_site) for a in s.spec.arms])
+            base = s.backend.world.placements[s.index].pose()
+            local = np.linalg.inv(base) @ ee
+            np.testing.assert_allclose(s.loop.targets[:, :3, 3], local[:, :3, 3], atol=0.02)
+    finally:
+        for s in sessions:
+            s.recorder.close()

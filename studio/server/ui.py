@@ -98,7 +98,8 @@ class _ClientPanel:
                 "Keys: **R** start / stop and save, **X** discard, **N** discard and record again. "
                 "On a headset: hold both palms up, hands open, for a second to end and save."
             )
-        with gui.add_folder("Replay", expand_by_default=ui.studio.session.replayer is not None):
+        replaying = ui.studio.session.replaying  # the scene's open replay, whichever robot's dataset
+        with gui.add_folder("Replay", expand_by_default=replaying is not None):
             self.rep_episode = gui.add_number("Episode", 0, min=0, step=1)
             self.rep_buttons = gui.add_button_group("Replay", ["Load", "Play", "Pause", "Close"])
             self.rep_frame = gui.add_slider("Frame", 0, 1, 1, 0)
@@ -107,8 +108,8 @@ class _ClientPanel:
                 np.zeros((24, 64, 3), np.uint8), label="Recorded feed", format="jpeg"
             )
             self.rep_shown = -1
-            if ui.studio.session.replayer is not None:
-                self.rep_frame.max = max(1, len(ui.studio.session.replayer) - 1)
+            if replaying is not None and replaying.replayer is not None:
+                self.rep_frame.max = max(1, len(replaying.replayer) - 1)
         with gui.add_folder("Policy", expand_by_default=False):
             ckpts = ui.studio.checkpoints(self.k)
             self.pol_ckpt = gui.add_dropdown(
@@ -274,10 +275,14 @@ class _ClientPanel:
         self.rec_dataset.value = rec.dataset  # type: ignore[misc]  # where it records now
 
     def _replay(self, ev: Any) -> None:
-        s = self.ui.studio.session
+        # Load: an episode of the dataset of the robot this browser drives; the rest: the
+        # scene's open replay (in a scene of several robots it moves them all)
         what = ev.target.value
 
         def run() -> None:
+            s = self.session if what == "Load" else (self.session.replaying or self.session)
+            if what in ("Load", "Play"):
+                self._others_free()
             if what == "Load":
                 rep = s.replay_open(int(self.rep_episode.value))
                 self.ui.replay_loaded(rep)
@@ -354,9 +359,21 @@ class _ClientPanel:
                 self.show_checkpoints()
         self.pol_status.content = "  \n".join(lines) if lines else "No policy running."
 
+    def _others_free(self) -> None:
+        """A replay of a scene of several robots moves them all: refused while another
+        browser or headset controls one of the others."""
+        studio = self.ui.studio
+        for j in range(len(studio.sessions)):
+            h = studio.control.holder_of(j)
+            if j != self.k and h is not None and h.key != self.actor.key:
+                raise StudioError(
+                    f"{h.label} drives robot {j + 1} ({studio.sessions[j].spec.name}): a replay of "
+                    "this scene would move it; replay when nobody else drives"
+                )
+
     def _scrub(self, ev: Any) -> None:
-        s = self.ui.studio.session
-        if ev.client is None or s.replayer is None:
+        s = self.session.replaying
+        if ev.client is None or s is None or s.replayer is None:
             return
         index = int(self.rep_frame.value)
         if index != s.replayer.index:
@@ -364,9 +381,9 @@ class _ClientPanel:
 
     def show_replay(self) -> None:
         """Follow the replay: frame slider and the recorded image beside the live feed."""
-        s = self.ui.studio.session
-        rep = s.replayer
-        if rep is None or rep.index == self.rep_shown or not s.replay_feed:
+        s = self.session.replaying
+        rep = None if s is None else s.replayer
+        if s is None or rep is None or rep.index == self.rep_shown or not s.replay_feed:
             return
         i = min(rep.index, len(s.replay_feed) - 1)
         self.rep_shown = rep.index
@@ -660,7 +677,7 @@ class StudioUI:
                     p.rep_info.content = "Replay closed: teleoperation resumed."
 
     def _update_replay(self) -> None:
-        if self.studio.session.replayer is None:
+        if self.studio.session.replaying is None:
             return
         now = time.perf_counter()
         if now - self._replay_shown_at < 0.1:  # the recorded image at 10 Hz

@@ -67,8 +67,8 @@ def _ee(server, robot: int) -> np.ndarray:
 
 
 @pytest.fixture(scope="module")
-def server() -> Iterator[Server]:
-    s = start_server("--scene", "handover")
+def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
+    s = start_server("--scene", "handover", "--data-root", str(tmp_path_factory.mktemp("data")))
     try:
         s.wait(lambda: s.get("api/health")["ok"], timeout=120, what="health")
         yield s
@@ -124,7 +124,9 @@ def _neck(server, robot: int) -> dict[str, float]:
 
 def test_a_browser_chooses_the_robot_it_drives_and_sees_through(server, browser):
     """The panel's Drive dropdown: the page's feed comes from that robot's eyes, Take control
-    takes that robot, and the look pad turns that robot's neck, not the other's."""
+    takes that robot, and the look pad turns that robot's neck, not the other's. Then a take of
+    that robot, recorded from the panel into its own dataset, replays the scene: its neck back
+    where the take began and turning as it did."""
     ctx, page = open_page(browser, server.url + "?transport=ws")
     try:
         page.wait_for_function("document.getElementById('studio-client') !== null", timeout=60000)
@@ -160,6 +162,7 @@ def test_a_browser_chooses_the_robot_it_drives_and_sees_through(server, browser)
         before = [_neck(server, k) for k in range(2)]
         box = page.locator("#sf-canvas").bounding_box()
         x0, y0 = box["x"] + box["width"] * 0.6, box["y"] + box["height"] * 0.5
+
         page.mouse.move(x0, y0)
         page.mouse.down()
         for i in range(1, 13):
@@ -173,6 +176,41 @@ def test_a_browser_chooses_the_robot_it_drives_and_sees_through(server, browser)
         assert _neck(server, 0) == pytest.approx(before[0], abs=0.01)  # the H1 did not turn
         SHOTS.mkdir(parents=True, exist_ok=True)
         page.screenshot(path=str(SHOTS / "two_robots_drive_2.png"))
+
+        # a take of robot 2 from the Record panel, its neck turning back to straight ahead meanwhile
+        def yaw() -> float:
+            return _neck(server, 1)["head_yaw_joint"]
+
+        page.get_by_role("button", name="Start", exact=True).dispatch_event("click")
+        server.wait(lambda: server.get("api/record?robot=1")["state"] == "recording", what="robot 2 records")
+        time.sleep(0.5)
+        began = yaw()
+        page.get_by_role("button", name="Look straight ahead").dispatch_event("click")
+        server.wait(lambda: yaw() < began - 0.05, what="robot 2 looks back")
+        time.sleep(0.5)
+        page.get_by_role("button", name="Stop", exact=True).dispatch_event("click")
+        rec: dict = {}
+
+        def saved() -> bool:
+            rec.update(server.get("api/record?robot=1"))
+            return rec["episodes"] == 1
+
+        try:
+            server.wait(saved, timeout=90, what="the take saved")
+        except AssertionError as e:
+            raise AssertionError(f"{e}: {rec}") from None
+        ended = yaw()
+        # replayed: the scene as recorded, robot 2's neck at the take's start, then turning back
+        page.get_by_text("Replay", exact=True).first.dispatch_event("click")  # open the folder
+        page.get_by_role("button", name="Load", exact=True).dispatch_event("click")
+        page.get_by_text("frame 1 /").first.wait_for(timeout=60000)
+        assert yaw() == pytest.approx(began, abs=0.03)
+        page.get_by_role("button", name="Play", exact=True).dispatch_event("click")
+        server.wait(lambda: yaw() < began - 0.05, timeout=30, what="the replayed neck turning back")
+        server.wait(lambda: abs(yaw() - ended) < 0.03, timeout=30, what="the replay's end")
+        page.screenshot(path=str(SHOTS / "two_robots_replay.png"))
+        page.get_by_role("button", name="Close", exact=True).dispatch_event("click")
+        page.get_by_text("Replay closed").first.wait_for(timeout=30000)
     finally:
         ctx.close()
 
