@@ -200,8 +200,13 @@ def test_a_browser_chooses_the_robot_it_drives_and_sees_through(server, browser)
         except AssertionError as e:
             raise AssertionError(f"{e}: {rec}") from None
         ended = yaw()
-        # replayed: the scene as recorded, robot 2's neck at the take's start, then turning back
+        # a replay would move robot 1 too: refused while someone else drives it
         page.get_by_text("Replay", exact=True).first.dispatch_event("click")  # open the folder
+        other = server.post("api/control", {"cmd": "take", "robot": 0})["credential"]
+        page.get_by_role("button", name="Load", exact=True).dispatch_event("click")
+        page.get_by_text("a replay of this scene would move it").first.wait_for(timeout=30000)
+        server.post("api/control", {"cmd": "release", "robot": 0}, credential=other)
+        # replayed: the scene as recorded, robot 2's neck at the take's start, then turning back
         page.get_by_role("button", name="Load", exact=True).dispatch_event("click")
         page.get_by_text("frame 1 /").first.wait_for(timeout=60000)
         assert yaw() == pytest.approx(began, abs=0.03)
