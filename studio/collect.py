@@ -44,6 +44,7 @@ from studio.evaluate import scripted_operator, task_robots
 from studio.recorder import Recorder, record_scene
 from studio.replay import Replayer
 from studio.robot import load_robot
+from studio.scripted import MAX_MISS
 from studio.sim import MujocoBackend, backends_in_scene, qpos_of_state
 from studio.tasks import ObjectResult, TaskRun, load_task
 from studio.teleop import LoopConfig, TeleopLoop
@@ -89,8 +90,8 @@ class CollectConfig:
     miss: float = 0.0
 
     def __post_init__(self) -> None:
-        if not (0.0 <= self.miss <= 0.1):
-            raise CollectError(f"miss {self.miss} m must be within 0..0.1")
+        if not (0.0 <= self.miss <= MAX_MISS):  # before a dataset is made for it
+            raise CollectError(f"miss {self.miss} m must be within 0..{MAX_MISS}")
         if self.episodes < 1:
             raise CollectError(f"episodes {self.episodes}: collect at least one")
         if self.objects is not None and self.objects < 1:

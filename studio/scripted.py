@@ -42,6 +42,8 @@ from studio.tasks import TaskRun
 from studio.teleop import TeleopLoop
 
 _SPOTS = ((0.0, 0.0), (0.04, 0.04), (0.04, -0.04), (-0.03, 0.04), (-0.03, -0.04))
+#: the most a scripted operator misses on purpose (m, :class:`CanSortingOperator` ``miss``)
+MAX_MISS = 0.1
 
 
 @dataclass(frozen=True)
@@ -389,14 +391,15 @@ class CanSortingOperator(PlannedOperator):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if not (0.0 <= self.miss <= 0.1) or not math.isfinite(self.miss):
-            raise ValueError(f"miss {self.miss} m must be within 0..0.1")
-        if self.miss and self.rng is None:
+        if not (0.0 <= self.miss <= MAX_MISS):
+            raise ValueError(f"miss {self.miss} m must be within 0..{MAX_MISS}")
+        if self.rng is None:
             self.rng = np.random.default_rng()
 
     def _missed(self, side: int, hold: np.ndarray) -> np.ndarray | None:
         """Where this grasp's hand stops short of ``hold``, or None (no miss this time)."""
-        if not self.miss or self.rng is None or self.rng.random() < 0.5:
+        assert self.rng is not None
+        if not self.miss or self.rng.random() < 0.5:
             return None
         way = self.grasp.out(side)
         way = way / max(float(np.linalg.norm(way)), 1e-9)

@@ -211,6 +211,18 @@ class Studio:
             self.control.hand_over(actor, to, robot)
         return {**out, "control": self.holder(robot)}
 
+    def allow_scene_replay(self, actor: Actor | None, robot: int = 0) -> None:
+        """``actor`` may replay ``robot``'s take (control of it), and, a replay of a scene of
+        several robots moving them all, no other browser or headset drives another of them."""
+        self.control.allow(actor, Action.REPLAY, robot)
+        for j, session in enumerate(self.sessions):
+            h = self.control.holder_of(j)
+            if j != robot and h is not None and (actor is None or h.key != actor.key):
+                raise StudioError(
+                    f"{h.label} drives robot {j + 1} ({session.spec.name}): a replay of "
+                    "this scene would move it; replay when nobody else drives"
+                )
+
     def holder(self, robot: int = 0) -> dict[str, str] | None:
         """Who controls ``robot`` (key and label), or None."""
         h = self.control.holder_of(robot)

@@ -282,7 +282,7 @@ class _ClientPanel:
         def run() -> None:
             s = self.session if what == "Load" else (self.session.replaying or self.session)
             if what in ("Load", "Play"):
-                self._others_free()
+                self.ui.studio.allow_scene_replay(self.actor, self.k)
             if what == "Load":
                 rep = s.replay_open(int(self.rep_episode.value))
                 self.ui.replay_loaded(rep)
@@ -358,18 +358,6 @@ class _ClientPanel:
             ):
                 self.show_checkpoints()
         self.pol_status.content = "  \n".join(lines) if lines else "No policy running."
-
-    def _others_free(self) -> None:
-        """A replay of a scene of several robots moves them all: refused while another
-        browser or headset controls one of the others."""
-        studio = self.ui.studio
-        for j in range(len(studio.sessions)):
-            h = studio.control.holder_of(j)
-            if j != self.k and h is not None and h.key != self.actor.key:
-                raise StudioError(
-                    f"{h.label} drives robot {j + 1} ({studio.sessions[j].spec.name}): a replay of "
-                    "this scene would move it; replay when nobody else drives"
-                )
 
     def _scrub(self, ev: Any) -> None:
         s = self.session.replaying
