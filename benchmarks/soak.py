@@ -2,8 +2,9 @@
 episodes recorded back to back. Does anything grow, stall or get lost?
 
 Starts `studio serve` (the default robot and scene, 640 x 480 per eye at 30 Hz), connects a
-headset emulated in Python to `/xr/ws` (the scripted operator's poses, the real message schema,
-every frame acknowledged as the page does), and, as an API client, records episodes of
+headset emulated in Python to `/xr/ws` (the scripted operator's poses in the binary form the
+headset page sends, every frame acknowledged as the page does; the emulated headset runs at nice
+-10 where it may, as the device it stands in for has its own CPU), and, as an API client, records episodes of
 ``--episode`` seconds back to back (take control, start, hand control to the headset, ..., take
 control, stop). Every 5 s it samples the memory of each process in the server's group and
 `/api/stats`. Prints one JSON object:
@@ -14,7 +15,9 @@ control, stop). Every 5 s it samples the memory of each process in the server's 
 - ``tick_ms_max`` and ``period_ms_max`` after warm-up: the worst tick's compute time and the
   longest gap between two ticks (the period is 16.7 ms at 60 Hz);
 - ``frame_age_ms``: capture to receipt of every frame delivered to this reader (same machine:
-  both sides read the monotonic clock), p50 / p99 / max after warm-up;
+  both sides read the monotonic clock), p50 / p99 / max after warm-up; ``frames_sent_late``:
+  frames the server sent already older than its limit, by why; ``late_frames``: the frames
+  received over 100 ms old, each with this reader's own event-loop lag just before it;
 - ``episodes``: started, saved by the server, lost.
 
     python benchmarks/soak.py --minutes 30
@@ -40,7 +43,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from studio.operator import ScriptedOperator
 from studio.robot import load_robot
 from studio.server import wire
-from studio.server.xr import pose_message
+from studio.server.xr import pose_binary, pose_message
 from studio.sim import MujocoBackend
 from studio.teleop import TeleopLoop
 from tests.browser.conftest import start_server, stop_server
@@ -80,10 +83,71 @@ def rss_growth(first: dict[str, float], last: dict[str, float]) -> dict[str, dic
     return out
 
 
-async def headset(url: str, spec_name: str, stop: asyncio.Event, ages: list[tuple[float, float]]) -> dict:
-    """Poses at 60 Hz, frames acknowledged; ``ages`` gets (time, capture-to-receipt ms) per frame."""
+async def loop_lag(stop: asyncio.Event, lags: list[tuple[float, float]]) -> None:
+    """How late this reader's own event loop wakes from a 10 ms sleep, (time, ms late): a frame
+    read late because the reader was busy or waited for a CPU is the reader's delay, not the
+    studio's."""
+    while not stop.is_set():
+        t = time.perf_counter()
+        await asyncio.sleep(0.01)
+        lags.append((t, (time.perf_counter() - t - 0.01) * 1e3))
+
+
+def late_frames_report(
+    ages: list[tuple[float, float]], lags: list[tuple[float, float]], t_warm: float, limit: float = 100.0
+) -> dict:
+    """The frames received older than ``limit`` ms after warm-up, and for each the reader's own
+    longest event-loop lag over the ``limit`` ms before it arrived."""
+    lag_t = np.array([t for t, _ in lags]) if lags else np.zeros(0)
+    lag_v = np.array([v for _, v in lags]) if lags else np.zeros(0)
+    late = [(t, a) for t, a in ages if t >= t_warm and a > limit]
+    worst = []
+    for t, a in late:
+        sel = (lag_t >= t - a / 1e3) & (lag_t <= t)
+        worst.append(float(lag_v[sel].max()) if sel.any() else 0.0)
+    warm = lag_v[lag_t >= t_warm] if len(lag_t) else np.zeros(1)
+    return {
+        "count": len(late),
+        "age_ms": [round(a, 1) for _, a in late[:40]],
+        "reader_lag_ms_before": [round(w, 1) for w in worst[:40]],
+        "reader_lag_ms": {
+            "p99": round(float(np.percentile(warm, 99)), 1) if len(warm) else None,
+            "max": round(float(warm.max()), 1) if len(warm) else None,
+        },
+    }
+
+
+#: The scripted operator's motion repeats every 24 s after its first second (its wrist periods of
+#: 4 s, the head's of 8 s and the grip's of 3 s), so one cycle of poses is made before the studio
+#: starts: building hand poses took the emulated headset about 40 % of a core, which a real headset
+#: spends on its own CPU, not on the studio's.
+POSE_HZ, RAMP_S, CYCLE_S = 60, 1.0, 24.0
+
+
+def pose_cycle(spec_name: str, json_poses: bool) -> list:
+    """The poses of the first RAMP_S + CYCLE_S seconds at POSE_HZ, as the page sends them."""
     spec = load_robot(spec_name)
     op = ScriptedOperator.for_loop(TeleopLoop(spec, MujocoBackend(spec)))
+    n = round((RAMP_S + CYCLE_S) * POSE_HZ)
+    if json_poses:
+        return [pose_message(op(k / POSE_HZ), 0.0) for k in range(n)]
+    hdr = wire.POSE_HEADER
+    return [(hdr.unpack_from(b)[3], b[hdr.size :]) for b in (pose_binary(op(k / POSE_HZ)) for k in range(n))]
+
+
+def pose_at(cycle: list, k: int, seq: int, t_ms: float) -> bytes | dict:
+    """Pose number ``k`` of the endless stream (the cycle repeated after the ramp), stamped."""
+    ramp = round(RAMP_S * POSE_HZ)
+    p = cycle[k if k < len(cycle) else ramp + (k - ramp) % (len(cycle) - ramp)]
+    if isinstance(p, dict):
+        return {**p, "seq": seq, "t": t_ms}
+    flags, body = p
+    return wire.POSE_HEADER.pack(wire.POSE_MAGIC, seq & 0xFFFFFFFF, t_ms, flags) + body
+
+
+async def headset(url: str, cycle: list, stop: asyncio.Event, ages: list[tuple[float, float]]) -> dict:
+    """Poses at 60 Hz from ``cycle`` (:func:`pose_cycle`), frames acknowledged; ``ages`` gets
+    (time, capture-to-receipt ms) per frame."""
     sent = 0
     async with aiohttp.ClientSession() as http, http.ws_connect(url.replace("http", "ws", 1) + "xr/ws") as ws:
 
@@ -107,9 +171,13 @@ async def headset(url: str, spec_name: str, stop: asyncio.Event, ages: list[tupl
         t0 = time.perf_counter()
         while not stop.is_set():
             t = time.perf_counter() - t0
-            await ws.send_json(pose_message(op(t), t * 1e3))
+            p = pose_at(cycle, round(t * POSE_HZ), sent + 1, t * 1e3)
+            if isinstance(p, dict):
+                await ws.send_json(p)
+            else:
+                await ws.send_bytes(p)
             sent += 1
-            await asyncio.sleep(max(0.0, t0 + sent / 60.0 - time.perf_counter()))
+            await asyncio.sleep(max(0.0, t0 + sent / POSE_HZ - time.perf_counter()))
         task.cancel()
     return {"poses_sent": sent}
 
@@ -166,8 +234,17 @@ async def main() -> None:
     ap.add_argument(
         "--realtime", action=argparse.BooleanOptionalAction, default=True, help="the loop SCHED_FIFO"
     )
+    ap.add_argument(
+        "--reader-nice",
+        type=int,
+        default=-10,
+        help="this process's nice once the studio is started: the headset it stands in for has its "
+        "own CPU, so its waits for one here should not count as frame age (below 0 needs root)",
+    )
+    ap.add_argument("--json-poses", action="store_true", help="poses as JSON text, not the page's binary")
     args = ap.parse_args()
     dataset = Path(f"/tmp/soak-{os.getpid()}")
+    cycle = pose_cycle(args.robot, args.json_poses)
     server = start_server(
         "--robot",
         args.robot,
@@ -182,11 +259,19 @@ async def main() -> None:
         *(["--realtime"] if args.realtime else []),
     )
     url = server.url
+    reader_nice = os.getpriority(os.PRIO_PROCESS, 0)
+    try:
+        os.setpriority(os.PRIO_PROCESS, 0, args.reader_nice)  # after the studio started: not inherited
+        reader_nice = args.reader_nice
+    except PermissionError:
+        print(f"reader stays at nice {reader_nice}: {args.reader_nice} needs root", file=sys.stderr)
     try:
         server.wait(lambda: server.get("api/health")["ok"], timeout=120, what="health")
         stop = asyncio.Event()
         ages: list[tuple[float, float]] = []
-        hs = asyncio.create_task(headset(url, args.robot, stop, ages))
+        hs = asyncio.create_task(headset(url, cycle, stop, ages))
+        lags: list[tuple[float, float]] = []
+        lagger = asyncio.create_task(loop_lag(stop, lags))
         await asyncio.sleep(2.0)
         xr_key = get(url, "api/control")["control"]["key"]  # the headset took control on connect
         t0 = time.perf_counter()
@@ -215,6 +300,7 @@ async def main() -> None:
         post(url, "api/record", {"cmd": "stop"}, credential)
         stop.set()
         sent = await hs
+        await lagger
         t_saves = time.perf_counter() + args.save_wait  # the saves still running get this long
         while (rec := get(url, "api/record"))["saving"] and time.perf_counter() < t_saves:
             await asyncio.sleep(2.0)
@@ -225,6 +311,8 @@ async def main() -> None:
             "robot": args.robot,
             "minutes": args.minutes,
             "warmup_s": args.warmup,
+            "reader_nice": reader_nice,
+            "poses": "json" if args.json_poses else "binary",
             "rss_mb": rss_growth(warm[0]["rss"], samples[-1]["rss"]),
             "rss_mb_server_by_minute": [
                 round(v, 1)
@@ -242,6 +330,11 @@ async def main() -> None:
             "gc_ms_max": max(s["gc_ms_max"] for s in warm),  # the collector's longest pass
             "gc_passes": samples[-1]["gc_passes"],
             "frames_skipped_late": sum(c.get("stale", 0) for c in samples[-1]["clients"]),
+            "frames_sent_late": {
+                why: sum(c.get(why, 0) for c in samples[-1]["clients"])
+                for why in ("late_slow_camera", "late_grace")
+            },
+            "late_frames": late_frames_report(ages, lags, t_warm),
             "frames_read": len(ages),
             "frame_age_ms": {
                 "p50": round(float(np.median(age)), 1),

@@ -289,6 +289,7 @@ class CameraStream:
         self.error: str | None = None
         self.frames = 0
         self._times: deque[float] = deque(maxlen=60)
+        self._make_ms: deque[float] = deque(maxlen=60)  # render + encoding of the recent frames
 
     def demand(self) -> None:
         """A consumer wants frames (call at least once a second while it does)."""
@@ -297,6 +298,12 @@ class CameraStream:
     def rate_estimate(self) -> float:
         """Frames per second over the recent frames."""
         return timing.rate(self._times)
+
+    def typical_make_ms(self) -> float:
+        """The median time to render and encode a frame, over the recent frames (ms; 0 before
+        the first): what the next frame will likely take, where one frame's own time may be an
+        outlier."""
+        return float(np.median(self._make_ms)) if self._make_ms else 0.0
 
     def start(self) -> CameraStream:
         nq = self.model.nq
@@ -399,6 +406,7 @@ class CameraStream:
                 seq += 1
                 self.frames = seq
                 self._times.append(stamp)
+                self._make_ms.append(render_ms + encode_ms)
                 if self.paced:
                     continue
                 next_t += period

@@ -317,7 +317,17 @@ class Session:
             "period_ms_max": round(float(np.diff(np.asarray(loop.tick_times)).max(initial=0.0)) * 1e3, 3),
             "ticks": loop.ticks,
             "loop_scheduling": loop.scheduling,
-            "long_gaps": [{"at": round(at, 3), "ms": round(ms, 2)} for at, ms in loop.long_gaps],
+            "long_gaps": [  # the last gaps over two periods between ticks, and where they went
+                {
+                    "at": round(at, 3),
+                    "ms": round(ms, 2),
+                    "woke_late_ms": round(late, 2),  # the sleep before the tick overran
+                    "lock_ms": round(lock, 2),  # taking the loop's lock from another thread
+                    "tick_ms": round(tick, 2),
+                    "physics_ms": round(phys, 2),  # of the tick
+                }
+                for at, ms, late, lock, tick, phys in loop.long_gaps
+            ],
             "slow_ticks": [  # the last ticks over the period: when, how long, of it CPU, of it waiting
                 {  # for a CPU (the rest: waiting on the interpreter lock)
                     "at": round(at, 3),

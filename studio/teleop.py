@@ -146,7 +146,12 @@ class TeleopLoop:
         # loop thread's own CPU ms, and its wait for a CPU in ms: NaN unknown). The rest of a
         # slow tick is spent waiting on the interpreter lock.
         self.slow_ticks: deque[tuple[float, float, float, float]] = deque(maxlen=50)
-        self.long_gaps: deque[tuple[float, float]] = deque(maxlen=50)  # (wall clock, ms) over 2 periods
+        # Gaps over two periods between the ends of two ticks: (wall clock, ms, and of it: ms the
+        # sleep before the tick woke late, ms taking the loop's lock, the tick's compute ms, ms of
+        # it stepping physics). Waking late is the interpreter lock or the CPU; a slow lock is
+        # another thread holding the loop.
+        self.long_gaps: deque[tuple[float, float, float, float, float, float]] = deque(maxlen=50)
+        self._advance_ms = 0.0
         self._cpu0 = 0.0
         self._wait0: float | None = None
         self._run_delay: RunDelay | None = None  # the loop thread's, while it runs
@@ -424,7 +429,9 @@ class TeleopLoop:
             wait = w1 - self._wait0 if w1 is not None and self._wait0 is not None else float("nan")
             self.slow_ticks.append((time.time(), ms, (time.thread_time() - self._cpu0) * 1e3, wait))
         if self.step_backend:
+            t_adv = time.perf_counter()
             self.backend.advance(self.dt)
+            self._advance_ms = (time.perf_counter() - t_adv) * 1e3
         self.ticks += 1
         self.last_held = tuple(held)
         return TickInfo(safe, self.tracking_error.copy(), ms, tuple(held))
@@ -458,6 +465,7 @@ class TeleopLoop:
 
     def _ticking(self) -> None:
         next_t = time.perf_counter()
+        woke_late = 0.0  # ms the last sleep overran what it asked for
         while not self._stop.is_set():
             if self._should_rest():
                 if not self.resting:
@@ -467,12 +475,24 @@ class TeleopLoop:
                 next_t = time.perf_counter()
                 continue
             self.resting = False
+            t_lock = time.perf_counter()
             with self.lock:
+                lock_ms = (time.perf_counter() - t_lock) * 1e3
+                self._advance_ms = 0.0
                 info = self.tick()
             self.tick_ms.append(info.compute_ms)
             now = time.perf_counter()
             if self.tick_times and now - self.tick_times[-1] > 2 * self.dt:
-                self.long_gaps.append((time.time(), (now - self.tick_times[-1]) * 1e3))
+                self.long_gaps.append(
+                    (
+                        time.time(),
+                        (now - self.tick_times[-1]) * 1e3,
+                        woke_late,
+                        lock_ms,
+                        info.compute_ms,
+                        self._advance_ms,
+                    )
+                )
             self.tick_times.append(now)
             next_t += self.dt
             delay = next_t - time.perf_counter()
@@ -483,7 +503,12 @@ class TeleopLoop:
             if delay > 0 or self.scheduling == "fifo":
                 # a real-time loop that is behind still sleeps a little between ticks: while it
                 # runs, nothing of lower priority (the web server, the camera) runs on its core
-                time.sleep(max(delay, FIFO_YIELD_S))
+                asked = max(delay, FIFO_YIELD_S)
+                t_sleep = time.perf_counter()
+                time.sleep(asked)
+                woke_late = (time.perf_counter() - t_sleep - asked) * 1e3
+            else:
+                woke_late = 0.0
 
     def _should_rest(self) -> bool:
         """Nobody needs the robot, no operator drives it, and it is still: stop ticking (and

@@ -58,6 +58,8 @@ def test_camera_stream_hands_out_newest_frames(spec: RobotSpec):
         f2 = cam.wait(f1.seq, timeout=5)
         assert f2 is not None and f2.seq > f1.seq and f2.marker == 7
         assert f2.jpeg is not None and f2.jpeg[:2] == b"\xff\xd8"
+        # how long a frame typically takes to make: the median of the recent frames' own times
+        assert 0.0 < cam.typical_make_ms() < 5000.0
     finally:
         cam.stop()
 

@@ -251,3 +251,24 @@ def test_a_real_time_loop_that_falls_behind_still_sleeps_between_ticks(
         assert len(slept) >= loop.ticks - 1 and min(slept) >= teleop.FIFO_YIELD_S, slept
     else:
         assert slept == []  # behind every tick: no sleep
+
+
+def test_a_long_gap_between_ticks_says_where_its_time_went(spec: RobotSpec):
+    """Another thread holding the loop's lock for 80 ms makes a gap of over two periods; the gap
+    names that wait (lock_ms), apart from the sleep's overrun and the tick's own compute."""
+    loop, op = make(spec)
+    loop.inputs.put(replace(op(0.0), stamp=time.perf_counter()))
+    loop.start()
+    try:
+        time.sleep(0.3)
+        with loop.lock:
+            time.sleep(0.08)
+        time.sleep(0.2)
+    finally:
+        loop.stop()
+    gaps = [g for g in loop.long_gaps if g[3] > 50.0]
+    assert gaps, list(loop.long_gaps)
+    _at, ms, woke_late, lock_ms, tick_ms, physics_ms = gaps[-1]
+    assert lock_ms <= ms and 70.0 < ms < 200.0
+    assert 0.0 <= physics_ms <= tick_ms < ms
+    assert woke_late < 50.0  # the wait was the lock, not the sleep

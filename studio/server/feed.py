@@ -39,6 +39,9 @@ WINDOW = 2
 #: the operator more than a moment's wait. A camera that is itself this slow (a loaded machine)
 #: has every frame sent: skipping would not make the next one fresher...
 MAX_AGE_S = 0.1
+#: ... where "this slow" is a camera whose frames typically take over this share of MAX_AGE_S to
+#: render and encode: a late frame from a faster one is skipped, as the next arrives in time.
+SLOW_CAMERA_SHARE = 0.8
 #: ... and so has a reader that has had no frame this long (s): a late picture beats a frozen one.
 STALE_GRACE_S = 0.5
 
@@ -64,6 +67,8 @@ class FeedClient:
     acked: int = 0
     dropped: int = 0
     stale: int = 0  # frames not sent for their age (MAX_AGE_S)
+    late_slow_camera: int = 0  # frames sent older than MAX_AGE_S: the camera itself took that long
+    late_grace: int = 0  # ... or sent though late: this reader had had no frame for STALE_GRACE_S
     last_sent_at: float = 0.0
     latency_ms: deque[float] = field(default_factory=lambda: deque(maxlen=120))
     pose_to_photon_ms: deque[float] = field(default_factory=lambda: deque(maxlen=120))
@@ -85,6 +90,8 @@ class FeedClient:
             "acked": self.acked,
             "dropped": self.dropped,
             "stale": self.stale,
+            "late_slow_camera": self.late_slow_camera,
+            "late_grace": self.late_grace,
             "latency_ms_p50": None if lat is None else round(float(np.median(lat)), 2),
             "latency_ms_p95": None if lat is None else round(float(np.percentile(lat, 95)), 2),
             "latency_ms_p99": None if lat is None else round(float(np.percentile(lat, 99)), 2),
@@ -94,11 +101,22 @@ class FeedClient:
             ),
         }
 
-    def too_late(self, f: StereoFrame, now: float) -> bool:
-        """Whether ``f`` should not go out at ``now``: older than MAX_AGE_S though the camera
-        made it in under half that, and this reader had a frame within STALE_GRACE_S."""
-        late = now - f.stamp > MAX_AGE_S and (f.render_ms + f.encode_ms) / 1e3 < MAX_AGE_S / 2
-        return late and now - self.last_sent_at < STALE_GRACE_S
+    def too_late(self, f: StereoFrame, now: float, typical_ms: float | None = None) -> bool:
+        """Whether ``f`` should not go out at ``now``: older than MAX_AGE_S while the camera
+        typically makes a frame in under SLOW_CAMERA_SHARE of that (``typical_ms``, its recent
+        median: the next frame will likely be fresh; this frame's own time by default), and this
+        reader had a frame within STALE_GRACE_S. A late frame that goes out anyway is counted by
+        why (``late_slow_camera``, ``late_grace``)."""
+        if now - f.stamp <= MAX_AGE_S:
+            return False
+        make_ms = f.render_ms + f.encode_ms if typical_ms is None else typical_ms
+        if make_ms / 1e3 >= SLOW_CAMERA_SHARE * MAX_AGE_S:
+            self.late_slow_camera += 1
+            return False
+        if now - self.last_sent_at >= STALE_GRACE_S:
+            self.late_grace += 1
+            return False
+        return True
 
     def on_ack(self, m: dict[str, Any]) -> None:
         """The page drew (or skipped) feed frame ``seq``: the next may go out."""
@@ -188,7 +206,7 @@ class Feed:
                     c.dropped += 1 if f.seq > c.last_sent_seq + 1 else 0
                     continue  # wait for an ack: the newest frame goes out then
                 now = time.perf_counter()
-                if c.too_late(f, now):
+                if c.too_late(f, now, cam.typical_make_ms()):
                     c.stale += 1
                     c.last_sent_seq = f.seq  # this one is skipped: wait for the next
                     continue
