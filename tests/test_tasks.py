@@ -554,3 +554,27 @@ def test_a_missing_operator_stops_short_of_the_can_and_goes_the_rest_of_the_way(
     towel = TaskRun(folding, MujocoBackend(load_robot("h1_standin"), folding.scene))
     with pytest.raises(StudioError, match=r"does not miss on purpose"):
         scripted_operator(towel, TeleopLoop(towel.backend.spec, towel.backend), miss=0.03)
+
+
+def test_a_gripper_coming_from_behind_misses_sideways_not_along_its_way_in():
+    """The GR-1's jaws come in from behind the can (along x): a miss stops M/2..M back along
+    that way, and its error across is sideways and up or down, never more along the way."""
+    from studio.evaluate import scripted_operator
+    from studio.teleop import TeleopLoop
+
+    spec = load_robot("gr1_gripper")
+    run = _task_run("can_sorting", spec)
+    run.reset(0)
+    op = scripted_operator(run, TeleopLoop(spec, run.backend), miss=0.04, seed=2)
+    assert op.grasp.style == "behind"
+    hold = np.array([0.4, 0.1, 0.8])
+    for side in (0, 1):
+        way = op.grasp.out(side) / np.linalg.norm(op.grasp.out(side))
+        assert abs(way[0]) > 0.5
+        ds = [d - hold for d in (op._missed(side, hold) for _ in range(200)) if d is not None]
+        assert 60 <= len(ds) <= 140  # about half the grasps
+        along = np.array([d @ way for d in ds])
+        across = np.array([d - (d @ way) * way for d in ds])
+        assert along.min() >= 0.02 - 1e-9 and along.max() <= 0.04 + 1e-9
+        assert np.abs(across[:, 1]).max() <= 0.02 + 1e-9 and np.abs(across[:, 1]).max() > 0.01  # sideways
+        assert np.abs(across[:, 2]).max() <= 0.01 + 1e-9
