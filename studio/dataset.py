@@ -23,7 +23,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
@@ -284,6 +284,27 @@ def _leave_realtime(policy: int) -> None:
             os.sched_setscheduler(tid, policy, os.sched_param(0))
 
 
+#: The user id the save process borrows while the encoder starts its threads (Linux's nobody).
+NOBODY_UID = 65534
+
+
+@contextlib.contextmanager
+def _not_root(enabled: bool) -> Iterator[None]:
+    """Run the block with the effective user id of nobody, where this process runs as root and
+    ``enabled``: SVT-AV1 asks for SCHED_FIFO 99 for the threads it starts only when run as root
+    (geteuid), and a thread started that way preempts the control loop until it is put back
+    (:func:`_leave_realtime`). Files already open stay writable. The change is the whole
+    process's: only for a process with no other work running (the recorder's save process)."""
+    if not enabled or not hasattr(os, "seteuid") or os.geteuid() != 0:
+        yield
+        return
+    os.seteuid(NOBODY_UID)
+    try:
+        yield
+    finally:
+        os.seteuid(0)
+
+
 class VideoWriter:
     """One AV1 mp4 stream (libsvtav1, yuv420p, LeRobot's settings), written frame by frame, at
     the priority of the thread that opened it (the encoder's own bid for real-time priority is
@@ -291,9 +312,13 @@ class VideoWriter:
 
     ``threads``: the encoder's worker threads (None: as many as it likes, about 25 a stream
     here). The recorder's save process sets 1: it works beside a live studio on one core, where
-    fifty threads at nice 19 together outweigh the camera's renderer."""
+    fifty threads at nice 19 together outweigh the camera's renderer. ``start_unprivileged``: the
+    save process also sets it, so that the encoder never starts a real-time thread at all (as
+    root it starts them at SCHED_FIFO 99, and until they are put back, during the first frame's
+    encoding, they held the control loop off its CPU for up to 14 ms in the soak)."""
 
     threads: int | None = None
+    start_unprivileged: bool = False
 
     def __init__(self, path: Path, fps: int, hw: tuple[int, int]) -> None:
         os.environ.setdefault("SVT_LOG", "1")  # the encoder's banner and warnings: errors only
@@ -310,7 +335,9 @@ class VideoWriter:
     def write(self, rgb: np.ndarray) -> None:
         vf = av.VideoFrame.from_ndarray(np.ascontiguousarray(rgb), format="rgb24")
         vf.pts = self.frames  # time base 1/fps: frame i at i/fps exactly, as LeRobot seeks
-        self._c.mux(self._s.encode(vf))
+        with _not_root(self.start_unprivileged and self.frames == 0):  # the encoder starts its threads
+            packets = self._s.encode(vf)
+        self._c.mux(packets)
         if self.frames == 0 and self._policy is not None:  # the encoder starts its threads here
             _leave_realtime(self._policy)
         self.frames += 1

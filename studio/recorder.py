@@ -260,6 +260,7 @@ def _worker_init() -> None:
         with contextlib.suppress(OSError):
             os.nice(19)
     VideoWriter.threads = 1
+    VideoWriter.start_unprivileged = True
     os.environ.setdefault("LP_NUM_THREADS", "1")  # Mesa's llvmpipe, read when the renderer starts
 
 

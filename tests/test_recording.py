@@ -537,6 +537,33 @@ def test_video_encoding_never_runs_above_the_control_loop(tmp_path: Path):
     assert out.returncode == 0 and "ok 8" in out.stdout, out.stdout + out.stderr
 
 
+def test_the_save_process_starts_the_encoder_with_no_real_time_thread_at_all(tmp_path: Path):
+    """Put back is too late: until then the first frame's encoding ran at SCHED_FIFO 99. The save
+    process starts the encoder as nobody (SVT-AV1 asks for real time only as root), so no thread
+    is ever real-time, the video is whole, and the process is root again after."""
+    if not hasattr(os, "geteuid") or os.geteuid() != 0:
+        pytest.skip("the encoder asks for real time only when run as root")
+    code = textwrap.dedent(
+        f"""
+        import os
+        from pathlib import Path
+        import numpy as np
+        import studio.dataset as ds
+        seen = []
+        ds._leave_realtime = lambda policy: seen.append(len(ds._realtime_threads()))
+        ds.VideoWriter.start_unprivileged = True
+        w = ds.VideoWriter(Path({str(tmp_path)!r}) / "v.mp4", 30, (96, 128))
+        for i in range(8):
+            w.write(np.full((96, 128, 3), 10 * i, np.uint8))
+        w.close()
+        assert seen == [0] and os.geteuid() == 0, (seen, os.geteuid())
+        print("ok", len(ds.decode_video(Path({str(tmp_path)!r}) / "v.mp4")))
+        """
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and "ok 8" in out.stdout, out.stdout + out.stderr
+
+
 def test_the_save_process_runs_at_the_lowest_priority():
     """The process that renders and encodes saved episodes runs SCHED_IDLE (nice 19 where that is
     not there), never real-time, with one encoder thread and one GL worker thread."""

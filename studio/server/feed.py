@@ -33,14 +33,19 @@ from studio.server.replies import HEARTBEAT_S, close, socket_error
 
 #: How many frames a reader may have in flight; see :class:`FeedClient`.
 WINDOW = 2
-#: A frame older than this (s since its state was captured) when its turn to go out comes, made
-#: late on the way out (a pause of this process) rather than by the camera, is not sent: the next
-#: one is due within a frame period and will be fresh, and a late picture of the robot misleads
-#: the operator more than a moment's wait. A camera that is itself this slow (a loaded machine)
-#: has every frame sent: skipping would not make the next one fresher...
+#: A frame that would reach its reader older than this (s since its state was captured: its age
+#: when its turn to go out comes, plus the way there, half the round trip the reader's
+#: acknowledgements measure, plus ARRIVAL_MARGIN_S), made late on the way out (a pause of this
+#: process) rather than by the camera, is not sent: the next one is due within a frame period and
+#: will be fresh, and a late picture of the robot misleads the operator more than a moment's
+#: wait. A camera and link that are themselves this slow (a loaded machine, a long way) have
+#: every frame sent: skipping would not make the next one fresher...
 MAX_AGE_S = 0.1
-#: ... where "this slow" is a camera whose frames typically take over this share of MAX_AGE_S to
-#: render and encode: a late frame from a faster one is skipped, as the next arrives in time.
+#: the way to a reader varies from frame to frame by about this much (s; the reader's own pauses)
+ARRIVAL_MARGIN_S = 0.01
+#: ... where "this slow" is a camera whose frames typically take, with the way to the reader,
+#: over this share of MAX_AGE_S: a late frame from a faster one is skipped, as the next arrives
+#: in time.
 SLOW_CAMERA_SHARE = 0.8
 #: ... and so has a reader that has had no frame this long (s): a late picture beats a frozen one.
 STALE_GRACE_S = 0.5
@@ -76,6 +81,8 @@ class FeedClient:
     ack_times: deque[float] = field(default_factory=lambda: deque(maxlen=60))
     connected_at: float = field(default_factory=time.time)
     frame_capture: dict[int, float] = field(default_factory=dict)
+    transit_ms: deque[float] = field(default_factory=lambda: deque(maxlen=60))  # one way, per ack
+    transit_s: float = 0.0  # their median: how long a frame takes to reach this reader
 
     def stats(self) -> dict[str, Any]:
         fps = timing.rate(self.ack_times)
@@ -102,15 +109,16 @@ class FeedClient:
         }
 
     def too_late(self, f: StereoFrame, now: float, typical_ms: float | None = None) -> bool:
-        """Whether ``f`` should not go out at ``now``: older than MAX_AGE_S while the camera
-        typically makes a frame in under SLOW_CAMERA_SHARE of that (``typical_ms``, its recent
-        median: the next frame will likely be fresh; this frame's own time by default), and this
-        reader had a frame within STALE_GRACE_S. A late frame that goes out anyway is counted by
-        why (``late_slow_camera``, ``late_grace``)."""
-        if now - f.stamp <= MAX_AGE_S:
+        """Whether ``f`` should not go out at ``now``: it would reach this reader older than
+        MAX_AGE_S (its age, ``transit_s`` and ARRIVAL_MARGIN_S), while the camera typically makes a
+        frame fast enough for the next to arrive in time (``typical_ms``, its recent median; this
+        frame's own time by default: together with the transit under SLOW_CAMERA_SHARE of
+        MAX_AGE_S), and this reader had a frame within STALE_GRACE_S. A late frame that goes out
+        anyway is counted by why (``late_slow_camera``, ``late_grace``)."""
+        if now - f.stamp + self.transit_s + ARRIVAL_MARGIN_S <= MAX_AGE_S:
             return False
-        make_ms = f.render_ms + f.encode_ms if typical_ms is None else typical_ms
-        if make_ms / 1e3 >= SLOW_CAMERA_SHARE * MAX_AGE_S:
+        make_s = (f.render_ms + f.encode_ms if typical_ms is None else typical_ms) / 1e3
+        if make_s + self.transit_s >= SLOW_CAMERA_SHARE * MAX_AGE_S:
             self.late_slow_camera += 1
             return False
         if now - self.last_sent_at >= STALE_GRACE_S:
@@ -136,7 +144,10 @@ class FeedClient:
                 self.rtt_ms.append(rtt * 1e3)
                 # capture -> receipt: time until sent, plus half the round trip without the
                 # client's decode and draw time
-                self.latency_ms.append(((sent - cap) + max(0.0, rtt - proc) / 2) * 1e3)
+                one_way = max(0.0, rtt - proc) / 2
+                self.latency_ms.append(((sent - cap) + one_way) * 1e3)
+                self.transit_ms.append(one_way * 1e3)
+                self.transit_s = float(np.median(self.transit_ms)) / 1e3
             if p2p is not None and 0 <= p2p < 60_000:
                 self.pose_to_photon_ms.append(p2p)
             self.event.set()
