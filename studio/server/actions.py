@@ -25,7 +25,7 @@ from studio.errors import InputError, StudioError
 from studio.paths import choose
 from studio.robot import list_robots
 from studio.server import wire
-from studio.server.commands import ControlCommand, PolicyCommand, RecordCommand
+from studio.server.commands import ControlCommand, PolicyCommand, RecordCommand, ReplayCommand
 from studio.server.control import Action, Actor, Control
 from studio.session import Session, open_sessions
 from studio.sim import list_scenes
@@ -266,6 +266,63 @@ class Studio:
             else:
                 s.record_start()
         return rec.status.as_dict()
+
+    # -- replay ---------------------------------------------------------------------------
+    def replay(
+        self,
+        actor: Actor | None,
+        cmd: ReplayCommand,
+        episode: int | None = None,
+        frame: int | None = None,
+        robot: int = 0,
+    ) -> dict[str, Any]:
+        """Replay panel and API: status (anyone); load an episode of ``robot``'s dataset, play,
+        pause, seek to a frame, close (control of ``robot``; a load or play in a scene of several
+        robots moves them all: :meth:`allow_scene_replay`). Every command but load acts on the
+        scene's open replay, whichever robot's dataset it came from. Returns the status."""
+        s = self.robot(robot)
+        if cmd is not ReplayCommand.STATUS:
+            if cmd in (ReplayCommand.LOAD, ReplayCommand.PLAY):
+                self.allow_scene_replay(actor, robot)
+            else:
+                self.control.allow(actor, Action.REPLAY, robot)
+        if cmd is ReplayCommand.LOAD:
+            if episode is None:
+                raise InputError("type: episode (the number of the episode to load) is required")
+            s.replay_open(episode)
+        elif cmd is not ReplayCommand.STATUS:
+            r = s.replaying
+            if r is None and cmd is not ReplayCommand.CLOSE:
+                raise StudioError("no replay open: load an episode first")
+            if r is None:
+                pass  # closing what is not open: nothing to do
+            elif cmd is ReplayCommand.PLAY:
+                r.replay_play()
+            elif cmd is ReplayCommand.PAUSE:
+                r.replay_pause()
+            elif cmd is ReplayCommand.SEEK:
+                if frame is None:
+                    raise InputError("type: frame (the frame to go to) is required")
+                r.replay_seek(min(frame, len(r.replayer or []) - 1))
+            else:
+                r.replay_close()
+        return self.replay_status(robot)
+
+    def replay_status(self, robot: int = 0) -> dict[str, Any]:
+        """The scene's open replay, if any: whose dataset, which episode, where, playing or not."""
+        r = self.robot(robot).replaying
+        rep = None if r is None else r.replayer
+        if r is None or rep is None:
+            return {"open": False}
+        return {
+            "open": True,
+            "robot": r.index,  # whose dataset the episode came from
+            "dataset": str(rep.dataset.root),
+            "episode": rep.episode,
+            "frame": rep.index,
+            "frames": len(rep),
+            "playing": rep.playing,
+        }
 
     # -- policies -------------------------------------------------------------------------
     def _drop_rollout(self, robot: int | None = None) -> None:

@@ -1,7 +1,8 @@
 """The JSON API under ``/api/``: what the studio is doing, and the actions a script may take.
 
 GET routes read (health, state, stats, the connected browsers, the robot's meshes, the recorder,
-policies, who controls); POST routes act (``/api/record``, ``/api/policy``, ``/api/control``):
+the replay, policies, who controls); POST routes act (``/api/record``, ``/api/replay``,
+``/api/policy``, ``/api/control``):
 the body goes through the one decoder into typed arguments (400 with the reason otherwise), then
 to :class:`~studio.server.actions.Studio`'s action as the actor whose credential the request
 carries (header ``X-Studio-Credential``), off the event loop: 403 when the gate refuses, 400
@@ -23,7 +24,7 @@ from studio.errors import InputError, StudioError
 from studio.geometry import mesh_payload
 from studio.server import wire
 from studio.server.actions import Studio
-from studio.server.commands import ControlCommand, PolicyCommand, RecordCommand, parse
+from studio.server.commands import ControlCommand, PolicyCommand, RecordCommand, ReplayCommand, parse
 from studio.server.control import Refused
 from studio.server.headset import Headsets
 from studio.server.replies import CREDENTIAL_HEADER, bad_request, read_body, refused
@@ -47,6 +48,8 @@ class Api:
         router.add_get("/api/clients", self.clients)
         router.add_get("/api/record", self.record)
         router.add_post("/api/record", self.record)
+        router.add_get("/api/replay", self.replay)
+        router.add_post("/api/replay", self.replay)
         router.add_get("/api/policy", self.policy)
         router.add_post("/api/policy", self.policy)
         router.add_get("/api/control", self.control)
@@ -142,6 +145,26 @@ class Api:
                 wire.integer(body, "robot", 0, minimum=0),
             ),
             self.studio.record,
+        )
+
+    async def replay(self, request: web.Request) -> web.Response:
+        """GET: the scene's open replay. POST {"cmd": load|play|pause|seek|close, "episode"?: N
+        (load: of robot K's dataset), "frame"?: N (seek), "robot"?: K}."""
+        if request.method == "GET":
+            try:
+                k = self._robot(request)
+            except InputError as e:
+                return bad_request(self.studio.rejected, request, e)
+            return web.json_response(self.studio.replay_status(k))
+        return await self._act(
+            request,
+            lambda body: (
+                parse(ReplayCommand, wire.text(body, "cmd", "status")),
+                wire.integer(body, "episode", None, minimum=0),
+                wire.integer(body, "frame", None, minimum=0),
+                wire.integer(body, "robot", 0, minimum=0),
+            ),
+            self.studio.replay,
         )
 
     async def policy(self, request: web.Request) -> web.Response:

@@ -1,4 +1,4 @@
-"""The commands the record, policy and control endpoints (and the panels and keys) take, as typed
+"""The commands the record, replay, policy and control endpoints (and the panels and keys) take, as typed
 values: a string from a client becomes one of these at the edge, or the message is refused."""
 
 from __future__ import annotations
@@ -25,6 +25,15 @@ class PolicyCommand(StrEnum):
     RESET = "reset"
     TRAIN = "train"
     TRAIN_STOP = "train_stop"
+
+
+class ReplayCommand(StrEnum):
+    STATUS = "status"
+    LOAD = "load"  # an episode of the dataset of the robot asked for
+    PLAY = "play"
+    PAUSE = "pause"
+    SEEK = "seek"  # to a frame
+    CLOSE = "close"  # teleoperation resumes
 
 
 class ControlCommand(StrEnum):

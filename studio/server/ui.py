@@ -25,7 +25,7 @@ from studio.errors import StudioError
 from studio.frames import matrix_from_quat_wxyz, quat_wxyz_from_matrix
 from studio.robot import SIDES
 from studio.server import onboarding
-from studio.server.commands import PolicyCommand, RecordCommand
+from studio.server.commands import PolicyCommand, RecordCommand, ReplayCommand, parse
 from studio.server.control import Action, Actor, Holder, Refused
 from studio.session import Session
 from studio.sim import robot_prefix
@@ -277,24 +277,9 @@ class _ClientPanel:
     def _replay(self, ev: Any) -> None:
         # Load: an episode of the dataset of the robot this browser drives; the rest: the
         # scene's open replay (in a scene of several robots it moves them all)
-        what = ev.target.value
-
-        def run() -> None:
-            s = self.session if what == "Load" else (self.session.replaying or self.session)
-            if what in ("Load", "Play"):
-                self.ui.studio.allow_scene_replay(self.actor, self.k)
-            if what == "Load":
-                rep = s.replay_open(int(self.rep_episode.value))
-                self.ui.replay_loaded(rep)
-            elif what == "Play":
-                s.replay_play()
-            elif what == "Pause":
-                s.replay_pause()
-            elif what == "Close":
-                s.replay_close()
-                self.ui.replay_loaded(None)
-
-        self._guarded(run, Action.REPLAY)
+        cmd = parse(ReplayCommand, str(ev.target.value).lower())
+        episode = int(self.rep_episode.value) if cmd is ReplayCommand.LOAD else None
+        self._guarded(lambda: self.ui.studio.replay(self.actor, cmd, episode=episode, robot=self.k))
 
     def _policy(self, what: str) -> None:
         studio = self.ui.studio
@@ -365,7 +350,9 @@ class _ClientPanel:
             return
         index = int(self.rep_frame.value)
         if index != s.replayer.index:
-            self._guarded(lambda: s.replay_seek(min(index, len(s.replayer or []) - 1)), Action.REPLAY)
+            self._guarded(
+                lambda: self.ui.studio.replay(self.actor, ReplayCommand.SEEK, frame=index, robot=self.k)
+            )
 
     def show_replay(self) -> None:
         """Follow the replay: frame slider and the recorded image beside the live feed."""
@@ -463,6 +450,7 @@ class StudioUI:
         self._history: deque[tuple[float, float, float]] = deque(maxlen=HISTORY)
         self._t0 = time.time()
         self._replay_shown_at = 0.0
+        self._replay_seen: Any = None  # the replay the panels were last set up for
         server.scene.set_up_direction("+z")
         server.scene.add_grid("/grid", width=6, height=6, cell_size=0.25, section_size=1.0)
         server.on_client_connect(self._connect)
@@ -665,7 +653,12 @@ class StudioUI:
                     p.rep_info.content = "Replay closed: teleoperation resumed."
 
     def _update_replay(self) -> None:
-        if self.studio.session.replaying is None:
+        s = self.studio.session.replaying
+        rep = None if s is None else s.replayer
+        if rep is not self._replay_seen:  # loaded or closed, from a panel or the API
+            self._replay_seen = rep
+            self.replay_loaded(rep)
+        if rep is None:
             return
         now = time.perf_counter()
         if now - self._replay_shown_at < 0.1:  # the recorded image at 10 Hz

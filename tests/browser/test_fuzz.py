@@ -323,6 +323,7 @@ def test_the_feed_socket_survives_hostile_input_answers_and_counts_it(server):
 # -- the POST endpoints ----------------------------------------------------------------------
 _TYPE_ERRORS = {
     "api/record": [{"cmd": 5}, {"cmd": ["start"]}, {"task": []}, {"task": {"a": 1}}, {"dataset": 7}],
+    "api/replay": [{"cmd": 5}, {"episode": "one"}, {"episode": -1}, {"frame": 2.5}, {"robot": []}],
     "api/policy": [
         {"cmd": 5},
         {"checkpoint": 5},
@@ -351,7 +352,7 @@ def _http_hostile(rng: Gen, path: str) -> tuple[bytes, str]:
     return json.dumps({"cmd": str(rng.choice(["drop_tables", "", "START"]))}).encode(), "command"
 
 
-@pytest.mark.parametrize("path", ["api/record", "api/policy"])
+@pytest.mark.parametrize("path", ["api/record", "api/replay", "api/policy"])
 def test_post_endpoints_answer_hostile_bodies_400_with_the_reason_and_count_it(server, path):
     s = server
     rng = np.random.default_rng(13)

@@ -58,6 +58,7 @@ def test_a_page_on_another_site_cannot_act(server):
         ("api/record", {"cmd": "start"}),
         ("api/record", {"cmd": "status", "dataset": "/tmp/elsewhere"}),
         ("api/policy", {"cmd": "train", "steps": 10}),
+        ("api/replay", {"cmd": "load", "episode": 0}),
         ("api/control", {"cmd": "take"}),
     ]
     before = server.get("api/record")

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import json
 import time
+import urllib.error
 from collections.abc import Iterator
 
 import pytest
@@ -91,6 +93,28 @@ def test_record_panel_buttons_and_replay(rec_server, browser):
         page.get_by_role("button", name="Close", exact=True).click()
         rec_server.wait(
             lambda: rec_server.get("api/stats")["loop_hz"] > 30, timeout=20, what="teleop resumed"
+        )
+        # the same through the API: a watcher is refused, the holder loads, seeks, plays, closes,
+        # and the page's panel follows a replay it did not start
+        assert rec_server.get("api/replay") == {"open": False}
+        with pytest.raises(urllib.error.HTTPError) as e:
+            rec_server.post("api/replay", {"cmd": "load", "episode": n0})
+        assert e.value.code == 403
+        cred = rec_server.take_control()
+        for bad, why in (({"cmd": "load"}, "type"), ({"cmd": "load", "episode": 999}, "refused")):
+            with pytest.raises(urllib.error.HTTPError) as e:
+                rec_server.post("api/replay", bad, cred)
+            assert e.value.code == 400 and json.loads(e.value.read())["reason"] == why
+        st = rec_server.post("api/replay", {"cmd": "load", "episode": n0}, cred)
+        assert st["open"] and st["episode"] == n0 and st["frame"] == 0 and st["frames"] > 10
+        page.get_by_text(f"frame 1 / {st['frames']}").first.wait_for(timeout=30000)
+        assert rec_server.post("api/replay", {"cmd": "seek", "frame": 5}, cred)["frame"] == 5
+        assert rec_server.post("api/replay", {"cmd": "play"}, cred)["playing"]
+        rec_server.wait(lambda: rec_server.get("api/replay")["frame"] > 5, what="the replay to play")
+        assert rec_server.post("api/replay", {"cmd": "close"}, cred) == {"open": False}
+        page.get_by_text("Replay closed").first.wait_for(timeout=30000)
+        rec_server.wait(
+            lambda: rec_server.get("api/stats")["loop_hz"] > 30, timeout=20, what="teleop resumed again"
         )
     finally:
         ctx.close()
