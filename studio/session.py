@@ -324,7 +324,7 @@ class Session:
                     "woke_late_ms": round(late, 2),  # the sleep before the tick overran
                     "lock_ms": round(lock, 2),  # taking the loop's lock from another thread
                     "tick_ms": round(tick, 2),
-                    "physics_ms": round(phys, 2),  # of the tick
+                    "physics_ms": round(phys, 2),  # the physics step after the tick
                 }
                 for at, ms, late, lock, tick, phys in loop.long_gaps
             ],

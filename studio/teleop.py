@@ -147,9 +147,9 @@ class TeleopLoop:
         # slow tick is spent waiting on the interpreter lock.
         self.slow_ticks: deque[tuple[float, float, float, float]] = deque(maxlen=50)
         # Gaps over two periods between the ends of two ticks: (wall clock, ms, and of it: ms the
-        # sleep before the tick woke late, ms taking the loop's lock, the tick's compute ms, ms of
-        # it stepping physics). Waking late is the interpreter lock or the CPU; a slow lock is
-        # another thread holding the loop.
+        # sleep before the tick woke late, ms taking the loop's lock, the tick's compute ms, ms
+        # stepping physics after it). Waking late is the interpreter lock or the CPU; a slow lock
+        # is another thread holding the loop.
         self.long_gaps: deque[tuple[float, float, float, float, float, float]] = deque(maxlen=50)
         self._advance_ms = 0.0
         self._cpu0 = 0.0

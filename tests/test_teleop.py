@@ -270,5 +270,5 @@ def test_a_long_gap_between_ticks_says_where_its_time_went(spec: RobotSpec):
     assert gaps, list(loop.long_gaps)
     _at, ms, woke_late, lock_ms, tick_ms, physics_ms = gaps[-1]
     assert lock_ms <= ms and 70.0 < ms < 200.0
-    assert 0.0 <= physics_ms <= tick_ms < ms
+    assert physics_ms >= 0.0 and tick_ms + physics_ms < ms  # the step follows the tick's compute
     assert woke_late < 50.0  # the wait was the lock, not the sleep

@@ -286,26 +286,25 @@ class Studio:
                 self.allow_scene_replay(actor, robot)
             else:
                 self.control.allow(actor, Action.REPLAY, robot)
+        r = s.replaying
         if cmd is ReplayCommand.LOAD:
             if episode is None:
                 raise InputError("type: episode (the number of the episode to load) is required")
             s.replay_open(episode)
+        elif cmd is ReplayCommand.CLOSE:
+            if r is not None:  # closing what is not open: nothing to do
+                r.replay_close()
         elif cmd is not ReplayCommand.STATUS:
-            r = s.replaying
-            if r is None and cmd is not ReplayCommand.CLOSE:
+            if r is None or r.replayer is None:
                 raise StudioError("no replay open: load an episode first")
-            if r is None:
-                pass  # closing what is not open: nothing to do
-            elif cmd is ReplayCommand.PLAY:
+            if cmd is ReplayCommand.PLAY:
                 r.replay_play()
             elif cmd is ReplayCommand.PAUSE:
                 r.replay_pause()
-            elif cmd is ReplayCommand.SEEK:
+            else:
                 if frame is None:
                     raise InputError("type: frame (the frame to go to) is required")
-                r.replay_seek(min(frame, len(r.replayer or []) - 1))
-            else:
-                r.replay_close()
+                r.replay_seek(min(frame, len(r.replayer) - 1))
         return self.replay_status(robot)
 
     def replay_status(self, robot: int = 0) -> dict[str, Any]:

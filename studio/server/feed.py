@@ -72,8 +72,8 @@ class FeedClient:
     acked: int = 0
     dropped: int = 0
     stale: int = 0  # frames not sent for their age (MAX_AGE_S)
-    late_slow_camera: int = 0  # frames sent older than MAX_AGE_S: the camera itself took that long
-    late_grace: int = 0  # ... or sent though late: this reader had had no frame for STALE_GRACE_S
+    late_slow_camera: int = 0  # frames sent to arrive late: the camera and the way are that slow
+    late_grace: int = 0  # ... or because this reader had had no frame for STALE_GRACE_S
     last_sent_at: float = 0.0
     latency_ms: deque[float] = field(default_factory=lambda: deque(maxlen=120))
     pose_to_photon_ms: deque[float] = field(default_factory=lambda: deque(maxlen=120))
