@@ -34,7 +34,14 @@ it; the same machine, so one monotonic clock):
   shared cores the camera, not the link, often sets the pace; this is the transport's share);
 - ``poses_arrived``: poses the studio received over those the page sent;
 - ``video``: what the studio's video encoder did meanwhile (``/api/stats`` ``rtc.video``: frames,
-  keyframes, new encoders, the page's keyframe requests and those deferred, bitrate changes).
+  keyframes, new encoders, the page's keyframe requests and those deferred, bitrate changes, and the
+  copies: peers sending each packet twice at the end, times they began, packets copied);
+- ``studio``: the camera's render and JPEG times and the control loop's rate at the end.
+
+On two cores the page's software WebGL and video decoding (Chromium's GPU process runs at nice
+-8) take the CPU the studio's camera would render with, and how much differs from run to run and
+link to link. ``--headset-cpus 1`` stands in for a headset with a processor of its own: the page's
+browser runs on those CPUs only, the studio and the relay on the others.
 
 Targets, per link against the same transport on loopback: fps >= 90 % of loopback's, p95 <=
 loopback's + the round trip + 100 ms, p95 at the end <= 1.2 x p95 at 10 s. Prints a Markdown table
@@ -322,10 +329,13 @@ def _client(url: str, seconds: float, out: Path) -> None:
         if len(headsets) == 1 and headsets[0]["last_seq"]
         else None,
         "poses_held": held,  # not sent: the data channel still queued the one before
+        # the studio at the end: the camera's newest render and JPEG times, the control loop's rate
+        "studio": {k: stats.get(k) for k in ("render_ms", "encode_ms", "loop_hz", "tick_ms_p99")},
         # the encoders meanwhile: frames, keyframes (asked for or a new encoder's), new encoders,
-        # keyframe requests and those deferred, bitrate changes made and held; the newest bitrate
+        # keyframe requests and those deferred, bitrate changes made and held; the newest bitrate;
+        # peers sending copies at the end, times copies began, packets copied (rtc.Copies)
         "video": {
-            k: v1 - s0["video"].get(k, 0) if k not in ("bitrate", "bitrate_asked") else v1
+            k: v1 - s0["video"].get(k, 0) if k not in ("bitrate", "bitrate_asked", "copying") else v1
             for k, v1 in s1["video"].items()
         },
         "page_errors": errors[:20],
@@ -345,9 +355,14 @@ def _studio_env() -> dict[str, str]:
     )}  # fmt: skip
 
 
+def _pinned(cpus: str | None) -> list[str]:
+    """The command prefix that runs a command on ``cpus`` only (none: anywhere)."""
+    return [] if cpus is None else ["taskset", "-c", cpus]
+
+
 def _start_studio(ns: str, port: int, args: argparse.Namespace, log: Path) -> subprocess.Popen[bytes]:
     exe = shutil.which("studio")
-    cmd = [exe] if exe else [sys.executable, "-m", "studio.cli"]
+    cmd = [*_pinned(args.studio_cpus), *([exe] if exe else [sys.executable, "-m", "studio.cli"])]
     cmd += ["serve", "--port", str(port), "--width", str(args.width), "--height", str(args.height)]
     cmd += ["--render-rate", str(args.render_rate), *args.studio_arg]
     with log.open("wb") as f:
@@ -368,10 +383,12 @@ def _stop(proc: subprocess.Popen, timeout: float = 15.0) -> None:
         proc.wait(timeout=5)
 
 
-def _start_relay(ns_s: str, ns_c: str, port: int, link: Link | None, seed: int) -> subprocess.Popen[str]:
+def _start_relay(
+    ns_s: str, ns_c: str, port: int, link: Link | None, seed: int, cpus: str | None
+) -> subprocess.Popen[str]:
     spec = "none" if link is None else json.dumps(asdict(link))
     proc = subprocess.Popen(
-        [sys.executable, __file__, "_relay", ns_s, ns_c, str(port), spec, str(seed)],
+        [*_pinned(cpus), sys.executable, __file__, "_relay", ns_s, ns_c, str(port), spec, str(seed)],
         stdout=subprocess.PIPE, text=True, start_new_session=True,
     )  # fmt: skip
     assert proc.stdout is not None
@@ -382,10 +399,18 @@ def _start_relay(ns_s: str, ns_c: str, port: int, link: Link | None, seed: int) 
     return proc
 
 
-def _page(ns: str, port: int, transport: str, seconds: float, tmp: Path) -> dict:
+def _page(ns: str, port: int, transport: str, seconds: float, tmp: Path, cpus: str | None) -> dict:
     out = tmp / f"page-{ns}-{transport}.json"
     query = "?transport=ws" if transport == "ws" else ""
-    cmd = [sys.executable, __file__, "_client", f"http://localhost:{port}/xr/{query}", str(seconds), str(out)]
+    cmd = [
+        *_pinned(cpus),
+        sys.executable,
+        __file__,
+        "_client",
+        f"http://localhost:{port}/xr/{query}",
+        str(seconds),
+        str(out),
+    ]
     r = subprocess.run(["ip", "netns", "exec", ns, *cmd], env=_studio_env(), timeout=seconds + 300)
     if r.returncode != 0 or not out.exists():
         raise RuntimeError(f"the page in {ns} ({transport}) failed (exit {r.returncode})")
@@ -413,16 +438,17 @@ def _table(rows: list[dict]) -> str:
         return "–" if x is None else ("met" if x else "**missed**")
 
     lines = [
-        "| link | transport | frames drawn/s | drawn / rendered | p50 ms | p95 ms | p95 first 10 s "
-        "| p95 last 10 s | Mbit/s | poses arrived | fps >= 90 % of loopback | p95 <= loopback + RTT + 100 ms "
-        "| p95 flat (<= 1.2x) |",
-        "|" + "---|" * 13,
+        "| link | transport | frames drawn/s | camera Hz | drawn / rendered | p50 ms | p95 ms | p95 first 10 s "
+        "| p95 last 10 s | Mbit/s | packets copied | poses arrived | fps >= 90 % of loopback "
+        "| p95 <= loopback + RTT + 100 ms | p95 flat (<= 1.2x) |",
+        "|" + "---|" * 15,
     ]
     for r in rows:
         v = r.get("verdict")
         lines.append(
-            f"| {r['link']} | {r['transport']} | {r['fps']} | {r['drawn_per_rendered']} | {r['p50_ms']} "
-            f"| {r['p95_ms']} | {r['p95_10s_ms']} | {r['p95_end_ms']} | {r['mbit_s']} | {r['poses_arrived']} "
+            f"| {r['link']} | {r['transport']} | {r['fps']} | {r['rendered_hz']} | {r['drawn_per_rendered']} "
+            f"| {r['p50_ms']} | {r['p95_ms']} | {r['p95_10s_ms']} | {r['p95_end_ms']} | {r['mbit_s']} "
+            f"| {r['video'].get('copied', '–') if r['transport'] == 'webrtc' else '–'} | {r['poses_arrived']} "
             f"| {ok(v['fps']) if v else 'reference'} "
             f"| {ok(v['latency']) if v else 'reference'} | {ok(_flat(r))} |"
         )
@@ -441,7 +467,24 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0, help="the relay's loss draws")
     ap.add_argument("--json", type=Path, default=None, help="also write the results here")
     ap.add_argument("--studio-arg", action="append", default=[], help="one more argument to studio serve")
+    ap.add_argument(
+        "--headset-cpus",
+        default=None,
+        help="CPUs (taskset's list, e.g. 1) for the page alone; the rest for the studio",
+    )
     args = ap.parse_args()
+    args.studio_cpus = None
+    if args.headset_cpus is not None:
+        try:
+            page_cpus = {int(c) for c in args.headset_cpus.split(",")}
+        except ValueError:
+            ap.error(f"--headset-cpus: a comma-separated list of CPU numbers, not {args.headset_cpus!r}")
+        rest = sorted(os.sched_getaffinity(0) - page_cpus)
+        if not rest or not page_cpus <= os.sched_getaffinity(0):
+            ap.error(
+                f"--headset-cpus {args.headset_cpus}: leave the studio a CPU, of {sorted(os.sched_getaffinity(0))}"
+            )
+        args.studio_cpus = ",".join(map(str, rest))
     transports = [t.strip() for t in args.transports.split(",") if t.strip()]
     bad = [t for t in transports if t not in ("webrtc", "ws")] + [k for k in args.links if k not in LINKS]
     if bad or not transports or args.seconds < 12:
@@ -468,7 +511,7 @@ def main() -> None:
             made.append(ns)
             _run("ip", "-n", ns, "link", "set", "lo", "up")
             _run("ip", "netns", "exec", ns, "sysctl", "-qw", "net.ipv6.conf.all.disable_ipv6=1")
-        relay = _start_relay(ns_s, ns_c, args.port, None, args.seed)
+        relay = _start_relay(ns_s, ns_c, args.port, None, args.seed, args.headset_cpus)
         procs.append(relay)
         studio = _start_studio(ns_s, args.port, args, tmp / "studio.log")
         procs.append(studio)
@@ -478,11 +521,13 @@ def main() -> None:
             if link is not None:  # a fresh relay with this link's settings (the TUN devices with it)
                 _stop(relay)
                 procs.remove(relay)
-                relay = _start_relay(ns_s, ns_c, args.port, link, args.seed)
+                relay = _start_relay(ns_s, ns_c, args.port, link, args.seed, args.headset_cpus)
                 procs.append(relay)
             for transport in transports:
                 print(f"-- {key} {transport} ({args.seconds:.0f} s)", file=sys.stderr, flush=True)
-                row = _page(ns_s if link is None else ns_c, args.port, transport, args.seconds, tmp)
+                row = _page(
+                    ns_s if link is None else ns_c, args.port, transport, args.seconds, tmp, args.headset_cpus
+                )
                 row |= {"link": "loopback" if link is None else link.name, "asked": transport}
                 if link is None:
                     refs[transport] = row
@@ -509,6 +554,8 @@ def main() -> None:
         "load_before": [round(x, 2) for x in load_before],
         "load_after": [round(x, 2) for x in os.getloadavg()],
         "cpus": os.cpu_count(),
+        "headset_cpus": args.headset_cpus,  # the page's alone (None: shared with the studio)
+        "studio_args": args.studio_arg,
         "tbf_latency_ms": TBF_LATENCY_MS,
         "relay_last_link": relay_counts,
         "rows": rows,

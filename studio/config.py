@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 from studio.errors import StudioError
 from studio.paths import DataRoot
@@ -92,3 +93,6 @@ class ServeConfig:
     ice_server: tuple[str, ...] = ()
     """STUN or TURN servers for the headsets' WebRTC (stun:HOST[:PORT],
     turn:USER:PASSWORD@HOST[:PORT]); none: host candidates only. README: "Between two cities"."""
+    rtc_copies: Literal["auto", "on", "off"] = "auto"
+    """Send each WebRTC video packet twice: auto while the receiver reports a lossy link (a lost
+    packet costs its frame a round trip), on, or off."""

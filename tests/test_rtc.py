@@ -15,7 +15,7 @@ from aiortc.codecs.vpx import VpxPayloadDescriptor
 from studio.camera import StereoFrame
 from studio.errors import InputError
 from studio.server import rtc
-from studio.server.rtc import IceServer, Peers, SteadyVp8, VideoCounts, Watcher, parse_offer
+from studio.server.rtc import Copies, IceServer, Peers, SteadyVp8, VideoCounts, Watcher, parse_offer
 
 
 def test_ice_servers_are_stun_or_turn_urls_and_turn_carries_its_user() -> None:
@@ -141,9 +141,63 @@ def test_the_bitrate_follows_the_estimate_by_steps_and_not_more_often_than_it_ma
     assert counts.keyframes == 3 and counts.bitrate_asked == 400_000
 
 
-def test_a_peer_gets_the_steady_encoder_and_the_frames() -> None:
-    """An aiortc page (receive-only video, a data channel) against the server's answer: the
-    track's frames arrive, encoded by the steady encoder (it counts them)."""
+def test_copies_start_when_the_link_loses_packets_and_stop_when_copies_lose_none() -> None:
+    clock, counts = _Clock(), VideoCounts()
+    copies = Copies(counts, "auto", clock)
+    packets = lost = 0
+    last_loss = 0.0
+    states = {}
+
+    def second(loss_every: int | None) -> None:
+        """One second of 30 packets and a receiver report, a packet lost every ``loss_every``."""
+        nonlocal packets, lost, last_loss
+        for _ in range(30):
+            packets += 1
+            if loss_every is not None and packets % loss_every == 0:
+                lost += 1
+                last_loss = clock.t + 1.0
+        clock.t += 1.0
+        copies.observe(packets, lost)
+        states[round(clock.t)] = copies.on
+
+    for _ in range(10):
+        second(None)  # a clean link
+    assert not any(states.values())
+    for _ in range(10):
+        second(33)  # 3 % loss: on within a window
+    on_at = min(t for t, on in states.items() if on)
+    assert 11 <= on_at <= 16, states
+    for _ in range(70):
+        second(600)  # what both copies missed: a packet every 20 s, so they stay on
+    assert all(states[t] for t in range(on_at, 91))
+    for _ in range(40):
+        second(None)  # no packet missed for a hold: off, and the link measured again
+    off_at = min(t for t, on in states.items() if t > on_at and not on)
+    # a hold with no packet missed: it may have begun up to a hold after the last packet missed
+    assert last_loss + rtc.COPY_HOLD_S - rtc.COPY_POLL_S <= off_at <= last_loss + 2 * rtc.COPY_HOLD_S, states
+    assert (counts.copying, counts.copies_started) == (0, 1)
+    copies.observe(packets, lost)  # the same report again: nothing changes
+    assert not copies.on
+
+
+def test_copies_asked_on_or_off_hold_whatever_the_link_does() -> None:
+    for mode, on in (("on", True), ("off", False)):
+        clock, counts = _Clock(), VideoCounts()
+        copies = Copies(counts, mode, clock)
+        for k in range(1, 60):
+            clock.t = float(k)
+            copies.observe(30 * k, (k % 2) * 3 * k)  # lossy, then clean, by turns
+            assert copies.on is on
+        assert counts.copying == int(on)
+        copies.close()
+        assert counts.copying == 0
+    with pytest.raises(InputError, match="rtc_copies"):
+        Copies(VideoCounts(), "sometimes")
+
+
+def _serve_a_page(copies: str, frames: int) -> tuple[int, dict, dict]:
+    """An aiortc page (receive-only video, a data channel) against the server's answer, until
+    ``frames`` arrived: how many did, the server's video counts, and the page's statistics."""
     images = np.zeros((2, 48, 64, 3), np.uint8)
     seq = [0]
 
@@ -160,8 +214,8 @@ def test_a_peer_gets_the_steady_encoder_and_the_frames() -> None:
 
         def close(self) -> None: ...
 
-    async def run() -> tuple[int, dict]:
-        peers = Peers((), latest, lambda: None)
+    async def run() -> tuple[int, dict, dict]:
+        peers = Peers((), latest, lambda: None, copies)
         page = RTCPeerConnection()
         page.addTransceiver("video", direction="recvonly")
         page.createDataChannel("studio", ordered=False, maxRetransmits=0)
@@ -171,7 +225,7 @@ def test_a_peer_gets_the_steady_encoder_and_the_frames() -> None:
         @page.on("track")
         def on_track(track) -> None:
             async def read() -> None:
-                while len(got) < 5:
+                while len(got) < frames:
                     got.append(await track.recv())
 
             readers.append(asyncio.ensure_future(read()))
@@ -180,15 +234,35 @@ def test_a_peer_gets_the_steady_encoder_and_the_frames() -> None:
         answer = await peers.answer(page.localDescription, _Link())
         await page.setRemoteDescription(answer)
         for _ in range(300):
-            if len(got) >= 5:
+            if len(got) >= frames:
                 break
             await asyncio.sleep(0.05)
+        await asyncio.sleep(0.2)  # the last frame's copies
+        report = {
+            s.type: s for s in (await page.getStats()).values() if s.type in ("transport", "inbound-rtp")
+        }
         await page.close()
         await peers.close()
-        return len(got), peers.stats()["video"]
+        return len(got), peers.stats()["video"], report
 
     # a loop of its own on a thread of its own: an earlier test may leave this thread's loop set
     with concurrent.futures.ThreadPoolExecutor(1) as pool:
-        n, video = pool.submit(lambda: asyncio.run(run())).result(timeout=60)
+        return pool.submit(lambda: asyncio.run(run())).result(timeout=60)
+
+
+def test_a_peer_gets_the_steady_encoder_and_the_frames() -> None:
+    """The track's frames arrive, encoded by the steady encoder (it counts them); on loopback
+    nothing is lost, so no packet is sent twice."""
+    n, video, _ = _serve_a_page("auto", 5)
     assert n >= 5
     assert video["frames"] >= 5 and video["keyframes"] >= 1 and video["bitrate"] == 500_000, video
+    assert (video["copied"], video["copies_started"], video["copying"]) == (0, 0, 0)
+
+
+def test_with_copies_on_every_video_packet_arrives_twice_and_the_frames_decode() -> None:
+    n, video, page = _serve_a_page("on", 10)
+    assert n >= 10
+    rtp = page["inbound-rtp"].packetsReceived  # the packets the receiver took: each once
+    datagrams = page["transport"].packetsReceived  # all that came: the copies too, and DTLS, SCTP, RTCP
+    assert video["copied"] >= rtp - 2 and video["copies_started"] == 1 and video["copying"] == 0, video
+    assert datagrams >= 2 * rtp - 2, (datagrams, rtp)

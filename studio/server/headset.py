@@ -54,6 +54,7 @@ class Headsets:
             tuple(rtc.IceServer.parse(u) for u in studio.serve_config.ice_server),
             lambda: studio.session.camera.latest(),
             lambda: studio.session.camera.demand(),
+            studio.serve_config.rtc_copies,
         )
 
     def stats(self) -> dict[str, Any]:

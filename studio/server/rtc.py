@@ -56,6 +56,7 @@ from aiortc import (
 from aiortc.codecs.h264 import H264Encoder
 from aiortc.codecs.vpx import Vp8Encoder
 from aiortc.exceptions import InvalidStateError
+from aiortc.rtp import is_rtcp
 from av.frame import Frame
 
 from studio.camera import StereoFrame
@@ -85,6 +86,17 @@ KEYFRAME_MIN_S = 1.0
 #: made (a fraction): aiortc builds a new encoder, and so sends a keyframe, for each change.
 RATE_HOLD_S = 4.0
 RATE_STEP = 0.25
+#: The link's loss (a fraction of the video's packets, from the receiver's reports) from which each
+#: packet is sent twice (:class:`Copies`), measured over ``COPY_WINDOW_S`` of at least
+#: ``COPY_MIN_PACKETS`` packets; copies are kept while a ``COPY_HOLD_S`` of them still loses a packet.
+COPY_LOSS = 0.01
+COPY_WINDOW_S = 5.0
+COPY_MIN_PACKETS = 50
+COPY_HOLD_S = 30.0
+#: How often the sender's statistics are read for the receiver's reports (s).
+COPY_POLL_S = 1.0
+#: ``studio serve --rtc-copies``: send copies when the link loses packets, always, or never.
+COPY_MODES = ("auto", "on", "off")
 
 
 @dataclass(frozen=True)
@@ -186,6 +198,9 @@ class VideoCounts:
     rate_held: int = 0  # those not followed (RATE_HOLD_S, RATE_STEP)
     bitrate: int = 0  # what the newest encoder aims at (bit/s)
     bitrate_asked: int = 0  # the newest estimate a receiver sent (bit/s)
+    copying: int = 0  # peers sending each video packet twice now (Copies)
+    copies_started: int = 0  # times a peer began to
+    copied: int = 0  # video packets sent a second time
 
     def as_dict(self) -> dict[str, int]:
         return dict(self.__dict__)
@@ -264,6 +279,121 @@ class SteadyH264(SteadyEncoder, H264Encoder):
     _base = H264Encoder
 
 
+class Copies:
+    """Each video packet sent twice while the link loses packets.
+
+    A lost packet stalls its frame, and every frame after it, until NACK brings it again: a round
+    trip and more (on a 200 ms link with 3 % loss, about one frame in nine, and the latency p95 is
+    theirs). A second copy of every packet, sent after its frame's last one, leaves a frame short
+    only where both copies are lost (0.09 % of packets at 3 %). The receiver's SRTP drops the copy
+    that comes second as a replay, so it costs bandwidth only: the feed's, twice (a few hundred
+    kbit/s here), and the receiver's bitrate estimate, made from the queue's delay, sees the copies
+    in the queue.
+
+    ``auto`` (the default) turns copies on when the receiver's reports over ``COPY_WINDOW_S`` say
+    ``COPY_LOSS`` of the packets were lost (its reports count what arrived before any retransmission
+    and with copies on, what both copies missed), and off when ``COPY_HOLD_S`` of copies lost no
+    packet at all (then the link is measured again without them); ``on`` and ``off`` hold.
+    :meth:`observe` is the decision, fed the receiver's cumulative counts; :meth:`install` puts the
+    copying into the peer's transport (aiortc's, below its sender), :meth:`run` feeds the counts.
+    """
+
+    def __init__(
+        self, counts: VideoCounts, mode: str = "auto", clock: Callable[[], float] = time.monotonic
+    ) -> None:
+        if mode not in COPY_MODES:
+            raise InputError(f"rtc_copies: one of {', '.join(COPY_MODES)}, not {mode!r}")
+        self.counts, self.mode, self._clock = counts, mode, clock
+        self.on = False
+        self._since = 0.0  # when the state changed, or the hold was renewed
+        self._seen: list[tuple[float, int, int]] = []  # (time, packets reported on, lost)
+        self._held: list[bytes] = []  # this frame's packets, to send again after its last
+        self._ssrc: int | None = None
+        if mode == "on":
+            self._turn(True)
+
+    def _turn(self, on: bool) -> None:
+        if on != self.on:
+            self.on = on
+            self.counts.copying += 1 if on else -1
+            self.counts.copies_started += int(on)
+            self._held.clear()
+        self._since = self._clock()
+
+    def observe(self, packets: int, lost: int) -> None:
+        """A receiver report: ``packets`` of the stream it covers (received + lost), ``lost``
+        (both cumulative, as RTCP's receiver report counts them)."""
+        now = self._clock()
+        if self._seen and packets == self._seen[-1][1]:
+            return  # the same report again
+        self._seen.append((now, packets, lost))
+        if self.mode != "auto":
+            return
+        keep = COPY_HOLD_S if self.on else COPY_WINDOW_S
+        while len(self._seen) > 1 and now - self._seen[1][0] >= keep:
+            self._seen.pop(0)
+        t0, p0, l0 = self._seen[0]
+        # the reports since the state changed only: those before speak of the other state
+        if t0 < self._since:
+            return
+        sent, missed = packets - p0, lost - l0
+        if not self.on:
+            if (
+                now - t0 >= COPY_WINDOW_S - COPY_POLL_S
+                and sent >= COPY_MIN_PACKETS
+                and missed >= COPY_LOSS * sent
+            ):
+                self._turn(True)
+                self._seen = [self._seen[-1]]
+        elif now - t0 >= COPY_HOLD_S - COPY_POLL_S:
+            if missed > 0:  # a packet both copies missed: the link still loses
+                self._since = now
+            else:
+                self._turn(False)
+            self._seen = [self._seen[-1]]
+
+    def install(self, sender: Any) -> bool:
+        """Copy ``sender``'s video packets in its DTLS transport from now on (False, with a
+        warning: this aiortc's transport is not the one this was written against)."""
+        dtls: Any = getattr(sender, "transport", None)
+        ice: Any = getattr(dtls, "transport", None)
+        if not (hasattr(dtls, "_send_rtp") and hasattr(dtls, "_tx_srtp") and hasattr(ice, "_send")):
+            log.warning("the video packets cannot be copied: aiortc's transport is not as expected")
+            self._turn(False)
+            return False
+        self._ssrc = sender._ssrc
+        send_rtp = dtls._send_rtp
+
+        async def send(data: bytes) -> None:
+            if not self.on or is_rtcp(data) or int.from_bytes(data[8:12], "big") != self._ssrc:
+                return await send_rtp(data)  # RTCP, a retransmission, or no copies
+            if dtls.state != "connected":
+                raise ConnectionError("Cannot send encrypted RTP, not connected")
+            protected = dtls._tx_srtp.protect(data)  # once: SRTP refuses to protect one packet twice
+            await ice._send(protected)
+            self._held.append(protected)
+            if data[1] & 0x80:  # the frame's last packet (the marker bit): its copies follow
+                held, self._held = self._held, []
+                for packet in held:
+                    await ice._send(packet)
+                self.counts.copied += len(held)
+
+        dtls._send_rtp = send
+        return True
+
+    async def run(self, sender: Any, running: Callable[[], bool]) -> None:
+        """Feed :meth:`observe` the receiver's reports on ``sender``'s stream while ``running()``."""
+        while running():
+            await asyncio.sleep(COPY_POLL_S)
+            with contextlib.suppress(Exception):  # a sender closing under its statistics
+                for s in (await sender.getStats()).values():
+                    if s.type == "remote-inbound-rtp" and s.ssrc == self._ssrc:
+                        self.observe(s.packetsReceived + s.packetsLost, s.packetsLost)
+
+    def close(self) -> None:
+        self._turn(False)
+
+
 def steady_encoder(mime_type: str, counts: VideoCounts) -> SteadyEncoder | None:
     """The :class:`SteadyEncoder` for a negotiated codec (None: one it does not wrap)."""
     kinds: dict[str, type[SteadyVp8] | type[SteadyH264]] = {"video/vp8": SteadyVp8, "video/h264": SteadyH264}
@@ -291,8 +421,12 @@ class Peers:
         ice_servers: Sequence[IceServer],
         latest: Callable[[], StereoFrame | None],
         demand: Callable[[], None],
+        copies: str = "auto",
     ) -> None:
+        if copies not in COPY_MODES:
+            raise InputError(f"rtc_copies: one of {', '.join(COPY_MODES)}, not {copies!r}")
         self.ice_servers = tuple(ice_servers)
+        self.copies = copies
         self._latest, self._demand = latest, demand
         self._peers: set[RTCPeerConnection] = set()
         self._tasks: set[asyncio.Future[None]] = set()
@@ -328,11 +462,14 @@ class Peers:
         loop = asyncio.get_running_loop()
         heard = loop.time()
 
+        copies = Copies(self.video, self.copies)
+
         async def close() -> None:
             nonlocal closed
             if not closed:
                 closed = True  # the watchdog ends with it
                 link.close()
+                copies.close()
             self._peers.discard(pc)
             await pc.close()
 
@@ -387,6 +524,8 @@ class Peers:
             sender = pc.addTrack(StereoTrack(latest or self._latest, demand or self._demand, on_frame))
             await pc.setLocalDescription(await pc.createAnswer())
             self._steady(pc, sender)
+            if self.copies != "off" and copies.install(sender):
+                self._keep(copies.run(sender, lambda: not closed))
         except Exception as e:  # aiortc says what it cannot take in many ways; the peer is dropped
             await close()
             raise InputError(f"sdp: the offer could not be answered: {e}") from e

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from tests.browser import test_xr
-from tests.browser.conftest import ARTIFACTS, open_page, run_async
+from tests.browser.conftest import ARTIFACTS, open_page, run_async, start_server, stop_server
 from tests.browser.test_ui import controller, drag, feed_box, neck, take_control
 from tests.browser.test_xr import IWER, SETUP, _each_eye_its_own_image, engage
 
@@ -212,6 +212,35 @@ def test_the_headset_page_drives_and_draws_over_webrtc(server, browser):
     finally:
         ctx.close()
     server.wait(lambda: not _headsets(server), timeout=20, what="the headset to be forgotten")
+
+
+def test_with_every_video_packet_sent_twice_the_headset_page_takes_one_of_each_and_draws(browser, tmp_path):
+    """``--rtc-copies on`` (rtc.Copies; auto turns it on over a lossy link): Chromium's SRTP drops
+    the second copy of each packet, and the page drives the arm and draws each eye its own image."""
+    s = start_server("--eye-markers", "--rtc-copies", "on", "--dataset", str(tmp_path / "ds"))
+    try:
+        s.wait(lambda: s.get("api/health")["ok"], what="health")
+        ctx, page = _enter(browser, s.url + "xr/")
+        try:
+            _drives_and_draws(s, page, "webrtc", "xr_rtc_copies.png")
+            got = page.evaluate(
+                """async () => {
+                  const out = { rtp: 0, datagrams: 0 };
+                  (await window.studioXR.rtc.pc.getStats()).forEach((r) => {
+                    if (r.type === "inbound-rtp" && r.kind === "video") out.rtp += r.packetsReceived;
+                    if (r.type === "transport") out.datagrams += r.packetsReceived;
+                  });
+                  return out;
+                }"""
+            )
+            video = s.get("api/stats")["rtc"]["video"]
+            assert video["copying"] == 1 and video["copied"] > 30, video
+            # each video packet came twice and was taken once (the rest: DTLS, SCTP, RTCP)
+            assert got["rtp"] > 30 and got["datagrams"] >= 1.8 * got["rtp"], got
+        finally:
+            ctx.close()
+    finally:
+        stop_server(s)
 
 
 @pytest.mark.parametrize(
