@@ -15,7 +15,7 @@ from __future__ import annotations
 import concurrent.futures
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sized
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any, TypeVar
 
@@ -58,6 +58,9 @@ class Studio:
         self._session_lock = threading.RLock()
         #: Every page or headset reading the feed, by client id (the feed's registry).
         self.feeds: dict[int, FeedClient] = {}
+        #: The pages and headsets on WebRTC now, headsets and watchers (the front server's
+        #: ``rtc.Peers``; none without one): they read the camera as the feed's clients do.
+        self.rtc_peers: Sized = ()
         #: Every message a socket or endpoint rejected, by channel ("xr", "ui", "api/record", ...).
         self.rejected = wire.Rejections()
         self.looks: dict[int, list[float]] = {}  # yaw, pitch from drag-to-look (rad), by robot
@@ -164,13 +167,16 @@ class Studio:
         self.control.forget(actor)
 
     def _attach(self, session: Session) -> None:
-        """Let the session's loop rest while nobody looks and nothing records or replays. With
+        """Let the session's loop rest while nobody looks (no feed client, no WebRTC peer: the
+        camera draws a frame every few ticks, so a resting loop would slow the feed of a page
+        that only watches) and nothing records or replays. With
         several robots no loop rests: the world's time moves only as far as every robot's clock."""
         if len(self.sessions) > 1:
             session.loop.may_rest = None
             return
         session.loop.may_rest = lambda: (
             not self.feeds
+            and not len(self.rtc_peers)
             and not (self.ui is not None and self.ui.panels)
             and not session.busy
             and not (self.rollouts.get(0) is not None and self.rollouts[0].state != "stopped")

@@ -56,6 +56,7 @@ class Headsets:
             lambda: studio.session.camera.demand(),
             studio.serve_config.rtc_copies,
         )
+        studio.rtc_peers = self.rtc  # its loop does not rest while they watch
 
     def stats(self) -> dict[str, Any]:
         return {str(k): v.as_dict() for k, v in self.clients.items()}

@@ -435,6 +435,10 @@ class Peers:
         self.watcher_rejected: dict[str, int] = {}  # what they sent that was refused, by reason
         self.video = VideoCounts()  # what the peers' encoders did
 
+    def __len__(self) -> int:
+        """Peers now, from their offer until they close."""
+        return len(self._peers)
+
     def config(self) -> dict[str, Any]:
         """What the page needs before its offer."""
         return {"ice_servers": [s.as_dict() for s in self.ice_servers]}

@@ -146,6 +146,54 @@ def test_a_watcher_over_webrtc_sees_the_feed_and_its_poses_are_checked_but_not_a
     server.wait(lambda: not _headsets(server), timeout=20, what="the peer to be forgotten")
 
 
+async def _watch_over_webrtc(url: str, seconds: float, during) -> int:
+    """A page that only watches (``/api/rtc/watch``), in Python: frames received over ``seconds``,
+    with ``during()`` called at their end, while it still watches."""
+    from aiortc import RTCPeerConnection, RTCSessionDescription
+
+    pc = RTCPeerConnection()
+    try:
+        pc.addTransceiver("video", direction="recvonly")
+        pc.createDataChannel("studio", ordered=False, maxRetransmits=0)
+        tracks: asyncio.Queue = asyncio.Queue()
+        pc.on("track", tracks.put_nowait)
+        await pc.setLocalDescription(await pc.createOffer())
+        body = json.dumps({"type": "offer", "sdp": pc.localDescription.sdp}).encode()
+        req = urllib.request.Request(url + "api/rtc/watch", body, {"Content-Type": "application/json"})
+        answer = await asyncio.get_running_loop().run_in_executor(
+            None, lambda: json.loads(urllib.request.urlopen(req, timeout=30).read())
+        )
+        await pc.setRemoteDescription(RTCSessionDescription(answer["sdp"], answer["type"]))
+        track = await asyncio.wait_for(tracks.get(), 20)
+        await asyncio.wait_for(track.recv(), 30)
+        n, t_end = 0, time.time() + seconds
+        while time.time() < t_end:
+            await asyncio.wait_for(track.recv(), 10)
+            n += 1
+        await asyncio.get_running_loop().run_in_executor(None, during)
+        return n
+    finally:
+        await pc.close()
+
+
+def test_the_loop_does_not_rest_while_a_page_watches_over_webrtc(server):
+    """Nobody drives and nothing moves, so the loop rests; but the camera draws a frame every few
+    ticks, and a page watching over WebRTC (not a feed client of the websocket) must not get the
+    slow frames of a loop that ticks only now and then."""
+    server.wait(lambda: server.get("api/stats")["resting"], timeout=30, what="the loop to rest")
+    seen = {}
+
+    def during() -> None:
+        seen["stats"] = server.get("api/stats")
+
+    frames = run_async(_watch_over_webrtc(server.url, 3.0, during))
+    st = seen["stats"]
+    assert st["resting"] is False and st["rtc"]["watchers"] == 1, st
+    assert st["loop_hz"] > 30, st["loop_hz"]  # it ticks at its rate, not once per camera timeout
+    assert frames >= 3, frames
+    server.wait(lambda: server.get("api/stats")["resting"], timeout=30, what="the loop to rest again")
+
+
 def move_hand(page, side: str, axis: str, delta: float, step: float = 0.03) -> None:
     """Move an emulated hand by ``delta`` m along ``axis`` as a hand moves: ``step`` at a time, a
     few frames apart (0.6 m/s). One step of 0.15 m is 18 m/s at a headset's fastest rate, a jump
