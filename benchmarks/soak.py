@@ -43,7 +43,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from studio.operator import ScriptedOperator
 from studio.robot import load_robot
 from studio.server import wire
-from studio.server.xr import pose_binary, pose_message
+from studio.server.xr import pose_compact, pose_message
 from studio.sim import MujocoBackend
 from studio.teleop import TeleopLoop
 from tests.browser.conftest import start_server, stop_server
@@ -132,7 +132,7 @@ def pose_cycle(spec_name: str, json_poses: bool) -> list:
     if json_poses:
         return [pose_message(op(k / POSE_HZ), 0.0) for k in range(n)]
     hdr = wire.POSE_HEADER
-    return [(hdr.unpack_from(b)[3], b[hdr.size :]) for b in (pose_binary(op(k / POSE_HZ)) for k in range(n))]
+    return [(hdr.unpack_from(b)[3], b[hdr.size :]) for b in (pose_compact(op(k / POSE_HZ)) for k in range(n))]
 
 
 def pose_at(cycle: list, k: int, seq: int, t_ms: float) -> bytes | dict:
@@ -142,7 +142,7 @@ def pose_at(cycle: list, k: int, seq: int, t_ms: float) -> bytes | dict:
     if isinstance(p, dict):
         return {**p, "seq": seq, "t": t_ms}
     flags, body = p
-    return wire.POSE_HEADER.pack(wire.POSE_MAGIC, seq & 0xFFFFFFFF, t_ms, flags) + body
+    return wire.POSE_HEADER.pack(wire.POSE_COMPACT_MAGIC, seq & 0xFFFFFFFF, t_ms, flags) + body
 
 
 async def headset(url: str, cycle: list, stop: asyncio.Event, ages: list[tuple[float, float]]) -> dict:

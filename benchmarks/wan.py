@@ -540,6 +540,9 @@ def main() -> None:
         assert relay.stdout is not None
         relay_counts = relay.stdout.read().strip()
     finally:
+        signal.signal(
+            signal.SIGTERM, signal.SIG_IGN
+        )  # a second one (timeout's, a group's) must not cut this short
         for proc in reversed(procs):
             _stop(proc)
         for ns in made:

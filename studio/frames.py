@@ -75,15 +75,16 @@ def quat_wxyz_from_matrix(R: np.ndarray) -> np.ndarray:
 
 
 def matrix_from_quat_wxyz(q: np.ndarray) -> np.ndarray:
-    """Rotation matrix of a quaternion (w, x, y, z); normalises the input."""
-    w, x, y, z = np.asarray(q, dtype=float) / np.linalg.norm(q)
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
+    """Rotation matrix of a quaternion (w, x, y, z), or ``(..., 3, 3)`` of ``(..., 4)``; normalises
+    the input."""
+    a = np.asarray(q, dtype=float)
+    w, x, y, z = np.moveaxis(a / np.linalg.norm(a, axis=-1, keepdims=True), -1, 0)
+    rows = [
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+    ]
+    return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
 
 
 def pose(R: np.ndarray | None = None, p: np.ndarray | tuple[float, float, float] | None = None) -> np.ndarray:

@@ -124,6 +124,81 @@ def test_a_lost_joint_travels_as_nan_in_the_binary_pose():
     assert np.isnan(b.hands[1].joints[10:]).all() and check_hand(b.hands[1]) == "non_finite"
 
 
+def _compact(**over) -> bytes:
+    from studio.server.xr import pose_compact
+
+    return pose_compact(parse_pose(_message(**over), stamp=0.0), 12.5)
+
+
+def test_the_compact_pose_is_one_packet_and_reads_as_the_json_one_to_float16():
+    """What the page sends: two tracked hands with their radii in about 1 kB (one packet of a
+    data channel), the head and wrists exact to float32, the other joints to a tenth of a
+    millimetre and a milliradian; a controller's hand with its pinch, a hand's lost joints."""
+    from studio.server.xr import parse_pose_binary
+
+    msg = _message()
+    left = hand_input("left", np.eye(4), curl=0.6)
+    msg["hands"]["left"] = {
+        "tracked": False,
+        "joints": np.swapaxes(left.joints, 1, 2).reshape(-1).tolist(),
+        "radii": None,
+        "pinch": 0.75,
+    }
+    msg["hands"]["left"]["joints"][16 * 7 : 16 * 9] = [None] * 32  # joints 7 and 8 lost
+    js = parse_pose(msg, stamp=1.0)
+    raw = _compact(hands=msg["hands"])
+    both = _compact(hands={"left": msg["hands"]["right"], "right": msg["hands"]["right"]})
+    assert (
+        len(both) == 20 + 64 + 2 * (64 + 24 * 14 + 50) <= 1100
+        and len(raw) < len(_binary(hands=msg["hands"])) / 3
+    )
+    b = parse_pose_binary(raw, stamp=1.0)
+    assert (b.seq, b.engaged, b.stamp) == (js.seq, js.engaged, 1.0)
+    np.testing.assert_allclose(b.head, js.head, atol=1e-6)
+    for x, y in zip(b.hands, js.hands, strict=True):
+        assert x is not None and y is not None and x.tracked == y.tracked and x.pinch == y.pinch
+        lost = np.isnan(y.joints).any(axis=(1, 2))
+        np.testing.assert_array_equal(np.isnan(x.joints).any(axis=(1, 2)), lost)
+        np.testing.assert_allclose(x.joints[0], y.joints[0], atol=1e-6)  # the wrist: float32
+        np.testing.assert_allclose(x.joints[~lost][:, :3, 3], y.joints[~lost][:, :3, 3], atol=1e-4)
+        np.testing.assert_allclose(x.joints[~lost][:, :3, :3], y.joints[~lost][:, :3, :3], atol=2e-3)
+        assert (x.radii is None) == (y.radii is None)
+        if x.radii is not None:
+            np.testing.assert_allclose(x.radii, y.radii, atol=1e-5)
+    assert check_hand(b.hands[1]) is None and check_hand(b.hands[0]) == check_hand(js.hands[0]) == "lost"
+
+
+def test_a_compact_pose_whose_wrist_is_lost_places_its_joints_from_the_head():
+    from studio.server.xr import parse_pose_binary
+
+    msg = _message()
+    msg["hands"]["right"]["joints"][:16] = [None] * 16
+    js = parse_pose(msg, stamp=0.0)
+    b = parse_pose_binary(_compact(hands=msg["hands"]), stamp=0.0)
+    assert np.isnan(b.hands[1].joints[0]).all()
+    np.testing.assert_allclose(b.hands[1].joints[1:, :3, 3], js.hands[1].joints[1:, :3, 3], atol=1e-3)
+
+
+@pytest.mark.parametrize(
+    ("mangle", "reason"),
+    [
+        (lambda raw: raw[:-2], "shape"),  # a float16 short
+        (lambda raw: raw + b"\0\0", "shape"),
+        (lambda raw: raw[:16] + (1 << 20).to_bytes(4, "little") + raw[20:], "shape"),  # unknown flag
+        (lambda raw: raw[: 84 + 64] + np.float16(np.inf).tobytes() + raw[84 + 66 :], "non_finite"),  # a joint
+        (lambda raw: raw[:20] + np.float32(np.nan).tobytes() + raw[24:], "non_finite"),  # head
+        # a joint's rotation that is not one: (w, x, y, z) = 0
+        (lambda raw: raw[: 84 + 64 + 6] + np.zeros(4, "<f2").tobytes() + raw[84 + 64 + 14 :], "shape"),
+        (lambda raw: raw[:-2] + np.float16(-np.inf).tobytes(), "non_finite"),  # a radius
+    ],
+)
+def test_a_malformed_compact_pose_is_rejected_with_a_reason(mangle, reason):
+    from studio.server.xr import parse_pose_binary
+
+    with pytest.raises(InputError, match=f"^{reason}:"):
+        parse_pose_binary(mangle(_compact()), stamp=0.0)
+
+
 @pytest.mark.parametrize(
     ("mangle", "reason"),
     [

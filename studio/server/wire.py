@@ -61,6 +61,14 @@ POSE_FIELDS = (
 POSE_HEADER = struct.Struct("<" + "".join(f for _, f in POSE_FIELDS))
 POSE_MAGIC = b"SP01"
 POSE_ENGAGED = 1
+#: The compact pose, what the page sends (one packet, about 1 kB with two tracked hands and their
+#: radii: on a lossy link a data channel's congestion window carries messages, not bytes, so a
+#: pose of three packets went at a fifth of the rate). The same header and flags, then: the head
+#: (16 float32, column-major); for each hand present, left first, its wrist (16 float32), then
+#: its other 24 joints as float16s, each its position less the wrist's (the head's where the
+#: wrist is lost) and its rotation (w, x, y, z), 7 in all (NaN: a joint lost this frame); its radii
+#: (25 float16) if it has them, its pinch (1 float32) if it has one.
+POSE_COMPACT_MAGIC = b"SP02"
 
 
 def pose_bits(hand: int) -> dict[str, int]:
@@ -86,6 +94,7 @@ def js_constants() -> str:
     pose = {
         "at": _offsets(POSE_FIELDS),  # byte offsets, and the header's size
         "magic": POSE_MAGIC.decode(),
+        "compact": POSE_COMPACT_MAGIC.decode(),
         "engaged": POSE_ENGAGED,
         "hands": [pose_bits(k) for k in range(2)],
     }

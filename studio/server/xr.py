@@ -16,9 +16,10 @@ the session)::
     {"v": 1, "type": "control"}                               # take control of the robot
     {"v": 1, "type": "ping"}                                  # still here: once a second
 
-The page sends its poses in the binary form instead (:func:`parse_pose_binary`,
-:data:`studio.server.wire.POSE_HEADER`: the same fields as float32s, half the bytes); both forms
-are taken, and take the same path from there.
+The page sends its poses in a binary form instead (:func:`parse_pose_binary`,
+:data:`studio.server.wire.POSE_HEADER`): the compact one (``SP02``, about 1 kB, one packet: the
+head and wrists as float32s, the other joints as float16 offsets and quaternions), or the same
+fields as float32s (``SP01``, 3.5 kB); every form is taken, and takes the same path from there.
 
 A pose is applied whole or not at all: its seq must advance past the connection's last applied
 one, and a head or a tracked hand out of range, not a rotation, or not shaped like a hand rejects
@@ -40,7 +41,7 @@ from typing import Any
 import numpy as np
 
 from studio.errors import InputError
-from studio.frames import matrix_from_column_major
+from studio.frames import matrix_from_column_major, matrix_from_quat_wxyz, quat_wxyz_from_matrix
 from studio.hands import NUM_JOINTS
 from studio.operator import HandInput, OperatorInput, check_hand, check_pose
 from studio.robot import SIDES
@@ -119,24 +120,20 @@ def parse_pose_binary(data: bytes, stamp: float, source: str = "xr") -> Operator
         or a pinch; NaN in joints and radii is a joint lost, as JSON's null).
     """
     hdr = wire.POSE_HEADER
-    if len(data) < hdr.size or data[:4] != wire.POSE_MAGIC:
+    if len(data) < hdr.size or data[:4] not in (wire.POSE_MAGIC, wire.POSE_COMPACT_MAGIC):
         raise InputError(
-            f"binary: a binary message is a pose ({wire.POSE_MAGIC.decode()}, {hdr.size}+ bytes)"
+            f"binary: a binary message is a pose ({wire.POSE_MAGIC.decode()} or "
+            f"{wire.POSE_COMPACT_MAGIC.decode()}, {hdr.size}+ bytes)"
         )
-    _magic, seq, _t, flags = hdr.unpack_from(data)
-    bits = [wire.pose_bits(k) for k in range(2)]
-    if flags & ~(wire.POSE_ENGAGED | sum(sum(b.values()) for b in bits)):
-        raise InputError(f"shape: unknown flag bits {flags:#x}")
-    sizes = []
-    for b in bits:
-        present = bool(flags & b["present"])
-        if not present and flags & (b["tracked"] | b["radii"] | b["pinch"]):
-            raise InputError("shape: flags of a hand that is not there")
-        sizes.append(
-            0
-            if not present
-            else NUM_JOINTS * 16 + NUM_JOINTS * bool(flags & b["radii"]) + bool(flags & b["pinch"])
-        )
+    if data[:4] == wire.POSE_COMPACT_MAGIC:
+        return _parse_pose_compact(data, stamp, source)
+    seq, flags, bits = _pose_flags(data)
+    sizes = [
+        0
+        if not flags & b["present"]
+        else NUM_JOINTS * 16 + NUM_JOINTS * bool(flags & b["radii"]) + bool(flags & b["pinch"])
+        for b in bits
+    ]
     n = 16 + sum(sizes)
     if len(data) != hdr.size + 4 * n:
         raise InputError(f"shape: these flags take {hdr.size + 4 * n} bytes, not {len(data)}")
@@ -164,6 +161,112 @@ def parse_pose_binary(data: bytes, stamp: float, source: str = "xr") -> Operator
                 raise InputError("non_finite: pinch")
         hands.append(HandInput(joints, radii, bool(flags & b["tracked"]), pinch))
     return OperatorInput(head, (hands[0], hands[1]), stamp, seq, source, bool(flags & wire.POSE_ENGAGED))
+
+
+def _pose_flags(data: bytes) -> tuple[int, int, list[dict[str, int]]]:
+    """A binary pose's seq and flags, checked, and each hand's flag bits."""
+    _magic, seq, _t, flags = wire.POSE_HEADER.unpack_from(data)
+    bits = [wire.pose_bits(k) for k in range(2)]
+    if flags & ~(wire.POSE_ENGAGED | sum(sum(b.values()) for b in bits)):
+        raise InputError(f"shape: unknown flag bits {flags:#x}")
+    for b in bits:
+        if not flags & b["present"] and flags & (b["tracked"] | b["radii"] | b["pinch"]):
+            raise InputError("shape: flags of a hand that is not there")
+    return seq, flags, bits
+
+
+#: The compact pose's joints after the wrist, and how far a decoded rotation may be from unit
+#: length (float16 rounding is below 1e-3; anything further is not a rotation).
+_COMPACT_JOINTS = NUM_JOINTS - 1
+_UNIT_TOLERANCE = 0.05
+
+
+def _parse_pose_compact(data: bytes, stamp: float, source: str) -> OperatorInput:
+    """:data:`studio.server.wire.POSE_COMPACT_MAGIC`'s form; raises as :func:`parse_pose_binary`."""
+    seq, flags, bits = _pose_flags(data)
+    layout: list[tuple[bool, bool] | None] = []  # per hand: None, or (has radii, has a pinch)
+    size = wire.POSE_HEADER.size + 64
+    for b in bits:
+        if not flags & b["present"]:
+            layout.append(None)
+            continue
+        has_radii, has_pinch = bool(flags & b["radii"]), bool(flags & b["pinch"])
+        layout.append((has_radii, has_pinch))
+        size += 64 + 2 * 7 * _COMPACT_JOINTS + 2 * NUM_JOINTS * has_radii + 4 * has_pinch
+    if len(data) != size:
+        raise InputError(f"shape: these flags take {size} bytes, not {len(data)}")
+    at = wire.POSE_HEADER.size
+
+    def take(dtype: str, n: int) -> np.ndarray:
+        nonlocal at
+        x = np.frombuffer(data, dtype, count=n, offset=at).astype(float)
+        at += n * np.dtype(dtype).itemsize
+        if np.isinf(x).any():
+            raise InputError("non_finite: an infinity")
+        return x
+
+    head = matrix_from_column_major(take("<f4", 16))
+    if not np.all(np.isfinite(head)):
+        raise InputError("non_finite: head pose")
+    hands: list[HandInput | None] = []
+    for b, lay in zip(bits, layout, strict=True):
+        if lay is None:
+            hands.append(None)
+            continue
+        joints = np.empty((NUM_JOINTS, 4, 4))
+        joints[0] = matrix_from_column_major(take("<f4", 16))
+        rest = take("<f2", 7 * _COMPACT_JOINTS).reshape(_COMPACT_JOINTS, 7)
+        lost = np.isnan(rest).any(axis=1)
+        norm = np.linalg.norm(rest[:, 3:], axis=1)
+        if (np.abs(norm[~lost] - 1.0) > _UNIT_TOLERANCE).any():
+            raise InputError("shape: a joint's rotation is not a unit quaternion")
+        origin = joints[0, :3, 3] if np.all(np.isfinite(joints[0, :3, 3])) else head[:3, 3]
+        rest[lost] = [0, 0, 0, 1, 0, 0, 0]
+        joints[1:] = np.eye(4)
+        joints[1:, :3, :3] = matrix_from_quat_wxyz(rest[:, 3:])
+        joints[1:, :3, 3] = origin + rest[:, :3]
+        joints[1:][lost] = np.nan
+        radii = take("<f2", NUM_JOINTS) if lay[0] else None
+        pinch = None
+        if lay[1]:
+            pinch = float(take("<f4", 1)[0])
+            if not math.isfinite(pinch):
+                raise InputError("non_finite: pinch")
+        hands.append(HandInput(joints, radii, bool(flags & b["tracked"]), pinch))
+    return OperatorInput(head, (hands[0], hands[1]), stamp, seq, source, bool(flags & wire.POSE_ENGAGED))
+
+
+def pose_compact(inp: OperatorInput, t_ms: float = 0.0) -> bytes:
+    """The compact binary pose the page sends for ``inp`` (:data:`studio.server.wire.POSE_COMPACT_MAGIC`;
+    :func:`parse_pose_binary` reads it back to float16's precision)."""
+
+    def cols(T: np.ndarray) -> np.ndarray:  # column-major, as WebXR's matrices are
+        return np.swapaxes(np.asarray(T, float), -1, -2).reshape(-1)
+
+    flags = wire.POSE_ENGAGED if inp.engaged else 0
+    out = [wire.POSE_HEADER.pack(wire.POSE_COMPACT_MAGIC, inp.seq & 0xFFFFFFFF, t_ms, flags)]
+    out.append(cols(inp.head).astype("<f4").tobytes())
+    for k, h in enumerate(inp.hands):
+        if h is None:
+            continue
+        b = wire.pose_bits(k)
+        flags |= b["present"] | (b["tracked"] if h.tracked else 0)
+        J = np.asarray(h.joints, float)
+        out.append(cols(J[0]).astype("<f4").tobytes())
+        origin = J[0, :3, 3] if np.all(np.isfinite(J[0, :3, 3])) else np.asarray(inp.head)[:3, 3]
+        rest = np.full((_COMPACT_JOINTS, 7), np.nan)
+        for j in range(1, NUM_JOINTS):
+            if np.all(np.isfinite(J[j])):
+                rest[j - 1] = [*(J[j, :3, 3] - origin), *quat_wxyz_from_matrix(J[j, :3, :3])]
+        out.append(rest.astype("<f2").tobytes())
+        if h.radii is not None:
+            flags |= b["radii"]
+            out.append(np.asarray(h.radii, float).astype("<f2").tobytes())
+        if h.pinch is not None:
+            flags |= b["pinch"]
+            out.append(np.array([h.pinch]).astype("<f4").tobytes())
+    out[0] = wire.POSE_HEADER.pack(wire.POSE_COMPACT_MAGIC, inp.seq & 0xFFFFFFFF, t_ms, flags)
+    return b"".join(out)
 
 
 def pose_binary(inp: OperatorInput, t_ms: float = 0.0) -> bytes:

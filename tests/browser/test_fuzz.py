@@ -16,7 +16,7 @@ import pytest
 
 from studio.operator import hand_input
 from studio.server import wire
-from studio.server.xr import parse_pose, pose_binary
+from studio.server.xr import parse_pose, pose_binary, pose_compact
 from tests.browser.conftest import Server, run_async, start_server, stop_server
 
 N_XR = 6000
@@ -120,7 +120,7 @@ def _xr_hostile(rng: Gen, seq: int, last_applied: int) -> tuple[str | bytes, str
     if kind == 3:  # bytes: random, or a binary pose cut short
         if rng.integers(0, 2):
             return bytes(rng.integers(0, 256, int(rng.integers(1, 64)), dtype=np.uint8)), "binary"
-        raw = pose_binary(parse_pose(m, 0.0))
+        raw = (pose_compact if rng.integers(0, 2) else pose_binary)(parse_pose(m, 0.0))
         return raw[: int(rng.integers(wire.POSE_HEADER.size, len(raw)))], "shape"
     if kind == 4:  # wrong types
         bad = [

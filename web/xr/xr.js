@@ -291,7 +291,10 @@ function drawPreview() {
 const jointBuf = new Float32Array(16 * 25), radiiBuf = new Float32Array(25);
 // Poses go binary (poseBytes): as JSON a pose was 17 kB (7 kB with its numbers rounded), 15
 // packets on a data channel that never retransmits, each one able to lose it (benchmarks/
-// RESULTS.md, the WAN run); as float32s it is 3.5 kB.
+// RESULTS.md, the WAN run); as float32s 3.5 kB, three packets, and on a lossy link the channel's
+// congestion window let through 7 of them a second. The compact form (studio/server/wire.py,
+// POSE_COMPACT_MAGIC) is about 1 kB, one packet: the head and wrists as float32s, every other
+// joint as float16s, its offset from the wrist and its rotation (w, x, y, z).
 // More than this many bytes still queued on the data channel: the next pose waits for the one
 // after (newest only, as the video does); a congested link must not queue poses seconds deep.
 const POSE_BACKLOG = 16 * 1024;
@@ -350,30 +353,58 @@ function sendPose(frame, ref, viewer) {
 
 // The pose in its binary form (studio/server/wire.py, POSE_HEADER; the layout from /wire.js):
 // the JSON pose's fields as float32s, half the bytes, so fewer packets a lost one can sink.
+// float16 bits of a number (round to nearest; NaN for null, a joint lost; infinity beyond range)
+const f32 = new Float32Array(1), u32 = new Uint32Array(f32.buffer);
+function half(x) {
+  if (x === null || Number.isNaN(x)) return 0x7e00;
+  f32[0] = x;
+  const b = u32[0], sign = (b >>> 16) & 0x8000, e = ((b >>> 23) & 0xff) - 112, m = b & 0x7fffff;
+  if (e >= 31) return sign | 0x7c00; // too large, or infinite
+  if (e <= 0) return e < -10 ? sign : sign | ((((m | 0x800000) >>> (1 - e)) + 0x1000) >>> 13); // subnormal
+  return (sign | (e << 10) | (m >>> 13)) + ((m >>> 12) & 1); // a carry rounds up into the exponent
+}
+// the rotation (w, x, y, z) of the column-major 4x4 at j[o..o+15]
+function quat(j, o) {
+  const r00 = j[o], r10 = j[o + 1], r20 = j[o + 2], r01 = j[o + 4], r11 = j[o + 5], r21 = j[o + 6];
+  const r02 = j[o + 8], r12 = j[o + 9], r22 = j[o + 10], tr = r00 + r11 + r22;
+  if (tr > 0) { const s = 2 * Math.sqrt(tr + 1); return [s / 4, (r21 - r12) / s, (r02 - r20) / s, (r10 - r01) / s]; }
+  if (r00 > r11 && r00 > r22) { const s = 2 * Math.sqrt(1 + r00 - r11 - r22); return [(r21 - r12) / s, s / 4, (r01 + r10) / s, (r02 + r20) / s]; }
+  if (r11 > r22) { const s = 2 * Math.sqrt(1 + r11 - r00 - r22); return [(r02 - r20) / s, (r01 + r10) / s, s / 4, (r12 + r21) / s]; }
+  const s = 2 * Math.sqrt(1 + r22 - r00 - r11);
+  return [(r10 - r01) / s, (r02 + r20) / s, (r12 + r21) / s, s / 4];
+}
 function poseBytes(seq, t, engaged, head, hands) {
-  let flags = engaged ? POSE.engaged : 0, n = 16;
+  let flags = engaged ? POSE.engaged : 0, size = POSE.at.size + 64;
   const sent = ["left", "right"].map((side, k) => {
     const h = hands[side];
     if (!h) return null;
     const bits = POSE.hands[k];
     flags |= bits.present | (h.tracked ? bits.tracked : 0) | (h.radii ? bits.radii : 0) | (h.pinch !== null ? bits.pinch : 0);
-    n += h.joints.length + (h.radii ? h.radii.length : 0) + (h.pinch !== null ? 1 : 0);
+    size += 64 + 2 * 7 * 24 + (h.radii ? 2 * 25 : 0) + (h.pinch !== null ? 4 : 0);
     return h;
   });
-  const buf = new ArrayBuffer(POSE.at.size + 4 * n), view = new DataView(buf);
-  new Uint8Array(buf, POSE.at.magic, 4).set(Array.from(POSE.magic, (c) => c.charCodeAt(0)));
+  const buf = new ArrayBuffer(size), view = new DataView(buf);
+  new Uint8Array(buf, POSE.at.magic, 4).set(Array.from(POSE.compact, (c) => c.charCodeAt(0)));
   view.setUint32(POSE.at.seq, seq >>> 0, true);
   view.setFloat64(POSE.at.t, t, true);
   view.setUint32(POSE.at.flags, flags, true);
-  const f = new Float32Array(buf, POSE.at.size, n);
-  let at = 0;
-  const put = (xs) => { for (const x of xs) f[at++] = x === null ? NaN : x; }; // null: a joint lost
-  put(head);
+  let at = POSE.at.size;
+  const f32s = (xs) => { for (const x of xs) { view.setFloat32(at, x === null ? NaN : x, true); at += 4; } };
+  const f16s = (xs) => { for (const x of xs) { view.setUint16(at, half(x), true); at += 2; } };
+  f32s(head);
   for (const h of sent) {
     if (!h) continue;
-    put(h.joints);
-    if (h.radii) put(h.radii);
-    if (h.pinch !== null) f[at++] = h.pinch;
+    const j = h.joints;
+    f32s(j.slice(0, 16)); // the wrist
+    const wristKnown = j[12] !== null && j[13] !== null && j[14] !== null;
+    const ox = wristKnown ? j[12] : head[12], oy = wristKnown ? j[13] : head[13], oz = wristKnown ? j[14] : head[14];
+    for (let k = 1; k < 25; k++) {
+      const o = 16 * k;
+      if (j.slice(o, o + 16).some((x) => x === null || !Number.isFinite(x))) f16s([null, null, null, null, null, null, null]);
+      else f16s([j[o + 12] - ox, j[o + 13] - oy, j[o + 14] - oz, ...quat(j, o)]);
+    }
+    if (h.radii) f16s(h.radii);
+    if (h.pinch !== null) f32s([h.pinch]);
   }
   return buf;
 }
