@@ -230,7 +230,8 @@ def test_one_training_step_lowers_the_loss_on_a_fixed_batch() -> None:
 
     def loss() -> float:
         torch.manual_seed(7)  # the same latent draw each time
-        return float(model.loss(b["state"], b["images"], b["actions"], b["is_pad"])[0])
+        with torch.no_grad():
+            return float(model.loss(b["state"], b["images"], b["actions"], b["is_pad"])[0])
 
     before = loss()
     torch.manual_seed(7)
