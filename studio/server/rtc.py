@@ -283,8 +283,8 @@ class Copies:
     """Each video packet sent twice while the link loses packets.
 
     A lost packet stalls its frame, and every frame after it, until NACK brings it again: a round
-    trip and more (on a 200 ms link with 3 % loss, about one frame in nine, and the latency p95 is
-    theirs). A second copy of every packet, sent after its frame's last one, leaves a frame short
+    trip and more (on a 200 ms link with 3 % loss and 3-4 packets a frame, about one frame in nine
+    by that count, and the latency p95 is theirs). A second copy of every packet, sent after its frame's last one, leaves a frame short
     only where both copies are lost (0.09 % of packets at 3 %). The receiver's SRTP drops the copy
     that comes second as a replay, so it costs bandwidth only: the feed's, twice (a few hundred
     kbit/s here), and the receiver's bitrate estimate, made from the queue's delay, sees the copies
@@ -324,11 +324,9 @@ class Copies:
         """A receiver report: ``packets`` of the stream it covers (received + lost), ``lost``
         (both cumulative, as RTCP's receiver report counts them)."""
         now = self._clock()
-        if self._seen and packets == self._seen[-1][1]:
-            return  # the same report again
+        if self.mode != "auto" or (self._seen and packets == self._seen[-1][1]):
+            return  # held on or off, or the same report again
         self._seen.append((now, packets, lost))
-        if self.mode != "auto":
-            return
         keep = COPY_HOLD_S if self.on else COPY_WINDOW_S
         while len(self._seen) > 1 and now - self._seen[1][0] >= keep:
             self._seen.pop(0)

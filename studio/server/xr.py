@@ -236,23 +236,24 @@ def _parse_pose_compact(data: bytes, stamp: float, source: str) -> OperatorInput
     return OperatorInput(head, (hands[0], hands[1]), stamp, seq, source, bool(flags & wire.POSE_ENGAGED))
 
 
+def _cols(T: np.ndarray) -> np.ndarray:
+    """4x4 matrices, column-major and flat, as WebXR's are."""
+    return np.swapaxes(np.asarray(T, float), -1, -2).reshape(-1)
+
+
 def pose_compact(inp: OperatorInput, t_ms: float = 0.0) -> bytes:
     """The compact binary pose the page sends for ``inp`` (:data:`studio.server.wire.POSE_COMPACT_MAGIC`;
     :func:`parse_pose_binary` reads it back to float16's precision)."""
 
-    def cols(T: np.ndarray) -> np.ndarray:  # column-major, as WebXR's matrices are
-        return np.swapaxes(np.asarray(T, float), -1, -2).reshape(-1)
-
     flags = wire.POSE_ENGAGED if inp.engaged else 0
-    out = [wire.POSE_HEADER.pack(wire.POSE_COMPACT_MAGIC, inp.seq & 0xFFFFFFFF, t_ms, flags)]
-    out.append(cols(inp.head).astype("<f4").tobytes())
+    out = [b"", _cols(inp.head).astype("<f4").tobytes()]  # the header once the flags are known
     for k, h in enumerate(inp.hands):
         if h is None:
             continue
         b = wire.pose_bits(k)
         flags |= b["present"] | (b["tracked"] if h.tracked else 0)
         J = np.asarray(h.joints, float)
-        out.append(cols(J[0]).astype("<f4").tobytes())
+        out.append(_cols(J[0]).astype("<f4").tobytes())
         origin = J[0, :3, 3] if np.all(np.isfinite(J[0, :3, 3])) else np.asarray(inp.head)[:3, 3]
         rest = np.full((_COMPACT_JOINTS, 7), np.nan)
         for j in range(1, NUM_JOINTS):
@@ -271,18 +272,14 @@ def pose_compact(inp: OperatorInput, t_ms: float = 0.0) -> bytes:
 
 def pose_binary(inp: OperatorInput, t_ms: float = 0.0) -> bytes:
     """The binary pose a page sends for ``inp`` (the inverse of :func:`parse_pose_binary`)."""
-
-    def cols(T: np.ndarray) -> np.ndarray:  # column-major, as WebXR's matrices are
-        return np.swapaxes(np.asarray(T, float), -1, -2).reshape(-1)
-
     flags = wire.POSE_ENGAGED if inp.engaged else 0
-    parts = [cols(inp.head)]
+    parts = [_cols(inp.head)]
     for k, h in enumerate(inp.hands):
         if h is None:
             continue
         b = wire.pose_bits(k)
         flags |= b["present"] | (b["tracked"] if h.tracked else 0)
-        parts.append(cols(h.joints))
+        parts.append(_cols(h.joints))
         if h.radii is not None:
             flags |= b["radii"]
             parts.append(np.asarray(h.radii, float))
@@ -297,9 +294,6 @@ def pose_message(inp: OperatorInput, t_ms: float = 0.0) -> dict[str, Any]:
     """The ``pose`` message a page sends for ``inp`` (the inverse of :func:`parse_pose`): what a
     headset emulated from Python (benchmarks, tests) puts on the wire."""
 
-    def cols(T: np.ndarray) -> list[float]:  # column-major, as WebXR's matrices are
-        return np.swapaxes(np.asarray(T), -1, -2).reshape(-1).tolist()
-
     hands: dict[str, Any] = {}
     for side, h in zip(SIDES, inp.hands, strict=True):
         hands[side] = (
@@ -307,7 +301,7 @@ def pose_message(inp: OperatorInput, t_ms: float = 0.0) -> dict[str, Any]:
             if h is None
             else {
                 "tracked": h.tracked,
-                "joints": cols(h.joints),
+                "joints": _cols(h.joints).tolist(),
                 "radii": None if h.radii is None else np.asarray(h.radii).tolist(),
                 "pinch": h.pinch,
             }
@@ -318,7 +312,7 @@ def pose_message(inp: OperatorInput, t_ms: float = 0.0) -> dict[str, Any]:
         "seq": inp.seq,
         "t": t_ms,
         "engaged": inp.engaged,
-        "head": cols(inp.head),
+        "head": _cols(inp.head).tolist(),
         "hands": hands,
     }
 
