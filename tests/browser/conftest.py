@@ -30,6 +30,9 @@ CHROMIUM_ARGS = [
     "--use-gl=angle",
     "--use-angle=swiftshader",
     "--enable-unsafe-swiftshader",
+    # WebGL stays on SwiftShader; the page's layers are composited in software, which on two
+    # cores drew the studio page at 25 frames/s where SwiftShader's compositing drew 14
+    "--disable-gpu-compositing",
 ]
 ARTIFACTS = Path(__file__).resolve().parent.parent / "_artifacts"
 
@@ -228,7 +231,8 @@ def open_page(browser, url: str, **context_args):
     page = ctx.new_page()
     page.goto(url)
     # the overlay's feed socket is linked to this page's viser client once the marker appears
-    page.wait_for_function("document.getElementById('studio-client') !== null", timeout=60000)
+    # polled, not once an animation frame: software WebGL on a busy machine draws one a second or less
+    page.wait_for_function("document.getElementById('studio-client') !== null", timeout=60000, polling=250)
     return ctx, page
 
 

@@ -46,6 +46,24 @@ def take_control(page, timeout: float = 45.0) -> None:
     raise AssertionError("this page never got control of the robot")
 
 
+def wait_watching(page, timeout: float = 60.0) -> None:
+    """Wait until this page's Control panel says it watches. Read from the page's text, not a
+    visible element: a busy machine's second page in software WebGL lays out late, and a 30 s wait
+    for visibility timed out once in CI. On failure the message holds what the panel said."""
+    try:
+        page.wait_for_function(
+            "document.body.innerText.includes('Watching')", timeout=timeout * 1000, polling=500
+        )
+    except Exception as e:
+        ARTIFACTS.mkdir(exist_ok=True)
+        with contextlib.suppress(Exception):
+            page.screenshot(path=str(ARTIFACTS / "watching_failed.png"))
+        said = page.evaluate(
+            "[...document.querySelectorAll('strong')].map(e => e.parentElement.innerText).join(' | ')"
+        )
+        raise AssertionError(f"this page never said it watches; its panel says: {said[:500]}") from e
+
+
 def drag(page, x0: float, y0: float, dx: float, dy: float, steps: int = 12) -> None:
     page.mouse.move(x0, y0)
     page.mouse.down()
@@ -56,7 +74,7 @@ def drag(page, x0: float, y0: float, dx: float, dy: float, steps: int = 12) -> N
 
 
 def feed_box(page):
-    page.wait_for_function("document.getElementById('sf-canvas') !== null")
+    page.wait_for_function("document.getElementById('sf-canvas') !== null", polling=250)
     return page.locator("#sf-canvas").bounding_box()
 
 
@@ -194,8 +212,12 @@ def test_grip_control_closes_the_hand(server, browser):
 
 
 def test_second_client_watches_until_it_takes_control(server, browser):
-    ctx1, p1 = open_page(browser, server.url)
-    ctx2, p2 = open_page(browser, server.url)
+    # two pages of software WebGL share two cores: at 1280x800 each drew under one frame a
+    # second (one alone draws 12-25) and every input event waits for a frame; at 800x500 they
+    # draw 20-30 each
+    small = {"viewport": {"width": 800, "height": 500}}
+    ctx1, p1 = open_page(browser, server.url, **small)
+    ctx2, p2 = open_page(browser, server.url, **small)
     try:
         take_control(p1)
         clients = server.wait(lambda: server.get("api/clients"), what="clients")
@@ -203,10 +225,12 @@ def test_second_client_watches_until_it_takes_control(server, browser):
         me1 = p1.evaluate("Number(document.getElementById('studio-client').dataset.client)")
         assert server.get("api/clients")["control"]["key"] == f"ui:{me1}"
         assert len(clients["clients"]) >= 2
-        p2.get_by_text("Watching").first.wait_for(timeout=30000)
+        wait_watching(p2)
         box = feed_box(p2)
         before = neck(server)
-        drag(p2, box["x"] + box["width"] * 0.3, box["y"] + box["height"] * 0.5, box["width"] * 0.4, 0)
+        drag(
+            p2, box["x"] + box["width"] * 0.3, box["y"] + box["height"] * 0.5, box["width"] * 0.4, 0, steps=3
+        )
         time.sleep(1.0)
         assert abs(neck(server)["neck_yaw_joint"] - before["neck_yaw_joint"]) < 0.02, (
             "a watcher moved the neck"
@@ -216,8 +240,10 @@ def test_second_client_watches_until_it_takes_control(server, browser):
         server.wait(
             lambda: server.get("api/clients")["control"]["key"] == f"ui:{me2}", what="control to move"
         )
-        p1.get_by_text("Watching").first.wait_for(timeout=30000)
-        drag(p2, box["x"] + box["width"] * 0.3, box["y"] + box["height"] * 0.5, box["width"] * 0.4, 0)
+        wait_watching(p1)
+        drag(
+            p2, box["x"] + box["width"] * 0.3, box["y"] + box["height"] * 0.5, box["width"] * 0.4, 0, steps=3
+        )
         server.wait(
             lambda: neck(server)["neck_yaw_joint"] < before["neck_yaw_joint"] - 0.05, what="yaw right"
         )
