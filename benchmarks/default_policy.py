@@ -1,10 +1,13 @@
-"""The default policy, rebuilt from nothing on this machine: scripted can-sorting demonstrations
+"""The default policy, rebuilt from nothing on this machine: scripted demonstrations of a task
 on the real H1 -> the tiny ACT trained on the CPU -> ``studio eval`` on unseen seeds -> shipped
-as ``robots/h1_inspire/policies/can_sorting.pt`` (what ``studio eval --operator default`` and the
-Policy panel of a fresh ``studio serve`` take).
+as ``robots/h1_inspire/policies/TASK.pt`` (what ``studio eval --operator default`` and the Policy
+panel of a fresh ``studio serve`` take).
 
-    python benchmarks/default_policy.py --work /work/data/act [--episodes 60] [--jobs 2]
-        [--minutes 60] [--steps 25000] [--eval-episodes 20] [--ship]
+    python benchmarks/default_policy.py --work /work/data/act [--task can_sorting] [--episodes 60]
+        [--jobs 2] [--minutes 60] [--steps 25000] [--eval-episodes 20] [--ship]
+
+The same recipe runs on every task of the robot (``--task can_insertion``, ``--task unloading``);
+the summary gives each of the task's stages its success rate.
 
 Every stage resumes: collections go on after their last complete episode (``--jobs`` of them
 side by side, seeds 0.. and 500.., ...), training resumes its ``last.pt`` (``--minutes`` is the
@@ -26,8 +29,8 @@ from pathlib import Path
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 ROOT = Path(__file__).resolve().parents[1]
-PAPER = {"pick": 0.92, "place": 0.88}  # the paper's Table 2, H1 can sorting
-TASK, ROBOT = "can_sorting", "h1_inspire"
+PAPER = {"can_sorting": {"pick": 0.92, "place": 0.88}}  # the paper's Table 2, H1 can sorting
+ROBOT = "h1_inspire"
 
 
 def _studio(*args: str, log: Path | None = None) -> subprocess.Popen[bytes]:
@@ -43,13 +46,13 @@ def _all(procs: list[subprocess.Popen[bytes]]) -> None:
         sys.exit(f"a step failed (exit codes {codes}); see the logs beside the work folder")
 
 
-def collect(work: Path, episodes: int, jobs: int, fps: int) -> list[Path]:
+def collect(work: Path, task: str, episodes: int, jobs: int, fps: int) -> list[Path]:
     parts = [work / f"demos_{j}" for j in range(jobs)]
     each = -(-episodes // jobs)
     _all(
         [
             _studio(
-                "collect", "--task", TASK, "--robot", ROBOT, "--episodes", str(each),
+                "collect", "--task", task, "--robot", ROBOT, "--episodes", str(each),
                 "--seed", str(500 * j), "--fps", str(fps), "--dataset", str(p),
                 log=work / f"collect_{j}.log",
             )
@@ -76,7 +79,9 @@ def train(work: Path, parts: list[Path], args: argparse.Namespace) -> Path:
     return run / "last.pt"
 
 
-def evaluate(work: Path, checkpoint: Path, episodes: int, seed: int, jobs: int) -> dict[str, object]:
+def evaluate(
+    work: Path, task: str, checkpoint: Path, episodes: int, seed: int, jobs: int
+) -> dict[str, object]:
     """``episodes`` unseen seeds from ``seed``, in ``jobs`` processes; their per-episode results
     put together."""
     each = -(-episodes // jobs)
@@ -88,7 +93,7 @@ def evaluate(work: Path, checkpoint: Path, episodes: int, seed: int, jobs: int) 
         if n > 0 and not (out / "results.json").exists():
             procs.append(
                 _studio(
-                    "eval", "--task", TASK, "--robot", ROBOT, "--episodes", str(n),
+                    "eval", "--task", task, "--robot", ROBOT, "--episodes", str(n),
                     "--seed", str(seed + j * each), "--operator", str(checkpoint), "--out", str(out),
                     log=work / f"{out.name}.log",
                 )
@@ -109,7 +114,7 @@ def evaluate(work: Path, checkpoint: Path, episodes: int, seed: int, jobs: int) 
     }
 
 
-def ship(checkpoint: Path) -> Path:
+def ship(checkpoint: Path, task: str) -> Path:
     import torch
 
     from studio.policy.checkpoint import SHIPPED_DIR, read_checkpoint
@@ -117,7 +122,7 @@ def ship(checkpoint: Path) -> Path:
     payload = read_checkpoint(checkpoint)
     payload.pop("path", None)
     payload["optimizer"] = None  # half the file, and nothing a rollout needs
-    dst = ROOT / "robots" / ROBOT / SHIPPED_DIR / f"{TASK}.pt"
+    dst = ROOT / "robots" / ROBOT / SHIPPED_DIR / f"{task}.pt"
     dst.parent.mkdir(parents=True, exist_ok=True)
     torch.save(payload, dst)
     print(f"shipped {checkpoint} as {dst} ({dst.stat().st_size / 1e6:.1f} MB)")
@@ -129,7 +134,8 @@ def main() -> None:
     ap.add_argument(
         "--work", type=Path, required=True, help="where the datasets, the run and the evaluations go"
     )
-    ap.add_argument("--episodes", type=int, default=60, help="scripted demonstrations (10 cans each)")
+    ap.add_argument("--task", default="can_sorting", help="a task under scenes/ the H1 can do")
+    ap.add_argument("--episodes", type=int, default=60, help="scripted demonstrations")
     ap.add_argument("--jobs", type=int, default=2, help="collections and evaluations side by side")
     ap.add_argument("--fps", type=int, default=20, help="recorded frames a second: the policy's rate")
     ap.add_argument("--steps", type=int, default=25000, help="optimiser steps (the cosine schedule's end)")
@@ -145,21 +151,22 @@ def main() -> None:
     args = ap.parse_args()
     args.work.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
-    parts = collect(args.work, args.episodes, args.jobs, args.fps)
+    parts = collect(args.work, args.task, args.episodes, args.jobs, args.fps)
     t1 = time.time()
     checkpoint = train(args.work, parts, args)
     t2 = time.time()
-    result = evaluate(args.work, checkpoint, args.eval_episodes, args.seed, args.jobs)
+    result = evaluate(args.work, args.task, checkpoint, args.eval_episodes, args.seed, args.jobs)
     summary = {
+        "task": args.task,
         "datasets": [str(p) for p in parts],
         "seconds": {"collect": round(t1 - t0), "train": round(t2 - t1), "eval": round(time.time() - t2)},
         **result,
-        "paper": PAPER,
+        "paper": PAPER.get(args.task),
     }
     print(json.dumps(summary, indent=2))
     (args.work / "summary.json").write_text(json.dumps(summary, indent=2))
     if args.ship:
-        ship(checkpoint)
+        ship(checkpoint, args.task)
 
 
 if __name__ == "__main__":

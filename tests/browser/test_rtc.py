@@ -73,9 +73,25 @@ POSE = {
 }
 
 
+async def _negotiate(pc, endpoint: str) -> None:
+    """Offer to the studio's ``endpoint`` (``api/rtc/offer`` or ``api/rtc/watch``), take its answer."""
+    from aiortc import RTCSessionDescription
+
+    await pc.setLocalDescription(await pc.createOffer())
+    body = json.dumps({"type": pc.localDescription.type, "sdp": pc.localDescription.sdp}).encode()
+    req = urllib.request.Request(endpoint, body, {"Content-Type": "application/json"})
+
+    def post() -> dict:
+        with urllib.request.urlopen(req, timeout=30) as r:
+            return json.loads(r.read())
+
+    answer = await asyncio.get_running_loop().run_in_executor(None, post)
+    await pc.setRemoteDescription(RTCSessionDescription(answer["sdp"], answer["type"]))
+
+
 async def _python_peer(url: str, messages: list[dict]) -> tuple[dict, tuple[int, int]]:
     """A headset in Python: offer, answer, the feed's first frame, ``messages`` on the channel."""
-    from aiortc import RTCPeerConnection, RTCSessionDescription
+    from aiortc import RTCPeerConnection
 
     pc = RTCPeerConnection()
     try:
@@ -92,16 +108,7 @@ async def _python_peer(url: str, messages: list[dict]) -> tuple[dict, tuple[int,
         channel.on("message", on_message)
         tracks: asyncio.Queue = asyncio.Queue()
         pc.on("track", tracks.put_nowait)
-        await pc.setLocalDescription(await pc.createOffer())
-
-        def post() -> dict:
-            body = json.dumps({"type": pc.localDescription.type, "sdp": pc.localDescription.sdp}).encode()
-            req = urllib.request.Request(url + "api/rtc/offer", body, {"Content-Type": "application/json"})
-            with urllib.request.urlopen(req, timeout=30) as r:
-                return json.loads(r.read())
-
-        answer = await asyncio.get_running_loop().run_in_executor(None, post)
-        await pc.setRemoteDescription(RTCSessionDescription(answer["sdp"], answer["type"]))
+        await _negotiate(pc, url + "api/rtc/offer")
         await asyncio.wait_for(opened.wait(), 20)
         frame = await asyncio.wait_for((await asyncio.wait_for(tracks.get(), 20)).recv(), 30)
         for m in messages:
@@ -149,7 +156,7 @@ def test_a_watcher_over_webrtc_sees_the_feed_and_its_poses_are_checked_but_not_a
 async def _watch_over_webrtc(url: str, seconds: float, during) -> int:
     """A page that only watches (``/api/rtc/watch``), in Python: frames received over ``seconds``,
     with ``during()`` called at their end, while it still watches."""
-    from aiortc import RTCPeerConnection, RTCSessionDescription
+    from aiortc import RTCPeerConnection
 
     pc = RTCPeerConnection()
     try:
@@ -157,13 +164,7 @@ async def _watch_over_webrtc(url: str, seconds: float, during) -> int:
         pc.createDataChannel("studio", ordered=False, maxRetransmits=0)
         tracks: asyncio.Queue = asyncio.Queue()
         pc.on("track", tracks.put_nowait)
-        await pc.setLocalDescription(await pc.createOffer())
-        body = json.dumps({"type": "offer", "sdp": pc.localDescription.sdp}).encode()
-        req = urllib.request.Request(url + "api/rtc/watch", body, {"Content-Type": "application/json"})
-        answer = await asyncio.get_running_loop().run_in_executor(
-            None, lambda: json.loads(urllib.request.urlopen(req, timeout=30).read())
-        )
-        await pc.setRemoteDescription(RTCSessionDescription(answer["sdp"], answer["type"]))
+        await _negotiate(pc, url + "api/rtc/watch")
         track = await asyncio.wait_for(tracks.get(), 20)
         await asyncio.wait_for(track.recv(), 30)
         n, t_end = 0, time.time() + seconds
