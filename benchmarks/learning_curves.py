@@ -8,24 +8,18 @@ each run's ``losses.csv`` (what ``studio train --val-episodes N`` writes):
 from __future__ import annotations
 
 import argparse
-import csv
 from pathlib import Path
 
 from studio.plots import plt
+from studio.policy.train import read_history
 
 
-def held_out(run: Path) -> tuple[list[int], list[float], list[float]]:
-    """(steps, minutes, held-out L1) of the rows that have one."""
-    steps, minutes, l1 = [], [], []
-    with open(run / "losses.csv") as f:
-        for row in csv.DictReader(f):
-            if row.get("val_l1"):
-                steps.append(int(row["step"]))
-                minutes.append(float(row["seconds"]) / 60)
-                l1.append(float(row["val_l1"]))
-    if not steps:
+def held_out(run: Path) -> tuple[list[float], list[float], list[float]]:
+    """(steps, minutes, held-out L1) of the rows of the run's history that have one."""
+    rows = [r for r in read_history(run / "losses.csv") if "val_l1" in r]
+    if not rows:
         raise SystemExit(f"{run / 'losses.csv'} has no held-out L1 (train with --val-episodes N)")
-    return steps, minutes, l1
+    return [r["step"] for r in rows], [r["seconds"] / 60 for r in rows], [r["val_l1"] for r in rows]
 
 
 def main() -> None:
@@ -40,7 +34,7 @@ def main() -> None:
         steps, minutes, l1 = held_out(Path(folder))
         by_time.plot(minutes, l1, marker=".", label=name)
         by_step.plot(steps, l1, marker=".", label=name)
-        print(f"{name}: {steps[-1]} steps, {minutes[-1]:.1f} min, held-out L1 {l1[-1]:.4f}")
+        print(f"{name}: {steps[-1]:.0f} steps, {minutes[-1]:.1f} min, held-out L1 {l1[-1]:.4f}")
     by_time.set(xlabel="training minutes (wall)", ylabel="held-out L1 (normalised)", yscale="log")
     by_step.set(xlabel="optimiser steps")
     for ax in (by_time, by_step):

@@ -284,11 +284,11 @@ class Copies:
 
     A lost packet stalls its frame, and every frame after it, until NACK brings it again: a round
     trip and more (on a 200 ms link with 3 % loss and 3-4 packets a frame, about one frame in nine
-    by that count, and the latency p95 is theirs). A second copy of every packet, sent after its frame's last one, leaves a frame short
-    only where both copies are lost (0.09 % of packets at 3 %). The receiver's SRTP drops the copy
-    that comes second as a replay, so it costs bandwidth only: the feed's, twice (a few hundred
-    kbit/s here), and the receiver's bitrate estimate, made from the queue's delay, sees the copies
-    in the queue.
+    by that count, and the latency p95 is theirs). A second copy of every packet, sent after its
+    frame's last one, leaves a frame short only where both copies are lost (0.09 % of packets at
+    3 %). The receiver's SRTP drops the copy that comes second as a replay, so it costs bandwidth
+    only: the feed's, twice (a few hundred kbit/s here), and the receiver's bitrate estimate, made
+    from the queue's delay, sees the copies in the queue.
 
     ``auto`` (the default) turns copies on when the receiver's reports over ``COPY_WINDOW_S`` say
     ``COPY_LOSS`` of the packets were lost (its reports count what arrived before any retransmission

@@ -31,7 +31,7 @@ CHROMIUM_ARGS = [
     "--use-angle=swiftshader",
     "--enable-unsafe-swiftshader",
     # WebGL stays on SwiftShader; the page's layers are composited in software, which on two
-    # cores drew the studio page at 25 frames/s where SwiftShader's compositing drew 14
+    # cores drew the studio page at 12-25 frames/s where SwiftShader's compositing drew 14
     "--disable-gpu-compositing",
 ]
 ARTIFACTS = Path(__file__).resolve().parent.parent / "_artifacts"

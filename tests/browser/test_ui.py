@@ -212,9 +212,9 @@ def test_grip_control_closes_the_hand(server, browser):
 
 
 def test_second_client_watches_until_it_takes_control(server, browser):
-    # two pages of software WebGL share two cores: at 1280x800 each drew under one frame a
+    # two pages of software WebGL share two cores: at 1280x800 each drew under two frames a
     # second (one alone draws 12-25) and every input event waits for a frame; at 800x500 they
-    # draw 20-30 each
+    # drew 22 and 31
     small = {"viewport": {"width": 800, "height": 500}}
     ctx1, p1 = open_page(browser, server.url, **small)
     ctx2, p2 = open_page(browser, server.url, **small)
@@ -227,10 +227,10 @@ def test_second_client_watches_until_it_takes_control(server, browser):
         assert len(clients["clients"]) >= 2
         wait_watching(p2)
         box = feed_box(p2)
+        # left to right across the feed's middle (3 steps: each input event waits on a frame)
+        sweep = (box["x"] + box["width"] * 0.3, box["y"] + box["height"] * 0.5, box["width"] * 0.4, 0)
         before = neck(server)
-        drag(
-            p2, box["x"] + box["width"] * 0.3, box["y"] + box["height"] * 0.5, box["width"] * 0.4, 0, steps=3
-        )
+        drag(p2, *sweep, steps=3)
         time.sleep(1.0)
         assert abs(neck(server)["neck_yaw_joint"] - before["neck_yaw_joint"]) < 0.02, (
             "a watcher moved the neck"
@@ -241,9 +241,7 @@ def test_second_client_watches_until_it_takes_control(server, browser):
             lambda: server.get("api/clients")["control"]["key"] == f"ui:{me2}", what="control to move"
         )
         wait_watching(p1)
-        drag(
-            p2, box["x"] + box["width"] * 0.3, box["y"] + box["height"] * 0.5, box["width"] * 0.4, 0, steps=3
-        )
+        drag(p2, *sweep, steps=3)
         server.wait(
             lambda: neck(server)["neck_yaw_joint"] < before["neck_yaw_joint"] - 0.05, what="yaw right"
         )
