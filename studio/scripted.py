@@ -32,12 +32,14 @@ import math
 from dataclasses import dataclass, field
 from typing import ClassVar, Literal
 
+import mujoco
 import numpy as np
 import pinocchio as pin
 
 from studio.frames import pose, robot_to_xr, rot
 from studio.operator import OperatorInput, hand_input
 from studio.robot import SIDES
+from studio.sim import robot_prefix
 from studio.tasks import TaskRun
 from studio.teleop import TeleopLoop
 
@@ -280,9 +282,29 @@ class PlannedOperator:
         # (the identity for a scene's first robot)
         self.index = int(getattr(self.loop.backend, "index", 0))
         self._base = self.run.backend.world.placements[self.index].pose()
+        self._eye = self._eye_point()
         #: where the operator looks between objects: over the middle of the (raised) table
         self._rest_look = self._local(np.array([0.5, 0.0, 0.9]) + self.run.shift)
         self._look = self._rest_look
+
+    def _eye_point(self) -> np.ndarray:
+        """Where the robot's camera turns about, in its own frame: the anchor of its last neck
+        joint (the camera itself for a robot without a neck). The operator aims its look from
+        there, so that what it looks at is in the middle of the robot's view, as a person
+        looking through the robot's eyes would have it. (From the operator's own head, 1.6 m
+        up at the robot's origin, the real H1's camera, 1.78 m up and 14 cm forward, looked
+        15 degrees over a can on the table: the can sat at the bottom edge of the image, and the
+        hand closing on it below the edge.)"""
+        m, prefix = self.run.backend.model, robot_prefix(self.index)
+        d = mujoco.MjData(m)
+        d.qpos[:] = self.run.backend.data.qpos
+        mujoco.mj_kinematics(m, d)
+        neck = self.loop.spec.neck
+        if neck.joints:
+            p = d.xanchor[m.joint(prefix + neck.joints[-1]).id]
+        else:
+            p = d.site_xpos[m.site(prefix + neck.camera_site).id]
+        return self._local(np.array(p, dtype=float))
 
     @property
     def n_parts(self) -> int:
@@ -358,7 +380,7 @@ class PlannedOperator:
         return self._input(t, T, np.zeros(2))
 
     def _input(self, t: float, T_ee: np.ndarray, curls: np.ndarray) -> OperatorInput:
-        d = self._look - self._head
+        d = self._look - self._eye
         yaw = math.atan2(d[1], d[0])
         pitch = math.atan2(-d[2], math.hypot(d[0], d[1]))
         head = pose(rot("z", yaw) @ rot("y", pitch), self._head)

@@ -578,3 +578,28 @@ def test_a_gripper_coming_from_behind_misses_sideways_not_along_its_way_in():
         assert along.min() >= 0.02 - 1e-9 and along.max() <= 0.04 + 1e-9
         assert np.abs(across[:, 1]).max() <= 0.02 + 1e-9 and np.abs(across[:, 1]).max() > 0.01  # sideways
         assert np.abs(across[:, 2]).max() <= 0.01 + 1e-9
+
+
+@pytest.mark.parametrize("robot", ["h1_inspire", "gr1_gripper"])
+def test_the_scripted_operator_looks_at_the_can_through_the_robots_eyes(robot: str):
+    """Where the scripted operator looks is in the middle of the robot's view: it aims from the
+    robot's neck, not from a person's head 1.6 m up (the real H1's camera, 18 cm higher, then
+    looked 15 degrees over the can, which sat at the bottom edge of the image and the closing
+    hand below it: demonstrations a policy could not learn the grasp from)."""
+    from studio.evaluate import _episode, scripted_operator
+
+    loops, run, _ = _episode("can_sorting", robot, 1000, None, 1, layout=[("red", 0.44, 0.03)])
+    op = scripted_operator(run, loops[0])
+    m, d = run.backend.model, run.backend.data
+    t = 0.0
+    while t < 3.0:  # the hand on its way in beside the can, the look on the can
+        loops[0].tick(op(t), now=t)
+        run.step(advance=False)
+        t += loops[0].dt
+    can = run.position(run.current_object()[0])
+    for eye in ("left_eye", "right_eye"):
+        cam = m.camera(loops[0].backend.prefix + eye).id
+        axis = -d.cam_xmat[cam].reshape(3, 3)[:, 2]
+        to_can = can - d.cam_xpos[cam]
+        off = np.degrees(np.arccos(axis @ to_can / np.linalg.norm(to_can)))
+        assert off < 6.0, (eye, off)  # the eye's half field of view is about 20 degrees
