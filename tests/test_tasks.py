@@ -586,20 +586,21 @@ def test_the_scripted_operator_looks_at_the_can_through_the_robots_eyes(robot: s
     robot's neck, not from a person's head 1.6 m up (the real H1's camera, 18 cm higher, then
     looked 15 degrees over the can, which sat at the bottom edge of the image and the closing
     hand below it: demonstrations a policy could not learn the grasp from)."""
-    from studio.evaluate import _episode, scripted_operator
+    from studio.evaluate import run_episode
+    from studio.sim import eye_camera_name
 
-    loops, run, _ = _episode("can_sorting", robot, 1000, None, 1, layout=[("red", 0.44, 0.03)])
-    op = scripted_operator(run, loops[0])
-    m, d = run.backend.model, run.backend.data
-    t = 0.0
-    while t < 3.0:  # the hand on its way in beside the can, the look on the can
-        loops[0].tick(op(t), now=t)
-        run.step(advance=False)
-        t += loops[0].dt
-    can = run.position(run.current_object()[0])
-    for eye in ("left_eye", "right_eye"):
-        cam = m.camera(loops[0].backend.prefix + eye).id
-        axis = -d.cam_xmat[cam].reshape(3, 3)[:, 2]
-        to_can = can - d.cam_xpos[cam]
-        off = np.degrees(np.arccos(axis @ to_can / np.linalg.norm(to_can)))
-        assert off < 6.0, (eye, off)  # the eye's half field of view is about 20 degrees
+    seen: list[float] = []
+
+    def watch(run: TaskRun, t: float) -> None:
+        if t < 2.9:  # from then on the hand is on its way in beside the can, the look on it
+            return
+        m, d = run.backend.model, run.backend.data
+        can = run.position(run.current_object()[0])
+        for eye in ("left", "right"):
+            cam = m.camera(eye_camera_name(eye)).id
+            axis = -d.cam_xmat[cam].reshape(3, 3)[:, 2]
+            to_can = can - d.cam_xpos[cam]
+            seen.append(float(np.degrees(np.arccos(axis @ to_can / np.linalg.norm(to_can)))))
+
+    run_episode("can_sorting", robot, 1000, max_seconds=3.0, layout=[("red", 0.44, 0.03)], watch=watch)
+    assert seen and max(seen) < 6.0, seen  # the eye's half field of view is about 20 degrees
