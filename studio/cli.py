@@ -246,6 +246,7 @@ def train(
     state_noise_on: Literal["all", "arms"] | None = None,
     state_lag: float | None = None,
     state_lag_on: Literal["stage", "all"] | None = None,
+    state_drop: tuple[str, ...] = (),
     init: Path | None = None,
 ) -> None:
     """Train an ACT policy on a recorded dataset; checkpoints, losses.csv and loss.png go to OUT.
@@ -290,6 +291,9 @@ def train(
             from the image where the motion goes, not from its first centimetres.
         state_lag_on: "stage": only in the first --state-lag seconds of each stage (each new
             object), never before the stage began; "all": half of all frames.
+        state_drop: joints left out of the state input (the actions keep them), by name or by
+            the robot's group: "neck" makes the policy turn the head from the image, not from
+            where the demonstration's head already points.
         init: fine-tune: start from this checkpoint's weights (same architecture settings),
             with a fresh optimiser and --lr-schedule.
     """
@@ -335,6 +339,7 @@ def train(
             val_episodes=val_episodes,
             keep_every=keep_every,
             init=init,
+            state_drop=state_drop,
         ),
     )
     print(

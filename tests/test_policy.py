@@ -445,6 +445,35 @@ def test_a_keypoint_policy_with_state_noise_trains_reloads_and_predicts_without_
         PolicyConfig.tiny(state_noise_on="hands")  # type: ignore[arg-type]
 
 
+def test_a_dropped_neck_is_not_an_input_but_stays_an_action(episode_dataset: Path, tmp_path: Path) -> None:
+    """--state-drop neck: the neck's joints are found by the robot's group, kept in the
+    checkpoint, and the policy's actions (the neck's included) do not change whatever the
+    neck's state says, before and after reloading; the other joints still matter. A name that
+    is neither a joint nor a group is refused."""
+    config = PolicyConfig.tiny(augment=False, chunk=4, batch=4)
+    out = tmp_path / "run"
+    cfg = TrainConfig(episode_dataset, out, steps=3, save_every=3, threads=1, state_drop=("neck",))
+    train(config, cfg, on_progress=None)
+    model, payload = load_policy(out)
+    spec = load_robot("h1_standin")
+    neck = spec.indices("neck").tolist()
+    assert list(model.config.state_drop) == neck
+    assert payload["meta"]["state_dropped"] == list(spec.groups["neck"])
+    b = _batch(model.config, spec.nu, B=2)
+    turned = b["state"].clone()
+    turned[:, neck] += 1.0
+    a = model.predict(b["state"], b["images"])
+    assert torch.equal(a, model.predict(turned, b["images"]))
+    moved = b["state"].clone()
+    moved[:, 0] += 1.0
+    assert not torch.allclose(a, model.predict(moved, b["images"]))
+    assert a.shape[-1] == spec.nu  # the neck is still driven
+    with pytest.raises(PolicyError, match="neither a joint of the state nor a group"):
+        train(config, replace(cfg, out=tmp_path / "bad", state_drop=("nose",)), on_progress=None)
+    with pytest.raises(PolicyError, match="out of range"):
+        ACT(PolicyConfig.tiny(state_drop=(40,)), spec.nu, load_weights=False)
+
+
 def test_a_state_lag_takes_the_state_from_earlier_in_the_same_stage(episode_dataset: Path) -> None:
     """--state-lag 0.5 at 30 fps: in the first 15 frames of each stage (the episode's start and
     its advanced_at, 1.5 s: frame 45) a training batch's state comes from a random frame since

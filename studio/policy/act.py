@@ -119,6 +119,7 @@ class ACT(nn.Module):
     state_mean: torch.Tensor
     state_std: torch.Tensor
     noise_mask: torch.Tensor
+    state_keep: torch.Tensor
     action_mean: torch.Tensor
     action_std: torch.Tensor
     cvae_pos: torch.Tensor
@@ -162,6 +163,13 @@ class ACT(nn.Module):
             self.register_buffer(name, torch.ones(n_joints))
         # which state inputs get training noise (config.state_noise); set by the trainer
         self.register_buffer("noise_mask", torch.ones(n_joints), persistent=False)
+        # which state inputs the policy sees at all (config.state_drop: the rest are zeroed)
+        out = [i for i in c.state_drop if i >= n_joints]
+        if out:
+            raise PolicyError(f"state_drop {out} out of range for a state of {n_joints} joints")
+        keep = torch.ones(n_joints)
+        keep[list(c.state_drop)] = 0.0
+        self.register_buffer("state_keep", keep, persistent=False)
 
     def set_stats(
         self, state_mean: np.ndarray, state_std: np.ndarray, action_mean: np.ndarray, action_std: np.ndarray
@@ -207,6 +215,8 @@ class ACT(nn.Module):
         s = (state - self.state_mean) / self.state_std
         if self.training and c.state_noise > 0:
             s = s + c.state_noise * self.noise_mask * torch.randn_like(s)
+        if c.state_drop:
+            s = s * self.state_keep
         if actions is not None:
             a = (actions - self.action_mean) / self.action_std
             x = torch.cat(

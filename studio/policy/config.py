@@ -61,6 +61,11 @@ class PolicyConfig:
     state_lag_on: ``stage``: only in the first ``state_lag`` seconds of each stage of the task
         (the episode's start and each time it advanced to the next object), never reaching back
         before the stage began; ``all``: every frame, half of them lagged.
+    state_drop: indices of the state's joints left out of the input, in training and in
+        rollouts (their normalised values are zeroed); the actions keep every joint. ``studio
+        train --state-drop neck`` fills it with the neck's joints, so a policy cannot read where
+        the object is from where the demonstrator's head already points: it must turn the head
+        from the image.
     """
 
     backbone: Backbone = "dinov2_vits14"
@@ -89,6 +94,7 @@ class PolicyConfig:
     state_noise_on: NoiseOn = "all"
     state_lag: float = 0.0
     state_lag_on: LagOn = "stage"
+    state_drop: tuple[int, ...] = ()
 
     def __post_init__(self) -> None:
         if self.backbone not in BACKBONES:
@@ -117,6 +123,10 @@ class PolicyConfig:
             raise PolicyError(
                 "keypoints, state_noise and state_lag must be at least 0 (state_lag in seconds)"
             )
+        if any(not isinstance(i, int) or i < 0 for i in self.state_drop) or len(set(self.state_drop)) != len(
+            self.state_drop
+        ):
+            raise PolicyError(f"state_drop holds distinct joint indices (0 or more), not {self.state_drop!r}")
         if not abs(self.temporal_m) <= M_LIMIT:
             raise PolicyError(
                 f"temporal_m must be within -{M_LIMIT:g} and {M_LIMIT:g} (negative: the newest predictions weigh more)"
@@ -165,4 +175,6 @@ class PolicyConfig:
         d = dict(d)
         if "image_hw" in d:
             d["image_hw"] = tuple(int(v) for v in d["image_hw"])
+        if "state_drop" in d:
+            d["state_drop"] = tuple(int(v) for v in d["state_drop"])
         return PolicyConfig(**d)

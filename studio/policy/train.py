@@ -17,7 +17,7 @@ import shutil
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Literal
 
@@ -49,7 +49,10 @@ class TrainConfig:
     written to the history every ``save_every`` steps. keep_every: a copy of the checkpoint
     every this many steps (``step_NNNNNN.pt``), to evaluate the policy along its training.
     init: start from this checkpoint's weights and normalisation (fine-tuning, with a fresh
-    optimiser and schedule); the policy's architecture must be the checkpoint's."""
+    optimiser and schedule); the policy's architecture must be the checkpoint's. state_drop:
+    joints left out of the state input, by name or by the robot's group (``neck``,
+    ``left_hand``); they become the policy's ``state_drop`` indices (a resumed run keeps its
+    own)."""
 
     dataset: Path | tuple[Path, ...]
     out: Path
@@ -65,6 +68,7 @@ class TrainConfig:
     val_episodes: int = 0
     keep_every: int | None = None
     init: Path | None = None
+    state_drop: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if self.init is not None and self.resume:
@@ -103,6 +107,32 @@ def arm_mask(robot: str | None, names: list[str]) -> np.ndarray:
     if not arms & set(names):
         raise PolicyError(f"state_noise_on arms: none of robot {robot}'s arm joints is in the state")
     return np.array([n in arms for n in names], dtype=np.float32)
+
+
+def drop_indices(robot: str | None, names: list[str], drop: tuple[str, ...]) -> tuple[int, ...]:
+    """The state indices of ``drop``: joint names among ``names``, or groups of the robot's."""
+    from studio.robot import load_robot
+
+    out: list[int] = []
+    spec = None
+    for item in drop:
+        if item in names:
+            out.append(names.index(item))
+            continue
+        if spec is None:
+            if robot is None:
+                raise PolicyError(f"state_drop {item!r}: not a joint, and the dataset does not say its robot")
+            spec = load_robot(robot)
+        if item not in spec.groups:
+            raise PolicyError(
+                f"state_drop {item!r} is neither a joint of the state nor a group of robot {robot} "
+                f"(groups: {', '.join(spec.groups)})"
+            )
+        try:
+            out.extend(names.index(j) for j in spec.groups[item])
+        except ValueError as e:
+            raise PolicyError(f"state_drop {item!r}: {e} (the dataset's state lacks it)") from e
+    return tuple(sorted(set(out)))
 
 
 def _check_layout(path: Path, payload: dict[str, Any], data: ChunkDataset, advice: str) -> None:
@@ -241,6 +271,9 @@ def train(
     data = ChunkDataset(cfg.datasets, policy, episodes, stride=stride)
     if payload is not None:
         _check_layout(ckpt_path, payload, data, "resume on its own dataset, or train anew")
+    elif cfg.state_drop:
+        drop = drop_indices(data.dataset.recorded_robot, data.action_names, cfg.state_drop)
+        policy = replace(policy, state_drop=drop)
     torch.manual_seed(cfg.seed)
     model = ACT(policy, data.n_joints, load_weights=payload is None).to(device)
     if policy.state_noise_on == "arms":
@@ -279,6 +312,7 @@ def train(
         "episodes": len(data.episodes),
         "val_episodes": cfg.val_episodes,
         "frames": len(data),
+        "state_dropped": [data.action_names[i] for i in policy.state_drop],
     }
     rng = np.random.default_rng(cfg.seed + 1000 * rank + step)
     gen = torch.Generator().manual_seed(cfg.seed + 1000 * rank + step)
@@ -329,6 +363,7 @@ def train(
         "checkpoint": str(ckpt_path),
         "seconds": history[-1]["seconds"] if history else 0.0,
         "frames": len(data),
+        "state_dropped": [data.action_names[i] for i in policy.state_drop],
     }
 
 
