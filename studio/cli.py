@@ -359,6 +359,7 @@ def collect(
     height: int = 120,
     fps: int = 60,
     miss: float = 0.0,
+    look_lag: float = 0.0,
     verify: bool = False,
 ) -> None:
     """Record scripted demonstrations of a task into a LeRobot v3 dataset.
@@ -386,6 +387,8 @@ def collect(
         miss: the scripted operator misses half its grasps on purpose by up to this much (m),
             stops short of the object and goes the rest of the way before it closes: demonstrations
             of coming back from a near miss, for a policy that must (can sorting; DART-like).
+        look_lag: seconds: the scripted operator's gaze trails what it looks at by this time
+            constant, so a new object shows off-centre while the hands set out for it.
         verify: then replay every episode in simulation and check it ends in the same outcome.
     """
     from studio.collect import CollectConfig, dataset_roots
@@ -393,7 +396,9 @@ def collect(
     from studio.collect import verify as verify_episodes
     from studio.dataset import LeRobotDataset
 
-    cfg = CollectConfig(task, robot, episodes, seed, dataset, objects, width, height, fps, miss=miss)
+    cfg = CollectConfig(
+        task, robot, episodes, seed, dataset, objects, width, height, fps, miss=miss, look_lag=look_lag
+    )
     done = run_collect(cfg)
     roots = dataset_roots(cfg)  # a scene of several robots: one dataset beside `dataset` for each
     n = min(LeRobotDataset(r).num_episodes for r in roots)

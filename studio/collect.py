@@ -75,6 +75,9 @@ class CollectConfig:
         miss: the scripted operator misses half its grasps on purpose by up to this much (m) and
             corrects before it closes (demonstrations of coming back from a near miss; can
             sorting); the misses are drawn from each episode's seed.
+        look_lag: seconds: the scripted operator's gaze trails the point it looks at by this time
+            constant (0: it looks at once), so the image shows each new object off-centre while
+            the hands set out for it.
     """
 
     task: str = "can_sorting"
@@ -88,10 +91,13 @@ class CollectConfig:
     fps: int = 60
     rate: float = 60.0
     miss: float = 0.0
+    look_lag: float = 0.0
 
     def __post_init__(self) -> None:
         if not (0.0 <= self.miss <= MAX_MISS):  # before a dataset is made for it
             raise CollectError(f"miss {self.miss} m must be within 0..{MAX_MISS}")
+        if not (0.0 <= self.look_lag <= 5.0):
+            raise CollectError(f"look_lag {self.look_lag} s must be within 0..5")
         if self.episodes < 1:
             raise CollectError(f"episodes {self.episodes}: collect at least one")
         if self.objects is not None and self.objects < 1:
@@ -180,8 +186,13 @@ def _check_existing(root: Path, config: CollectConfig, robot: str, objects: int,
         raise CollectError(
             f"{where} by hand (no collection settings in meta/info.json); use another --dataset"
         )
-    for key, want in (("task", config.task), ("objects", objects), ("miss", config.miss)):
-        if c.get(key, 0.0 if key == "miss" else None) != want:
+    for key, want in (
+        ("task", config.task),
+        ("objects", objects),
+        ("miss", config.miss),
+        ("look_lag", config.look_lag),
+    ):
+        if c.get(key, 0.0 if key in ("miss", "look_lag") else None) != want:
             raise CollectError(f"{where} with {key} {c.get(key)!r}, this collection's is {want!r}")
     if ds.fps != config.fps:
         raise CollectError(f"{where} at {ds.fps} fps; continue it with --fps {ds.fps}")
@@ -278,6 +289,8 @@ def collect(config: CollectConfig, progress: TextIO | None = sys.stderr) -> list
     how = {"task": task.name, "objects": objects, "seed": config.seed, "operator": "scripted"}
     if config.miss:
         how["miss"] = config.miss
+    if config.look_lag:
+        how["look_lag"] = config.look_lag
     recorders = [task_recorder(root, b, task, config, how) for b, root in zip(backends, roots, strict=True)]
     if progress is not None and first:
         print(
@@ -345,7 +358,7 @@ def _collect_one(
     backends[0].set_sim_state(backends[0].sim_state().astype(np.float32).astype(np.float64))
     for loop in loops:
         loop.reset()
-    ops = [scripted_operator(run, loop, config.miss, seed) for loop in loops]
+    ops = [scripted_operator(run, loop, config.miss, seed, config.look_lag) for loop in loops]
     advanced: list[float] = []
 
     def judge(t: float) -> None:

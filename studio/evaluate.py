@@ -34,13 +34,16 @@ class EpisodeOutcome:
     seconds: float
 
 
-def scripted_operator(run: TaskRun, loop: TeleopLoop, miss: float = 0.0, seed: int = 0) -> PlannedOperator:
+def scripted_operator(
+    run: TaskRun, loop: TeleopLoop, miss: float = 0.0, seed: int = 0, look_lag: float = 0.0
+) -> PlannedOperator:
     """The scripted operator the task names (its ``operator``: :data:`studio.scripted.OPERATORS`),
     holding as the task's ``[grasp]`` says, with the fields the robot's ``[tasks.<name>] grasp``
     replaces (any field of the operator's grasp type, :class:`~studio.scripted.Grasp`,
     :class:`~studio.scripted.HandoverGrasp` or :class:`~studio.scripted.ClothGrasp`). ``miss``
     (m): the operator misses on purpose and corrects (:class:`~studio.scripted.CanSortingOperator`;
-    an operator without it is refused), its misses drawn from ``seed``."""
+    an operator without it is refused), its misses drawn from ``seed``. ``look_lag`` (s): its gaze
+    trails the point it looks at (:attr:`~studio.scripted.PlannedOperator.look_lag`)."""
     robot = loop.spec.name
     g = run.spec.grasp(loop.spec)
     cls = OPERATORS.get(run.spec.operator)
@@ -58,14 +61,16 @@ def scripted_operator(run: TaskRun, loop: TeleopLoop, miss: float = 0.0, seed: i
         grasp = cls.grasp_type(**kw)
     except (TypeError, ValueError) as e:
         raise StudioError(f"task {run.spec.name}: grasp for {robot}: {e}") from e
+    if not 0.0 <= look_lag <= 5.0:
+        raise StudioError(f"look_lag {look_lag} s must be within 0..5")
     if not miss:
-        return cls(run, loop, grasp)
+        return cls(run, loop, grasp, look_lag=look_lag)
     if "miss" not in {f.name for f in dataclasses.fields(cls)}:
         raise StudioError(
             f"task {run.spec.name}: its scripted operator ({run.spec.operator}) does not miss on purpose"
         )
     try:
-        return cls(run, loop, grasp, miss=miss, rng=np.random.default_rng([seed, 0x6D155]))  # type: ignore[call-arg]
+        return cls(run, loop, grasp, miss=miss, rng=np.random.default_rng([seed, 0x6D155]), look_lag=look_lag)  # type: ignore[call-arg]
     except ValueError as e:
         raise StudioError(f"task {run.spec.name}: {e}") from e
 
@@ -109,15 +114,16 @@ def run_episode(
     objects: int | None = None,
     layout: Sequence[tuple[str, float, float]] | None = None,
     watch: Callable[[TaskRun, float], None] | None = None,
+    look_lag: float = 0.0,
 ) -> EpisodeOutcome:
     """One scripted episode, headless, ticking the control loop in simulated time (``objects``:
     a shorter episode than the task's; ``layout``: these objects at these spots, see
     :meth:`TaskRun.reset`; ``watch``: called with the run and the time after every tick, to
-    look at the scene as it goes). In a scene of several robots each has its loop and its scripted
+    look at the scene as it goes; ``look_lag``: the operators' gaze trails what they look at). In a scene of several robots each has its loop and its scripted
     operator, all ticked at the same simulated time (the world steps as far as the slowest
     robot's clock), and the next object comes once every operator's plan is over."""
     loops, run, limit = _episode(task, robot, seed, max_seconds, objects, layout)
-    ops = [scripted_operator(run, loop) for loop in loops]
+    ops = [scripted_operator(run, loop, look_lag=look_lag) for loop in loops]
     t = 0.0
     while not run.done and t < limit:
         for loop, op in zip(loops, ops, strict=True):

@@ -265,6 +265,12 @@ class PlannedOperator:
     grasp: Grasp | HandoverGrasp | ClothGrasp
     # keyword-only, so that a subclass's own fields come right after run, loop and grasp
     head_height: float = field(default=1.6, kw_only=True)
+    #: seconds: the gaze follows the point it is to look at as a first-order lag of this time
+    #: constant (0: it looks there at once, and the neck turns as fast as it can). With a lag the
+    #: image shows a new object off-centre while the hands set out for it, as a person whose eyes
+    #: trail their reach would see it (demonstrations for a policy that must read the object's
+    #: place from the image, not from where the head already points).
+    look_lag: float = field(default=0.0, kw_only=True)
     seq: int = field(default=0, kw_only=True)
     _plan: list[_Segment] = field(default_factory=list, kw_only=True)
     _planned_for: int = field(default=-1, kw_only=True)
@@ -285,7 +291,10 @@ class PlannedOperator:
         self._eye = self._eye_point()
         #: where the operator looks between objects: over the middle of the (raised) table
         self._rest_look = self._local(np.array([0.5, 0.0, 0.9]) + self.run.shift)
-        self._look = self._rest_look
+        self._look = self._gaze = self._rest_look
+        self._gaze_t: float | None = None
+        if not 0.0 <= self.look_lag <= 5.0:
+            raise ValueError(f"look_lag {self.look_lag} s must be within 0..5")
 
     def _eye_point(self) -> np.ndarray:
         """Where the robot's camera turns about, in its own frame: the anchor of its last neck
@@ -379,8 +388,20 @@ class PlannedOperator:
             T[k, :3, :3] = rot("x", math.pi)  # back of the hand down
         return self._input(t, T, np.zeros(2))
 
+    def _follow(self, t: float) -> np.ndarray:
+        """Where the gaze is at ``t``: the point looked at, or on its way there from where it
+        was (``look_lag``; it starts on the rest look)."""
+        if self.look_lag <= 0.0:
+            self._gaze = np.asarray(self._look, dtype=float).copy()
+        else:
+            dt = 0.0 if self._gaze_t is None else max(0.0, t - self._gaze_t)
+            k = 1.0 - math.exp(-dt / self.look_lag)
+            self._gaze = self._gaze + k * (self._look - self._gaze)
+        self._gaze_t = t
+        return self._gaze
+
     def _input(self, t: float, T_ee: np.ndarray, curls: np.ndarray) -> OperatorInput:
-        d = self._look - self._eye
+        d = self._follow(t) - self._eye
         yaw = math.atan2(d[1], d[0])
         pitch = math.atan2(-d[2], math.hypot(d[0], d[1]))
         head = pose(rot("z", yaw) @ rot("y", pitch), self._head)

@@ -604,3 +604,33 @@ def test_the_scripted_operator_looks_at_the_can_through_the_robots_eyes(robot: s
 
     run_episode("can_sorting", robot, 1000, max_seconds=3.0, layout=[("red", 0.44, 0.03)], watch=watch)
     assert seen and max(seen) < 6.0, seen  # the eye's half field of view is about 20 degrees
+
+
+def test_a_lagging_look_shows_the_can_off_centre_while_the_hand_sets_out():
+    """With ``look_lag`` 1 s the gaze trails the can: half a second after it appears the can is
+    further from the middle of the left eye than with the look at once (which has it within
+    6 degrees by then), and by the time the hand closes on it the lagging look has caught up."""
+    from studio.evaluate import run_episode
+    from studio.sim import eye_camera_name
+
+    def angles(lag: float) -> dict[float, float]:
+        seen: dict[float, float] = {}
+
+        def watch(run: TaskRun, t: float) -> None:
+            m, d = run.backend.model, run.backend.data
+            cam = m.camera(eye_camera_name("left")).id
+            axis = -d.cam_xmat[cam].reshape(3, 3)[:, 2]
+            to_can = run.position(run.current_object()[0]) - d.cam_xpos[cam]
+            seen[round(t, 2)] = float(np.degrees(np.arccos(axis @ to_can / np.linalg.norm(to_can))))
+
+        layout = [("red", 0.30, 0.15)]  # near the robot, to its left: 21 degrees off the rest look
+        run_episode(
+            "can_sorting", "h1_inspire", 1000, max_seconds=3.0, layout=layout, watch=watch, look_lag=lag
+        )
+        return seen
+
+    now, lagged = angles(0.0), angles(1.0)
+    early = min(now, key=lambda t: abs(t - 0.5))
+    assert now[early] < 6.0 and lagged[early] > now[early] + 4.0, (now[early], lagged[early])
+    late = max(lagged)
+    assert lagged[late] < 6.0, lagged[late]
