@@ -192,8 +192,9 @@ def _check_existing(root: Path, config: CollectConfig, robot: str, objects: int,
         ("miss", config.miss),
         ("look_lag", config.look_lag),
     ):
-        if c.get(key, 0.0 if key in ("miss", "look_lag") else None) != want:
-            raise CollectError(f"{where} with {key} {c.get(key)!r}, this collection's is {want!r}")
+        have = c.get(key, 0.0 if key in ("miss", "look_lag") else None)
+        if have != want:
+            raise CollectError(f"{where} with {key} {have!r}, this collection's is {want!r}")
     if ds.fps != config.fps:
         raise CollectError(f"{where} at {ds.fps} fps; continue it with --fps {ds.fps}")
     h, w = ds.features["observation.images.left"]["shape"][:2]
