@@ -119,9 +119,10 @@ def run_episode(
     """One scripted episode, headless, ticking the control loop in simulated time (``objects``:
     a shorter episode than the task's; ``layout``: these objects at these spots, see
     :meth:`TaskRun.reset`; ``watch``: called with the run and the time after every tick, to
-    look at the scene as it goes; ``look_lag``: the operators' gaze trails what they look at). In a scene of several robots each has its loop and its scripted
-    operator, all ticked at the same simulated time (the world steps as far as the slowest
-    robot's clock), and the next object comes once every operator's plan is over."""
+    look at the scene as it goes; ``look_lag``: the operators' gaze trails what they look at).
+    In a scene of several robots each has its loop and its scripted operator, all ticked at the
+    same simulated time (the world steps as far as the slowest robot's clock), and the next
+    object comes once every operator's plan is over."""
     loops, run, limit = _episode(task, robot, seed, max_seconds, objects, layout)
     ops = [scripted_operator(run, loop, look_lag=look_lag) for loop in loops]
     t = 0.0
