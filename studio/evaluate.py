@@ -61,15 +61,13 @@ def scripted_operator(
         grasp = cls.grasp_type(**kw)
     except (TypeError, ValueError) as e:
         raise StudioError(f"task {run.spec.name}: grasp for {robot}: {e}") from e
-    if not 0.0 <= look_lag <= 5.0:
-        raise StudioError(f"look_lag {look_lag} s must be within 0..5")
-    if not miss:
-        return cls(run, loop, grasp, look_lag=look_lag)
-    if "miss" not in {f.name for f in dataclasses.fields(cls)}:
+    if miss and "miss" not in {f.name for f in dataclasses.fields(cls)}:
         raise StudioError(
             f"task {run.spec.name}: its scripted operator ({run.spec.operator}) does not miss on purpose"
         )
     try:
+        if not miss:
+            return cls(run, loop, grasp, look_lag=look_lag)
         return cls(run, loop, grasp, miss=miss, rng=np.random.default_rng([seed, 0x6D155]), look_lag=look_lag)  # type: ignore[call-arg]
     except ValueError as e:
         raise StudioError(f"task {run.spec.name}: {e}") from e

@@ -128,10 +128,11 @@ def drop_indices(robot: str | None, names: list[str], drop: tuple[str, ...]) -> 
                 f"state_drop {item!r} is neither a joint of the state nor a group of robot {robot} "
                 f"(groups: {', '.join(spec.groups)})"
             )
-        try:
-            out.extend(names.index(j) for j in spec.groups[item])
-        except ValueError as e:
-            raise PolicyError(f"state_drop {item!r}: {e} (the dataset's state lacks it)") from e
+        if names != list(spec.action_names):
+            raise PolicyError(
+                f"state_drop {item!r}: the dataset's state is not robot {robot}'s action layout"
+            )
+        out.extend(int(i) for i in spec.indices(item))
     return tuple(sorted(set(out)))
 
 
@@ -300,6 +301,7 @@ def train(
         )
     info = data.dataset.info
     studio_info = info.get("studio", {})
+    dropped = [data.action_names[i] for i in policy.state_drop]
     meta: dict[str, Any] = {
         "robot": studio_info.get("robot") or info.get("robot_type"),
         "scene": studio_info.get("scene"),
@@ -312,7 +314,7 @@ def train(
         "episodes": len(data.episodes),
         "val_episodes": cfg.val_episodes,
         "frames": len(data),
-        "state_dropped": [data.action_names[i] for i in policy.state_drop],
+        "state_dropped": dropped,
     }
     rng = np.random.default_rng(cfg.seed + 1000 * rank + step)
     gen = torch.Generator().manual_seed(cfg.seed + 1000 * rank + step)
@@ -363,7 +365,7 @@ def train(
         "checkpoint": str(ckpt_path),
         "seconds": history[-1]["seconds"] if history else 0.0,
         "frames": len(data),
-        "state_dropped": [data.action_names[i] for i in policy.state_drop],
+        "state_dropped": dropped,
     }
 
 
