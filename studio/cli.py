@@ -360,6 +360,7 @@ def collect(
     fps: int = 60,
     miss: float = 0.0,
     look_lag: float = 0.0,
+    hold_look: bool = False,
     verify: bool = False,
 ) -> None:
     """Record scripted demonstrations of a task into a LeRobot v3 dataset.
@@ -389,6 +390,8 @@ def collect(
             of coming back from a near miss, for a policy that must (can sorting; DART-like).
         look_lag: seconds: the scripted operator's gaze trails what it looks at by this time
             constant, so a new object shows off-centre while the hands set out for it.
+        hold_look: the scripted operator looks over the table's middle all through and the neck
+            holds still, so that where an object shows in the image is where it lies.
         verify: then replay every episode in simulation and check it ends in the same outcome.
     """
     from studio.collect import CollectConfig, dataset_roots
@@ -397,7 +400,18 @@ def collect(
     from studio.dataset import LeRobotDataset
 
     cfg = CollectConfig(
-        task, robot, episodes, seed, dataset, objects, width, height, fps, miss=miss, look_lag=look_lag
+        task,
+        robot,
+        episodes,
+        seed,
+        dataset,
+        objects,
+        width,
+        height,
+        fps,
+        miss=miss,
+        look_lag=look_lag,
+        hold_look=hold_look,
     )
     done = run_collect(cfg)
     roots = dataset_roots(cfg)  # a scene of several robots: one dataset beside `dataset` for each

@@ -78,6 +78,8 @@ class CollectConfig:
         look_lag: seconds: the scripted operator's gaze trails the point it looks at by this time
             constant (0: it looks at once), so the image shows each new object off-centre while
             the hands set out for it.
+        hold_look: the scripted operator looks over the table's middle all through (the neck
+            holds still), so where an object shows in the image is where it lies.
     """
 
     task: str = "can_sorting"
@@ -92,12 +94,15 @@ class CollectConfig:
     rate: float = 60.0
     miss: float = 0.0
     look_lag: float = 0.0
+    hold_look: bool = False
 
     def __post_init__(self) -> None:
         if not (0.0 <= self.miss <= MAX_MISS):  # before a dataset is made for it
             raise CollectError(f"miss {self.miss} m must be within 0..{MAX_MISS}")
         if not (0.0 <= self.look_lag <= 5.0):
             raise CollectError(f"look_lag {self.look_lag} s must be within 0..5")
+        if self.hold_look and self.look_lag:
+            raise CollectError("a held look has no lag: give hold_look or look_lag, not both")
         if self.episodes < 1:
             raise CollectError(f"episodes {self.episodes}: collect at least one")
         if self.objects is not None and self.objects < 1:
@@ -191,8 +196,9 @@ def _check_existing(root: Path, config: CollectConfig, robot: str, objects: int,
         ("objects", objects),
         ("miss", config.miss),
         ("look_lag", config.look_lag),
+        ("hold_look", config.hold_look),
     ):
-        have = c.get(key, 0.0 if key in ("miss", "look_lag") else None)
+        have = c.get(key, {"miss": 0.0, "look_lag": 0.0, "hold_look": False}.get(key))
         if have != want:
             raise CollectError(f"{where} with {key} {have!r}, this collection's is {want!r}")
     if ds.fps != config.fps:
@@ -292,6 +298,8 @@ def collect(config: CollectConfig, progress: TextIO | None = sys.stderr) -> list
         how["miss"] = config.miss
     if config.look_lag:
         how["look_lag"] = config.look_lag
+    if config.hold_look:
+        how["hold_look"] = True
     recorders = [task_recorder(root, b, task, config, how) for b, root in zip(backends, roots, strict=True)]
     if progress is not None and first:
         print(
@@ -359,7 +367,9 @@ def _collect_one(
     backends[0].set_sim_state(backends[0].sim_state().astype(np.float32).astype(np.float64))
     for loop in loops:
         loop.reset()
-    ops = [scripted_operator(run, loop, config.miss, seed, config.look_lag) for loop in loops]
+    ops = [
+        scripted_operator(run, loop, config.miss, seed, config.look_lag, config.hold_look) for loop in loops
+    ]
     advanced: list[float] = []
 
     def judge(t: float) -> None:

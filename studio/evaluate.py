@@ -35,7 +35,12 @@ class EpisodeOutcome:
 
 
 def scripted_operator(
-    run: TaskRun, loop: TeleopLoop, miss: float = 0.0, seed: int = 0, look_lag: float = 0.0
+    run: TaskRun,
+    loop: TeleopLoop,
+    miss: float = 0.0,
+    seed: int = 0,
+    look_lag: float = 0.0,
+    hold_look: bool = False,
 ) -> PlannedOperator:
     """The scripted operator the task names (its ``operator``: :data:`studio.scripted.OPERATORS`),
     holding as the task's ``[grasp]`` says, with the fields the robot's ``[tasks.<name>] grasp``
@@ -43,7 +48,8 @@ def scripted_operator(
     :class:`~studio.scripted.HandoverGrasp` or :class:`~studio.scripted.ClothGrasp`). ``miss``
     (m): the operator misses on purpose and corrects (:class:`~studio.scripted.CanSortingOperator`;
     an operator without it is refused), its misses drawn from ``seed``. ``look_lag`` (s): its gaze
-    trails the point it looks at (:attr:`~studio.scripted.PlannedOperator.look_lag`)."""
+    trails the point it looks at (:attr:`~studio.scripted.PlannedOperator.look_lag`); ``hold_look``:
+    it looks over the table's middle all through (:attr:`~studio.scripted.PlannedOperator.hold_look`)."""
     robot = loop.spec.name
     g = run.spec.grasp(loop.spec)
     cls = OPERATORS.get(run.spec.operator)
@@ -67,8 +73,9 @@ def scripted_operator(
         )
     try:
         if not miss:
-            return cls(run, loop, grasp, look_lag=look_lag)
-        return cls(run, loop, grasp, miss=miss, rng=np.random.default_rng([seed, 0x6D155]), look_lag=look_lag)  # type: ignore[call-arg]
+            return cls(run, loop, grasp, look_lag=look_lag, hold_look=hold_look)
+        rng = np.random.default_rng([seed, 0x6D155])
+        return cls(run, loop, grasp, miss=miss, rng=rng, look_lag=look_lag, hold_look=hold_look)  # type: ignore[call-arg]
     except ValueError as e:
         raise StudioError(f"task {run.spec.name}: {e}") from e
 
@@ -113,16 +120,18 @@ def run_episode(
     layout: Sequence[tuple[str, float, float]] | None = None,
     watch: Callable[[TaskRun, float], None] | None = None,
     look_lag: float = 0.0,
+    hold_look: bool = False,
 ) -> EpisodeOutcome:
     """One scripted episode, headless, ticking the control loop in simulated time (``objects``:
     a shorter episode than the task's; ``layout``: these objects at these spots, see
     :meth:`TaskRun.reset`; ``watch``: called with the run and the time after every tick, to
-    look at the scene as it goes; ``look_lag``: the operators' gaze trails what they look at).
+    look at the scene as it goes; ``look_lag``: the operators' gaze trails what they look at;
+    ``hold_look``: they look over the table's middle all through).
     In a scene of several robots each has its loop and its scripted operator, all ticked at the
     same simulated time (the world steps as far as the slowest robot's clock), and the next
     object comes once every operator's plan is over."""
     loops, run, limit = _episode(task, robot, seed, max_seconds, objects, layout)
-    ops = [scripted_operator(run, loop, look_lag=look_lag) for loop in loops]
+    ops = [scripted_operator(run, loop, look_lag=look_lag, hold_look=hold_look) for loop in loops]
     t = 0.0
     while not run.done and t < limit:
         for loop, op in zip(loops, ops, strict=True):

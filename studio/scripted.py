@@ -271,6 +271,10 @@ class PlannedOperator:
     #: trail their reach would see it (demonstrations for a policy that must read the object's
     #: place from the image, not from where the head already points).
     look_lag: float = field(default=0.0, kw_only=True)
+    #: the gaze stays on the rest look (over the table's middle) all through, and the neck holds
+    #: still: where an object shows in the image is then where it lies on the table, whatever
+    #: the hands are doing (demonstrations whose view does not carry the operator's decisions)
+    hold_look: bool = field(default=False, kw_only=True)
     seq: int = field(default=0, kw_only=True)
     _plan: list[_Segment] = field(default_factory=list, kw_only=True)
     _planned_for: int = field(default=-1, kw_only=True)
@@ -295,6 +299,8 @@ class PlannedOperator:
         self._gaze_t: float | None = None
         if not 0.0 <= self.look_lag <= 5.0:
             raise ValueError(f"look_lag {self.look_lag} s must be within 0..5")
+        if self.hold_look and self.look_lag:
+            raise ValueError("a held look has no lag: give hold_look or look_lag, not both")
 
     def _eye_point(self) -> np.ndarray:
         """Where the robot's camera turns about, in its own frame: the anchor of its last neck
@@ -390,8 +396,10 @@ class PlannedOperator:
 
     def _follow(self, t: float) -> np.ndarray:
         """Where the gaze is at ``t``: the point looked at, or on its way there from where it
-        was (``look_lag``; it starts on the rest look)."""
-        if self.look_lag <= 0.0:
+        was (``look_lag``; it starts on the rest look); the rest look itself with ``hold_look``."""
+        if self.hold_look:
+            self._gaze = self._rest_look.copy()
+        elif self.look_lag <= 0.0:
             self._gaze = np.asarray(self._look, dtype=float).copy()
         else:
             dt = 0.0 if self._gaze_t is None else max(0.0, t - self._gaze_t)

@@ -94,6 +94,10 @@ def test_collect_refuses_what_is_not_the_same_collection(one_can: Path, tmp_path
         collect(_config(one_can, episodes=2, look_lag=1.0), progress=None)
     with pytest.raises(CollectError, match=r"look_lag 9.0 s must be within 0..5"):
         _config(one_can, look_lag=9.0)
+    with pytest.raises(CollectError, match=r"hold_look False, this collection's is True"):
+        collect(_config(one_can, episodes=2, hold_look=True), progress=None)
+    with pytest.raises(CollectError, match=r"give hold_look or look_lag, not both"):
+        _config(one_can, look_lag=1.0, hold_look=True)
     with pytest.raises(CollectError, match=r"--width 64 --height 48"):
         collect(_config(one_can, episodes=2, width=96), progress=None)
     with pytest.raises(CollectError, match=r"--fps 60"):

@@ -634,3 +634,35 @@ def test_a_lagging_look_shows_the_can_off_centre_while_the_hand_sets_out():
     assert now[early] < 6.0 and lagged[early] > now[early] + 4.0, (now[early], lagged[early])
     late = max(lagged)
     assert lagged[late] < 6.0, lagged[late]
+
+
+def test_a_held_look_keeps_the_neck_still_and_the_operator_still_picks():
+    """With ``hold_look`` the scripted operator looks over the table's middle all through: once
+    the neck has come to that look it holds still while the hand fetches the can (the look at
+    the can turns it by a tenth of a radian or more), and the can is picked as before."""
+    from studio.evaluate import run_episode
+
+    def neck_range(hold: bool) -> tuple[float, bool]:
+        qs: list[list[float]] = []
+
+        def watch(run: TaskRun, t: float) -> None:
+            if t >= 1.0:
+                d = run.backend.data
+                qs.append([float(d.joint(j).qpos[0]) for j in run.backend.spec.groups["neck"]])
+
+        out = run_episode(
+            "can_sorting",
+            "h1_inspire",
+            1000,
+            max_seconds=8.0,
+            layout=[("red", 0.44, 0.03)],
+            watch=watch,
+            hold_look=hold,
+        )
+        q = np.array(qs)
+        return float(np.max(q.max(0) - q.min(0))), bool(out.objects[0].stages["pick"])
+
+    held, picked = neck_range(True)
+    assert held < 0.01 and picked, (held, picked)
+    moved, _ = neck_range(False)
+    assert moved > 0.1, moved
