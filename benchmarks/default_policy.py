@@ -117,7 +117,8 @@ def evaluate(
 def ship(checkpoint: Path, task: str) -> Path:
     import torch
 
-    from studio.policy.checkpoint import SHIPPED_DIR, read_checkpoint
+    from studio.policy.checkpoint import read_checkpoint
+    from studio.policy.files import SHIPPED_DIR
 
     payload = read_checkpoint(checkpoint)
     payload.pop("path", None)

@@ -125,6 +125,10 @@ def eval(
     operator = _shipped(operator, robot, task)
     if operator != "scripted" and not Path(operator).exists():
         raise StudioError(f"operator {operator!r} is neither 'scripted' nor a policy checkpoint")
+    if operator != "scripted":
+        from studio.policy.files import require_torch
+
+        require_torch()
     if heatmap:
         if operator != "scripted":
             raise StudioError("the heatmap runs the scripted operator (policy heatmaps: not yet)")
@@ -164,7 +168,7 @@ def _shipped(operator: str, robot: str, task: str) -> str:
     """``operator`` itself, or for "default" the policy ``robot`` ships for ``task``."""
     if operator != "default":
         return operator
-    from studio.policy.checkpoint import default_policy
+    from studio.policy.files import default_policy
     from studio.robot import load_robot
 
     spec = load_robot(robot)
@@ -202,6 +206,9 @@ def correct(
         objects: objects per episode (default: the task's).
         device: where the policy runs.
     """
+    from studio.policy.files import require_torch
+
+    require_torch()
     from studio.corrections import Stall
     from studio.corrections import correct as run_correct
 
@@ -297,6 +304,9 @@ def train(
         init: fine-tune: start from this checkpoint's weights (same architecture settings),
             with a fresh optimiser and --lr-schedule.
     """
+    from studio.policy.files import require_torch
+
+    require_torch()
     from studio.policy.config import PolicyConfig
     from studio.policy.train import TrainConfig
     from studio.policy.train import train as run_train

@@ -138,3 +138,38 @@ def test_a_policy_starts_only_from_a_listed_checkpoint(server: Studio, tmp_path:
         with pytest.raises(InputError, match=r"^checkpoint_unknown: unknown checkpoint"):
             server.policy(actor, PolicyCommand.START, bad)
     assert server.rollouts == {}
+
+
+def test_without_torch_the_shipped_policy_is_listed_and_starting_it_says_what_to_install(tmp_path: Path):
+    """The README's first command installs no torch: the Policy panel still lists the policy
+    the default robot ships, and Start (or Train) is refused with what to install, not a
+    server error (a child process in which ``import torch`` fails, as it does there)."""
+    import subprocess
+    import sys
+
+    code = f"""
+import sys
+sys.modules["torch"] = None  # `import torch` now raises ImportError
+from studio.config import ServeConfig
+from studio.errors import StudioError
+from studio.server.actions import Studio
+from studio.server.commands import PolicyCommand
+from studio.session import SessionConfig
+app = Studio(SessionConfig(dataset={str(tmp_path / "ds")!r}, width=64, height=48), ServeConfig())
+listed = app.policy_status()["checkpoints"]
+assert listed and listed[0].endswith("policies/can_sorting.pt"), listed
+actor = app.control.issue("api", "API client {{n}}")
+app.control.take(actor)
+for cmd in (PolicyCommand.START, PolicyCommand.TRAIN):
+    try:
+        app.policy(actor, cmd, listed[0] if cmd is PolicyCommand.START else None)
+    except StudioError as e:
+        print("refused:", e)
+assert app.rollouts == {{}} and app.training is None
+app.session.recorder.close()
+"""
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300)
+    assert out.returncode == 0, out.stderr[-3000:]
+    refusals = [line for line in out.stdout.splitlines() if line.startswith("refused:")]
+    assert len(refusals) == 2 and all("pip install -e '.[learn]'" in r for r in refusals), out.stdout

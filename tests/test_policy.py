@@ -647,7 +647,7 @@ def test_a_robot_ships_a_default_policy_per_task(
 
     from studio import cli
     from studio.config import ServeConfig, SessionConfig
-    from studio.policy.checkpoint import default_policy, shipped_policies
+    from studio.policy.files import default_policy, shipped_policies
     from studio.server.actions import Studio
     from studio.server.commands import PolicyCommand
 

@@ -81,26 +81,3 @@ def load_policy(path: str | Path, device: str | torch.device = "cpu") -> tuple[A
     except RuntimeError as e:
         raise PolicyError(f"checkpoint {payload['path']} does not fit its own configuration: {e}") from e
     return model.to(device).eval(), payload
-
-
-#: a robot's folder holds the policies it ships, one a task: ``robots/NAME/policies/TASK.pt``
-SHIPPED_DIR = "policies"
-
-
-def shipped_policies(robot_root: Path) -> dict[str, Path]:
-    """The policies a robot ships, by task (its folder's ``policies/TASK.pt``)."""
-    d = Path(robot_root) / SHIPPED_DIR
-    return {p.stem: p for p in sorted(d.glob("*.pt"))} if d.is_dir() else {}
-
-
-def default_policy(robot_root: Path, robot: str, task: str) -> Path:
-    """The policy ``robot`` ships for ``task`` (``--operator default``), or a clear error that
-    says what it does ship and how to make one."""
-    found = shipped_policies(robot_root)
-    if task in found:
-        return found[task]
-    ships = f"it ships policies for {', '.join(found)}" if found else "it ships none"
-    raise PolicyError(
-        f"robot {robot} ships no policy for task {task} ({ships}, under {Path(robot_root) / SHIPPED_DIR}); "
-        "train one (studio collect, then studio train) and pass its checkpoint"
-    )

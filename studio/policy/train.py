@@ -398,14 +398,6 @@ def held_out_l1(
     return round(total / max(count, 1.0), 6)
 
 
-def list_checkpoints(root: Path) -> list[Path]:
-    """Checkpoints under ``root``: training folders' ``last.pt`` and loose ``*.pt`` files."""
-    if not root.is_dir():
-        return []
-    found = {p for p in root.glob("*/last.pt")} | {p for p in root.glob("*.pt")}
-    return sorted(found, key=lambda p: p.stat().st_mtime, reverse=True)
-
-
 class TrainingJob:
     """``studio train`` in a child process (the policy panel's Train button): the studio keeps
     its loop to itself, and the loss is read back from the run's ``losses.csv`` as it grows."""

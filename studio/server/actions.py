@@ -340,8 +340,7 @@ class Studio:
     def checkpoints(self, robot: int = 0) -> list[str]:
         """What ``robot`` can run: the policy its robot ships for this scene's task first
         (``robots/NAME/policies/TASK.pt``), then the checkpoints under the policies folder."""
-        from studio.policy.checkpoint import shipped_policies
-        from studio.policy.train import list_checkpoints
+        from studio.policy.files import list_checkpoints, shipped_policies
 
         session = self.robot(robot)
         shipped = shipped_policies(session.spec.root).get(session.config.scene_name)
@@ -364,6 +363,10 @@ class Studio:
             training = cmd in (PolicyCommand.TRAIN, PolicyCommand.TRAIN_STOP)
             self.control.allow(actor, Action.TRAIN if training else Action.POLICY, robot)
         rollout = self.rollouts.get(robot)
+        if cmd in (PolicyCommand.START, PolicyCommand.TRAIN):
+            from studio.policy.files import require_torch
+
+            require_torch()
         if cmd is PolicyCommand.START:
             if checkpoint is None and rollout is None:
                 raise StudioError("choose a checkpoint to start")
