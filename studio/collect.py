@@ -233,6 +233,7 @@ def task_recorder(
         config.fps,
         hw,
         frame_every=config.frame_every,
+        save_idle=False,  # the collection waits on its saves: idle-class ones stall on a busy machine
         robot_type=spec.name,
         extra_info={
             "studio": {

@@ -242,9 +242,11 @@ def probe_writable(root: Path) -> None:
         )
 
 
-def _worker_init() -> None:
+def _worker_init(idle: bool = True) -> None:
     """The save process: SCHED_IDLE (nice 19 where that is not there) on any core, with one
-    encoder and one GL worker thread, ended with the studio however the studio ends.
+    encoder and one GL worker thread, ended with the studio however the studio ends. Not idle
+    (``idle`` False, a batch collection that waits on its saves): the normal priority, since an
+    idle-class process on a machine kept busy by anything else never runs.
 
     It runs on the time the control loop, the web threads and the feed's renderer leave. At
     nice 19 it still took its share beside them: a web thread it preempted while that thread
@@ -254,11 +256,12 @@ def _worker_init() -> None:
     from studio.dataset import VideoWriter
 
     die_with_parent()
-    try:
-        os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))  # threads started later inherit it
-    except (AttributeError, OSError):
-        with contextlib.suppress(OSError):
-            os.nice(19)
+    if idle:
+        try:
+            os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))  # threads started later inherit it
+        except (AttributeError, OSError):
+            with contextlib.suppress(OSError):
+                os.nice(19)
     VideoWriter.threads = 1
     VideoWriter.start_unprivileged = True
     os.environ.setdefault("LP_NUM_THREADS", "1")  # Mesa's llvmpipe, read when the renderer starts
@@ -352,6 +355,9 @@ class Recorder:
             images rendered from their states when saved, by the eye cameras of the robot whose
             names begin with ``camera_prefix`` (:func:`studio.sim.robot_prefix`; a scene of
             several robots composes them into one model).
+        save_idle: the save process takes only the CPU time nothing else wants (the live
+            studio, whose control loop and feed come first); False for a batch collection,
+            which waits on its saves and would stall behind any other work on the machine.
     """
 
     def __init__(
@@ -368,8 +374,10 @@ class Recorder:
         end_gesture: bool = True,
         model: mujoco.MjModel | None = None,
         camera_prefix: str = "",
+        save_idle: bool = True,
     ) -> None:
         self.features, self.fps, self.hw = features, fps, hw
+        self.save_idle = save_idle
         self.model, self.camera_prefix = model, camera_prefix
         self.frame_every = frame_every
         self.robot_type, self.extra_info = robot_type, dict(extra_info or {})
@@ -521,6 +529,7 @@ class Recorder:
                 1,
                 mp_context=multiprocessing.get_context("spawn"),
                 initializer=_worker_init,
+                initargs=(self.save_idle,),
                 max_tasks_per_child=1,
             )
         fut = self._pool.submit(

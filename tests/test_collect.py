@@ -185,3 +185,36 @@ def test_eval_and_collect_take_a_robot_folder_as_its_name(one_can: Path, tmp_pat
     assert collect(_config(one_can, robot=folder), progress=None) == [], "the same collection, complete"
     result = evaluate("can_sorting", folder, episodes=0, seed=0)
     assert result["robot"] == H1
+
+
+def test_a_collections_save_process_is_not_idle_class_as_the_live_studios_is(tmp_path: Path):
+    """The live studio saves on CPU time nothing else wants (SCHED_IDLE); a collection waits on
+    its saves, so its save process runs at the normal priority: an idle-class one stalled a
+    collection beside two evaluations for 13 minutes on its second episode."""
+    import multiprocessing
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+
+    from studio.recorder import _worker_init
+
+    def policy_in_save_process(idle: bool) -> int:
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(1, mp_context=ctx, initializer=_worker_init, initargs=(idle,)) as pool:
+            return pool.submit(os.sched_getscheduler, 0).result(timeout=120)
+
+    assert policy_in_save_process(True) == os.SCHED_IDLE
+    assert policy_in_save_process(False) == os.sched_getscheduler(0) != os.SCHED_IDLE
+    assert _collection_recorder(tmp_path).save_idle is False
+
+
+def _collection_recorder(root: Path):
+    """The recorder ``studio collect`` makes (closed again: only its settings are read)."""
+    from studio.collect import task_recorder
+    from studio.robot import load_robot
+    from studio.sim import backends_in_scene
+
+    task = load_task("can_sorting")
+    (backend,) = backends_in_scene(task.scene, [load_robot("h1_standin")])
+    rec = task_recorder(root / "ds", backend, task, CollectConfig(robot="h1_standin"), {})
+    rec.close()
+    return rec
