@@ -3,8 +3,8 @@ on the real H1 -> the tiny ACT trained on the CPU -> ``studio eval`` on unseen s
 as ``robots/h1_inspire/policies/TASK.pt`` (what ``studio eval --operator default`` and the Policy
 panel of a fresh ``studio serve`` take).
 
-    python benchmarks/default_policy.py --work /work/data/act [--task can_sorting] [--episodes 60]
-        [--jobs 2] [--minutes 60] [--steps 25000] [--eval-episodes 20] [--ship]
+    python benchmarks/default_policy.py --work /work/data/act [--task can_sorting] [--episodes 46]
+        [--look-lag 1.0] [--jobs 2] [--minutes 60] [--steps 10000] [--eval-episodes 20] [--ship]
 
 The same recipe runs on every task of the robot (``--task can_insertion``, ``--task unloading``);
 the summary gives each of the task's stages its success rate.
@@ -46,7 +46,7 @@ def _all(procs: list[subprocess.Popen[bytes]]) -> None:
         sys.exit(f"a step failed (exit codes {codes}); see the logs beside the work folder")
 
 
-def collect(work: Path, task: str, episodes: int, jobs: int, fps: int) -> list[Path]:
+def collect(work: Path, task: str, episodes: int, jobs: int, fps: int, look_lag: float) -> list[Path]:
     parts = [work / f"demos_{j}" for j in range(jobs)]
     each = -(-episodes // jobs)
     _all(
@@ -54,6 +54,7 @@ def collect(work: Path, task: str, episodes: int, jobs: int, fps: int) -> list[P
             _studio(
                 "collect", "--task", task, "--robot", ROBOT, "--episodes", str(each),
                 "--seed", str(500 * j), "--fps", str(fps), "--dataset", str(p),
+                *(["--look-lag", str(look_lag)] if look_lag else []),
                 log=work / f"collect_{j}.log",
             )
             for j, p in enumerate(parts)
@@ -136,14 +137,21 @@ def main() -> None:
         "--work", type=Path, required=True, help="where the datasets, the run and the evaluations go"
     )
     ap.add_argument("--task", default="can_sorting", help="a task under scenes/ the H1 can do")
-    ap.add_argument("--episodes", type=int, default=60, help="scripted demonstrations")
+    ap.add_argument("--episodes", type=int, default=46, help="scripted demonstrations")
+    ap.add_argument(
+        "--look-lag",
+        type=float,
+        default=1.0,
+        help="s: the demonstrator's gaze trails each new object (0: it looks at once, and the "
+        "policy learns the turned view as a shortcut; RESULTS, eighth and ninth sessions)",
+    )
     ap.add_argument("--jobs", type=int, default=2, help="collections and evaluations side by side")
     ap.add_argument("--fps", type=int, default=20, help="recorded frames a second: the policy's rate")
-    ap.add_argument("--steps", type=int, default=25000, help="optimiser steps (the cosine schedule's end)")
+    ap.add_argument("--steps", type=int, default=10000, help="optimiser steps (the cosine schedule's end)")
     ap.add_argument("--minutes", type=float, default=60.0, help="training time this call")
     ap.add_argument("--batch", type=int, default=16)
     ap.add_argument("--chunk", type=int, default=30, help="actions a prediction (1.5 s at 20 fps)")
-    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--eval-episodes", type=int, default=20)
     ap.add_argument("--seed", type=int, default=1000, help="the first evaluation seed (unseen in collection)")
     ap.add_argument(
@@ -152,7 +160,7 @@ def main() -> None:
     args = ap.parse_args()
     args.work.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
-    parts = collect(args.work, args.task, args.episodes, args.jobs, args.fps)
+    parts = collect(args.work, args.task, args.episodes, args.jobs, args.fps, args.look_lag)
     t1 = time.time()
     checkpoint = train(args.work, parts, args)
     t2 = time.time()
