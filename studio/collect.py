@@ -57,6 +57,11 @@ class CollectError(StudioError):
     """A collection that cannot go on (a dataset of another robot, task or seed, ...)."""
 
 
+#: how the scripted operator was told to work (CollectConfig's fields): stored in a dataset's
+#: collection settings when not their defaults, and kept by a continued collection
+OPERATOR_SETTINGS = ("miss", "look_lag", "hold_look")
+
+
 @dataclass(frozen=True)
 class CollectConfig:
     """What ``studio collect`` records.
@@ -191,14 +196,10 @@ def _check_existing(root: Path, config: CollectConfig, robot: str, objects: int,
         raise CollectError(
             f"{where} by hand (no collection settings in meta/info.json); use another --dataset"
         )
-    for key, want in (
-        ("task", config.task),
-        ("objects", objects),
-        ("miss", config.miss),
-        ("look_lag", config.look_lag),
-        ("hold_look", config.hold_look),
-    ):
-        have = c.get(key, {"miss": 0.0, "look_lag": 0.0, "hold_look": False}.get(key))
+    settings = [("task", config.task), ("objects", objects)]
+    for key, want in settings + [(k, getattr(config, k)) for k in OPERATOR_SETTINGS]:
+        # an operator setting is stored only when it is not the default (older datasets lack it)
+        have = c.get(key, getattr(CollectConfig, key) if key in OPERATOR_SETTINGS else None)
         if have != want:
             raise CollectError(f"{where} with {key} {have!r}, this collection's is {want!r}")
     if ds.fps != config.fps:
@@ -295,12 +296,7 @@ def collect(config: CollectConfig, progress: TextIO | None = sys.stderr) -> list
         return []
     backends = backends_in_scene(task.scene, specs, _StoredPrecision)
     how = {"task": task.name, "objects": objects, "seed": config.seed, "operator": "scripted"}
-    if config.miss:
-        how["miss"] = config.miss
-    if config.look_lag:
-        how["look_lag"] = config.look_lag
-    if config.hold_look:
-        how["hold_look"] = True
+    how.update({k: getattr(config, k) for k in OPERATOR_SETTINGS if getattr(config, k)})
     recorders = [task_recorder(root, b, task, config, how) for b, root in zip(backends, roots, strict=True)]
     if progress is not None and first:
         print(
