@@ -4,7 +4,7 @@ as ``robots/h1_inspire/policies/TASK.pt`` (what ``studio eval --operator default
 panel of a fresh ``studio serve`` take).
 
     python benchmarks/default_policy.py --work /work/data/act [--task can_sorting] [--episodes 46]
-        [--look-lag 1.0] [--jobs 2] [--minutes 60] [--steps 10000] [--eval-episodes 20] [--ship]
+        [--look-lag 1.0] [--jobs 2] [--minutes 60] [--steps 20000] [--eval-episodes 20] [--ship]
 
 The same recipe runs on every task of the robot (``--task can_insertion``, ``--task unloading``);
 the summary gives each of the task's stages its success rate.
@@ -147,7 +147,7 @@ def main() -> None:
     )
     ap.add_argument("--jobs", type=int, default=2, help="collections and evaluations side by side")
     ap.add_argument("--fps", type=int, default=20, help="recorded frames a second: the policy's rate")
-    ap.add_argument("--steps", type=int, default=10000, help="optimiser steps (the cosine schedule's end)")
+    ap.add_argument("--steps", type=int, default=20000, help="optimiser steps (the cosine schedule's end)")
     ap.add_argument("--minutes", type=float, default=60.0, help="training time this call")
     ap.add_argument("--batch", type=int, default=16)
     ap.add_argument("--chunk", type=int, default=30, help="actions a prediction (1.5 s at 20 fps)")
