@@ -255,6 +255,7 @@ def train(
     state_lag_on: Literal["stage", "all"] | None = None,
     state_drop: tuple[str, ...] = (),
     init: Path | None = None,
+    episodes: tuple[int, ...] = (),
 ) -> None:
     """Train an ACT policy on a recorded dataset; checkpoints, losses.csv and loss.png go to OUT.
 
@@ -303,6 +304,9 @@ def train(
             where the demonstration's head already points.
         init: fine-tune: start from this checkpoint's weights (same architecture settings),
             with a fresh optimiser and --lr-schedule.
+        episodes: train on these episodes only, numbered across the datasets in the order given
+            (all of them by default); --val-episodes holds out the last of these (success
+            against the number of demonstrations: --episodes $(seq 0 12) --val-episodes 2).
     """
     from studio.policy.files import require_torch
 
@@ -350,6 +354,7 @@ def train(
             keep_every=keep_every,
             init=init,
             state_drop=state_drop,
+            episodes=episodes or None,
         ),
     )
     print(

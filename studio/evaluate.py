@@ -271,6 +271,45 @@ def evaluate(
     return result
 
 
+def pooled(folders: Sequence[Path]) -> dict[str, Any]:
+    """The evaluations written to ``folders`` (``studio eval --out``) as one: rate per stage over
+    every object of every episode, the objects and the seeds. One policy's seeds are often run in
+    parts side by side; pooled object by object they give the figure one run would have. Refuses
+    evaluations of different tasks, robots or operators, and a seed in two of them, so a pooled
+    figure never mixes two settings or counts an episode twice."""
+    counts: dict[str, int] = {}
+    objects = 0
+    seeds: list[int] = []
+    setting: tuple[str, str, str] | None = None
+    for folder in folders:
+        path = Path(folder) / "results.json"
+        if not path.is_file():
+            raise StudioError(f"no evaluation at {folder} (studio eval --out writes results.json there)")
+        res = json.loads(path.read_text())
+        this = (res["task"], res["robot"], res["operator"])
+        if setting is not None and this != setting:
+            raise StudioError(f"{folder}: {this}, not {setting} as the evaluations before it")
+        setting = this
+        for ep in res["per_episode"]:
+            if ep["seed"] in seeds:
+                raise StudioError(f"{folder}: seed {ep['seed']} is in two of the evaluations pooled")
+            seeds.append(ep["seed"])
+            for obj in ep["objects"]:
+                objects += 1
+                for stage, ok in obj["stages"].items():
+                    counts[stage] = counts.get(stage, 0) + int(bool(ok))
+    if setting is None or not objects:
+        raise StudioError(f"no objects evaluated in {', '.join(map(str, folders)) or 'no folders'}")
+    return {
+        "task": setting[0],
+        "robot": setting[1],
+        "operator": setting[2],
+        "objects": objects,
+        "seeds": sorted(seeds),
+        "rates": {s: n / objects for s, n in counts.items()},
+    }
+
+
 def format_table(result: dict[str, Any]) -> str:
     stages = list(result["rates"])
     w = max(12, len(result["robot"]))  # a hand-over's robots: "h1_inspire+gr1_gripper"

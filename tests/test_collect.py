@@ -13,8 +13,8 @@ import pytest
 from studio.cli import main
 from studio.collect import CollectConfig, CollectError, ReplayCheck, collect, outcome_of, verify
 from studio.dataset import DATA_PATH, LeRobotDataset
-from studio.errors import RobotSpecError
-from studio.evaluate import evaluate, run_episode
+from studio.errors import RobotSpecError, StudioError
+from studio.evaluate import evaluate, pooled, run_episode
 from studio.heatmap import cell_edges, heatmap, trials
 from studio.plots import heatmap_grid, save_heatmap
 from studio.tasks import ObjectResult, TaskError, load_task
@@ -133,6 +133,20 @@ def test_cli_eval_runs_episodes_of_fewer_objects(tmp_path: Path):
     assert result["objects"] == 1 and len(result["per_episode"][0]["objects"]) == 1
     assert main(["eval", "--robot", H1, "--objects", "0", "--out", str(out)]) == 2
     assert main(["eval", "--robot", H1, "--temporal-m", "0.1", "--out", str(out)]) == 2, "a policy's"
+    # a policy's seeds run in parts side by side pool object by object into the one figure
+    other = tmp_path / "eval_seed1"
+    assert (
+        main(["eval", "--robot", H1, "--episodes", "1", "--objects", "1", "--seed", "1", "--out", str(other)])
+        == 0
+    )
+    both = pooled([out, other])
+    assert both["seeds"] == [0, 1] and both["objects"] == 2
+    two = [json.loads((d / "results.json").read_text())["per_episode"][0]["objects"][0] for d in (out, other)]
+    assert both["rates"] == {s: sum(o["stages"][s] for o in two) / 2 for s in result["rates"]}
+    with pytest.raises(StudioError, match="seed 0 is in two"):
+        pooled([out, out])
+    with pytest.raises(StudioError, match="no evaluation at"):
+        pooled([out, tmp_path / "none"])
 
 
 def test_heatmap_trials_fall_inside_their_cells_and_repeat_for_a_seed():

@@ -61,6 +61,7 @@ def episode_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
         30,
         HW,
         frame_every=2,
+        save_idle=False,  # an idle-class save gets no CPU beside other work, and times out
         robot_type=spec.name,
         task="wave",
         model=backend.model,
@@ -334,6 +335,22 @@ def test_training_on_several_datasets_holds_out_episodes_and_keeps_snapshots(
         train(
             config, TrainConfig(episode_dataset, tmp_path / "r2", steps=1, val_episodes=1), on_progress=None
         )
+    with pytest.raises(PolicyError, match="episode 1 asked for more than once"):
+        ChunkDataset([episode_dataset, episode_dataset], config, episodes=[1, 0, 1])
+
+
+def test_studio_train_takes_a_subset_of_the_episodes(episode_dataset: Path, tmp_path: Path) -> None:
+    """``--episodes`` picks episodes across the datasets (the curve against the number of
+    demonstrations); the checkpoint says which it trained on, and a bad number is refused."""
+    from studio.cli import main
+
+    out = tmp_path / "sub"
+    args = ["train", "--dataset", str(episode_dataset), str(episode_dataset), "--out", str(out)]
+    args += ["--steps", "1", "--chunk", "4", "--batch", "2", "--device", "cpu", "--threads", "1"]
+    assert main([*args, "--episodes", "1"]) in (0, None)
+    meta = load_policy(out)[1]["meta"]
+    assert meta["episodes"] == 1 and meta["episode_ids"] == [1]
+    assert main([*args, "--out", str(tmp_path / "bad"), "--episodes", "2"]) == 2
 
 
 def test_training_resumes_where_it_stopped_and_refuses_to_overwrite(

@@ -112,6 +112,10 @@ class ChunkDataset:
             raise PolicyError(
                 f"episode {bad[0]} asked for; the datasets hold {len(index)} (0 to {len(index) - 1})"
             )
+        twice = sorted({i for i in ids if ids.count(i) > 1})
+        if twice:
+            raise PolicyError(f"episode {twice[0]} asked for more than once")
+        self.ids = ids
         self.episodes: list[Episode] = []
         for i in ids:
             ds, j = index[i]

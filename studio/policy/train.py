@@ -312,6 +312,7 @@ def train(
         "recorded_hw": list(data.image_hw),
         "dataset": [str(d) for d in cfg.datasets] if len(cfg.datasets) > 1 else str(cfg.datasets[0]),
         "episodes": len(data.episodes),
+        "episode_ids": data.ids,
         "val_episodes": cfg.val_episodes,
         "frames": len(data),
         "state_dropped": dropped,
