@@ -298,6 +298,29 @@ def collect(config: CollectConfig, progress: TextIO | None = sys.stderr) -> list
     how = {"task": task.name, "objects": objects, "seed": config.seed, "operator": "scripted"}
     how.update({k: getattr(config, k) for k in OPERATOR_SETTINGS if getattr(config, k)})
     recorders = [task_recorder(root, b, task, config, how) for b, root in zip(backends, roots, strict=True)]
+    if any(r.status.saving for r in recorders):
+        # a killed collection's finished episodes that it had not saved: each recorder saves
+        # them now, so count again once they are in (counted before, they were recorded twice:
+        # the eighth session's look-lag data holds seeds 4 and 5 twice each)
+        try:
+            for r in recorders:
+                r.wait_saved(timeout=3600)
+            _raise_save_error(recorders)
+            have = [
+                _check_existing(root, config, s.name, objects, scene)
+                for root, s in zip(roots, specs, strict=True)
+            ]
+        except BaseException:
+            for r in recorders:
+                r.close()
+            raise
+        first = min(have)
+        if progress is not None:
+            print(f"{base}: saved the episodes a stopped collection had not", file=progress)
+        if first >= config.episodes:
+            for r in recorders:
+                r.close()
+            return []
     if progress is not None and first:
         print(
             f"{base}: {first} episodes there, continuing with episode {first} (seed {config.seed + first})",

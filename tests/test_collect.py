@@ -17,6 +17,7 @@ from studio.errors import RobotSpecError, StudioError
 from studio.evaluate import evaluate, pooled, run_episode
 from studio.heatmap import cell_edges, heatmap, trials
 from studio.plots import heatmap_grid, save_heatmap
+from studio.recorder import Recorder
 from studio.tasks import ObjectResult, TaskError, load_task
 
 H1 = "h1_standin"
@@ -81,6 +82,25 @@ def test_collect_resumes_after_an_interruption_without_duplicates(one_can: Path,
     a, b = LeRobotDataset(straight).frames(0), ds.frames(1)
     for k in ("action", "observation.state", "sim.state"):
         np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+
+
+def test_collect_counts_the_episodes_a_killed_collection_had_not_saved(
+    one_can: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+):
+    """A collection killed after an episode finished but before its save began leaves it in the
+    spool; the next run saves it and goes on after it, not recording its seed a second time."""
+    root = tmp_path / "ds"
+    shutil.copytree(one_can, root)
+    with monkeypatch.context() as m:  # what a kill at that moment leaves: the save never starts
+        m.setattr(Recorder, "_submit", lambda self, spooled, task, meta: None)
+        collect(_config(root, episodes=2), progress=None)
+    assert LeRobotDataset(root).num_episodes == 1
+    assert len(list((root / ".spool").glob("episode-*.json"))) == 1, "episode 1 finished, not saved"
+    done = collect(_config(root, episodes=3), progress=None)
+    ds = LeRobotDataset(root)
+    assert [ds.episode_meta(i)["seed"] for i in range(ds.num_episodes)] == [0, 1, 2]
+    assert [e.seed for e in done] == [2]
+    assert not list((root / ".spool").glob("episode-*"))
 
 
 def test_collect_refuses_what_is_not_the_same_collection(one_can: Path, tmp_path: Path):
