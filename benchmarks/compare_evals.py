@@ -21,6 +21,16 @@ from studio.evaluate import pooled
 from studio.plots import plt
 
 
+def spans(seeds: list[int]) -> str:
+    """[1000, 1001, 1002, 1010, 1011] -> "1000-1002, 1010-1011"."""
+    out, start = [], seeds[0]
+    for a, b in zip(seeds, [*seeds[1:], None], strict=True):
+        if b != a + 1:
+            out.append(f"{start}-{a}" if a != start else f"{a}")
+            start = b
+    return ", ".join(out)
+
+
 def parse_rates(text: str) -> dict[str, float]:
     """``pick:0.92,place:0.88`` -> {"pick": 0.92, "place": 0.88}."""
     out = {}
@@ -49,9 +59,7 @@ def main() -> None:
         except StudioError as e:
             raise SystemExit(f"{label}: {e}") from None
         seeds = res["seeds"]
-        rows.append(
-            (label, res["rates"], f"{len(seeds)} seeds ({seeds[0]}-{seeds[-1]}), {res['objects']} objects")
-        )
+        rows.append((label, res["rates"], f"{len(seeds)} seeds ({spans(seeds)}), {res['objects']} objects"))
     paper = [(label, parse_rates(rates)) for label, _, rates in (p.partition("=") for p in args.paper)]
     stages = list(rows[0][1])
     print("| policy | " + " | ".join(stages) + " | evaluated on |")
