@@ -300,8 +300,8 @@ def collect(config: CollectConfig, progress: TextIO | None = sys.stderr) -> list
     recorders = [task_recorder(root, b, task, config, how) for b, root in zip(backends, roots, strict=True)]
     if any(r.status.saving for r in recorders):
         # a killed collection's finished episodes that it had not saved: each recorder saves
-        # them now, so count again once they are in (counted before, they were recorded twice:
-        # the eighth session's look-lag data holds seeds 4 and 5 twice each)
+        # them now, so count again once they are in (counted before, their seeds would be
+        # recorded a second time)
         try:
             for r in recorders:
                 r.wait_saved(timeout=3600)

@@ -351,6 +351,12 @@ def test_studio_train_takes_a_subset_of_the_episodes(episode_dataset: Path, tmp_
     meta = load_policy(out)[1]["meta"]
     assert meta["episodes"] == 1 and meta["episode_ids"] == [1]
     assert main([*args, "--out", str(tmp_path / "bad"), "--episodes", "2"]) == 2
+    with pytest.raises(PolicyError, match=r"trained on episodes 1, not 0-1: resume with"):
+        train(
+            PolicyConfig.tiny(chunk=4, batch=2),
+            TrainConfig((episode_dataset, episode_dataset), out, steps=2, resume=True),
+            on_progress=None,
+        )
 
 
 def test_training_resumes_where_it_stopped_and_refuses_to_overwrite(

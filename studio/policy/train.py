@@ -136,6 +136,17 @@ def drop_indices(robot: str | None, names: list[str], drop: tuple[str, ...]) -> 
     return tuple(sorted(set(out)))
 
 
+def _spans(ids: list[int]) -> str:
+    """[0, 1, 2, 5] -> "0-2, 5"."""
+    out: list[str] = []
+    for i in ids:
+        if out and i == int(out[-1].rpartition("-")[2]) + 1:
+            out[-1] = f"{out[-1].partition('-')[0]}-{i}"
+        else:
+            out.append(str(i))
+    return ", ".join(out)
+
+
 def _check_layout(path: Path, payload: dict[str, Any], data: ChunkDataset, advice: str) -> None:
     """Refuse a checkpoint trained on another action layout than the dataset's."""
     trained = list(payload["meta"].get("action_names") or [])
@@ -272,6 +283,12 @@ def train(
     data = ChunkDataset(cfg.datasets, policy, episodes, stride=stride)
     if payload is not None:
         _check_layout(ckpt_path, payload, data, "resume on its own dataset, or train anew")
+        was = payload["meta"].get("episode_ids")  # older checkpoints do not say
+        if was is not None and list(was) != data.ids:
+            raise PolicyError(
+                f"{ckpt_path} trained on episodes {_spans(was)}, not {_spans(data.ids)}: resume with "
+                "the --episodes and --val-episodes it was started with, or train anew"
+            )
     elif cfg.state_drop:
         drop = drop_indices(data.dataset.recorded_robot, data.action_names, cfg.state_drop)
         policy = replace(policy, state_drop=drop)
