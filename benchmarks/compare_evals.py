@@ -16,19 +16,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from studio.errors import StudioError
+from studio.errors import StudioError, spans
 from studio.evaluate import pooled
-from studio.plots import plt
-
-
-def spans(seeds: list[int]) -> str:
-    """[1000, 1001, 1002, 1010, 1011] -> "1000-1002, 1010-1011"."""
-    out, start = [], seeds[0]
-    for a, b in zip(seeds, [*seeds[1:], None], strict=True):
-        if b != a + 1:
-            out.append(f"{start}-{a}" if a != start else f"{a}")
-            start = b
-    return ", ".join(out)
+from studio.plots import plt, reference_lines
 
 
 def parse_rates(text: str) -> dict[str, float]:
@@ -81,11 +71,9 @@ def main() -> None:
         xs = [float(label) for label, _, _ in rows]
         for stage in stages:
             ax.plot(xs, [100 * r[stage] for _, r, _ in rows], marker="o", label=stage)
-        for label, rates in paper:
-            for stage, rate in rates.items():
-                ax.axhline(100 * rate, ls=":", lw=1, color="grey")
-                ax.text(0.01, 100 * rate + 1, f"{label}: {stage}", fontsize=8, color="grey",
-                        transform=ax.get_yaxis_transform())  # fmt: skip
+        reference_lines(
+            ax, [(f"{label}: {stage}", rate) for label, rates in paper for stage, rate in rates.items()]
+        )
         ax.set(xlabel=args.xlabel, xlim=(0, None))
     else:
         every = [(label, rates, False) for label, rates, _ in rows] + [(label, r, True) for label, r in paper]

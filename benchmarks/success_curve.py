@@ -16,7 +16,7 @@ from pathlib import Path
 
 from studio.errors import StudioError
 from studio.evaluate import pooled
-from studio.plots import plt
+from studio.plots import plt, reference_lines
 from studio.policy.train import read_history
 
 
@@ -64,11 +64,7 @@ def main() -> None:
             label = stage if len(args.run) == 1 else f"{run.name}: {stage}"
             ax.plot([p[0] for p in pts], [100 * p[1][stage] for p in pts], marker="o", color=f"C{j}",
                     ls=styles[i % len(styles)], label=label)  # fmt: skip
-    for spec in args.paper:
-        stage, _, rate = spec.partition("=")
-        ax.axhline(100 * float(rate), ls=":", lw=1, color="grey")
-        ax.text(0.01, 100 * float(rate) + 1, f"paper: {stage}", fontsize=8, color="grey",
-                transform=ax.get_yaxis_transform())  # fmt: skip
+    reference_lines(ax, [(f"paper: {s}", float(r)) for s, _, r in (p.partition("=") for p in args.paper)])
     ax.set(xlabel="training minutes (wall)", ylabel="success, % of objects", ylim=(0, 100), xlim=(0, None))
     names = ", ".join(r.name for r in args.run)
     each = "-".join(str(n) for n in sorted(sizes))

@@ -298,11 +298,13 @@ def collect(config: CollectConfig, progress: TextIO | None = sys.stderr) -> list
     how = {"task": task.name, "objects": objects, "seed": config.seed, "operator": "scripted"}
     how.update({k: getattr(config, k) for k in OPERATOR_SETTINGS if getattr(config, k)})
     recorders = [task_recorder(root, b, task, config, how) for b, root in zip(backends, roots, strict=True)]
-    if any(r.status.saving for r in recorders):
-        # a killed collection's finished episodes that it had not saved: each recorder saves
-        # them now, so count again once they are in (counted before, their seeds would be
-        # recorded a second time)
-        try:
+    bar: tqdm[Any] | None = None
+    out: list[CollectedEpisode] = []
+    try:
+        if any(r.status.saving for r in recorders):
+            # a killed collection's finished episodes that it had not saved: each recorder saves
+            # them now, so count again once they are in (counted before, their seeds would be
+            # recorded a second time)
             for r in recorders:
                 r.wait_saved(timeout=3600)
             _raise_save_error(recorders)
@@ -310,33 +312,25 @@ def collect(config: CollectConfig, progress: TextIO | None = sys.stderr) -> list
                 _check_existing(root, config, s.name, objects, scene)
                 for root, s in zip(roots, specs, strict=True)
             ]
-        except BaseException:
-            for r in recorders:
-                r.close()
-            raise
-        first = min(have)
-        if progress is not None:
-            print(f"{base}: saved the episodes a stopped collection had not", file=progress)
-        if first >= config.episodes:
-            for r in recorders:
-                r.close()
-            return []
-    if progress is not None and first:
-        print(
-            f"{base}: {first} episodes there, continuing with episode {first} (seed {config.seed + first})",
+            first = min(have)
+            if progress is not None:
+                print(f"{base}: saved the episodes a stopped collection had not", file=progress)
+            if first >= config.episodes:
+                return []
+        if progress is not None and first:
+            print(
+                f"{base}: {first} episodes there, continuing with episode {first} (seed {config.seed + first})",
+                file=progress,
+            )
+        bar = tqdm(
+            total=config.episodes,
+            initial=first,
             file=progress,
+            disable=progress is None,
+            desc="collect",
+            unit="episode",
+            dynamic_ncols=True,
         )
-    bar = tqdm(
-        total=config.episodes,
-        initial=first,
-        file=progress,
-        disable=progress is None,
-        desc="collect",
-        unit="episode",
-        dynamic_ncols=True,
-    )
-    out: list[CollectedEpisode] = []
-    try:
         for i in range(first, config.episodes):
             # a dataset that already holds episode i (the others lost it to a kill) records it not again
             takes = [r for r, n in zip(recorders, have, strict=True) if n <= i]
@@ -355,7 +349,8 @@ def collect(config: CollectConfig, progress: TextIO | None = sys.stderr) -> list
     finally:
         for r in recorders:
             r.close()
-        bar.close()
+        if bar is not None:
+            bar.close()
     return out
 
 

@@ -23,3 +23,14 @@ def unknown(kind: str, name: str, valid: list[str] | tuple[str, ...]) -> str:
     """Message for an unknown name that lists the valid ones."""
     shown = ", ".join(sorted(valid)) if valid else "(none)"
     return f"unknown {kind} {name!r}; {kind}s: {shown}"
+
+
+def spans(numbers: list[int] | tuple[int, ...]) -> str:
+    """Numbers in messages, runs shortened: [0, 1, 2, 5, 7, 8] -> "0-2, 5, 7-8"."""
+    out: list[str] = []
+    for i in numbers:
+        if out and i == int(out[-1].rpartition("-")[2]) + 1:
+            out[-1] = f"{out[-1].partition('-')[0]}-{i}"
+        else:
+            out.append(str(i))
+    return ", ".join(out)

@@ -20,6 +20,14 @@ RATE_COLOURS = LinearSegmentedColormap.from_list(
 )
 
 
+def reference_lines(ax: Any, lines: list[tuple[str, float]]) -> None:
+    """Dotted grey lines across ``ax`` at each (label, success rate 0..1), labelled at the left:
+    a paper's figures beside ours."""
+    for label, rate in lines:
+        ax.axhline(100 * rate, ls=":", lw=1, color="grey")
+        ax.text(0.01, 100 * rate + 1, label, fontsize=8, color="grey", transform=ax.get_yaxis_transform())
+
+
 def save_losses(history: list[dict[str, float]], path: Path) -> None:
     """The loss curve of a training run (log scale: the total, L1 + KL, the L1 part and, where
     measured, the held-out L1) against the step, as a PNG."""

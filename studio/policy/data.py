@@ -15,6 +15,7 @@ start and the times in its ``advanced_at`` metadata (written by ``studio collect
 from __future__ import annotations
 
 import json
+from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -112,7 +113,7 @@ class ChunkDataset:
             raise PolicyError(
                 f"episode {bad[0]} asked for; the datasets hold {len(index)} (0 to {len(index) - 1})"
             )
-        twice = sorted({i for i in ids if ids.count(i) > 1})
+        twice = sorted(i for i, n in Counter(ids).items() if n > 1)
         if twice:
             raise PolicyError(f"episode {twice[0]} asked for more than once")
         self.ids = ids

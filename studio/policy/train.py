@@ -27,6 +27,7 @@ import torch.distributed as dist
 from tqdm import tqdm
 
 from studio.dataset import LeRobotDataset
+from studio.errors import spans
 from studio.plots import save_losses
 from studio.policy.act import ACT
 from studio.policy.augment import Augment
@@ -134,17 +135,6 @@ def drop_indices(robot: str | None, names: list[str], drop: tuple[str, ...]) -> 
             )
         out.extend(int(i) for i in spec.indices(item))
     return tuple(sorted(set(out)))
-
-
-def _spans(ids: list[int]) -> str:
-    """[0, 1, 2, 5] -> "0-2, 5"."""
-    out: list[str] = []
-    for i in ids:
-        if out and i == int(out[-1].rpartition("-")[2]) + 1:
-            out[-1] = f"{out[-1].partition('-')[0]}-{i}"
-        else:
-            out.append(str(i))
-    return ", ".join(out)
 
 
 def _check_layout(path: Path, payload: dict[str, Any], data: ChunkDataset, advice: str) -> None:
@@ -286,7 +276,7 @@ def train(
         was = payload["meta"].get("episode_ids")  # older checkpoints do not say
         if was is not None and list(was) != data.ids:
             raise PolicyError(
-                f"{ckpt_path} trained on episodes {_spans(was)}, not {_spans(data.ids)}: resume with "
+                f"{ckpt_path} trained on episodes {spans(was)}, not {spans(data.ids)}: resume with "
                 "the --episodes and --val-episodes it was started with, or train anew"
             )
     elif cfg.state_drop:
