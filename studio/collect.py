@@ -207,8 +207,8 @@ def _check_existing(root: Path, config: CollectConfig, robot: str, objects: int,
     h, w = ds.features["observation.images.left"]["shape"][:2]
     if (w, h) != (config.width, config.height):
         raise CollectError(f"{where} at {w}x{h} per eye; continue it with --width {w} --height {h}")
-    for i in range(ds.num_episodes):
-        seed = ds.episode_meta(i).get("seed")
+    for i, meta in enumerate(ds.episode_metas()):
+        seed = meta.get("seed")
         if seed != config.seed + i:
             hint = f"; rerun with --seed {seed - i}" if isinstance(seed, int) else ""
             raise CollectError(f"{where} with seed {seed} for episode {i}, not {config.seed + i}{hint}")
@@ -225,10 +225,14 @@ def task_recorder(
 ) -> Recorder:
     """The recorder of a collection into ``root``: the robot's features at ``config``'s image
     size and rate, the frames rendered from ``backend``'s model when saved, and ``how`` the
-    episodes were made stored in meta/info.json (``studio.collect``)."""
+    episodes were made stored in meta/info.json (``studio.collect``).
+
+    It returns once the episodes a killed run had finished but not saved (the recorder saves
+    what it finds in its spool) are in the dataset, so that what the caller counts next holds
+    them: counted before, their seeds would be recorded a second time."""
     spec = backend.spec
     hw = (config.height, config.width)
-    return Recorder(
+    recorder = Recorder(
         root,
         studio_features(spec.action_names, hw, backend.state_size),
         config.fps,
@@ -251,6 +255,13 @@ def task_recorder(
         model=backend.model,
         camera_prefix=backend.prefix,
     )
+    try:
+        recorder.wait_saved(timeout=3600)
+        _raise_save_error([recorder])
+    except BaseException:
+        recorder.close()
+        raise
+    return recorder
 
 
 def dataset_roots(config: CollectConfig) -> list[Path]:
@@ -282,9 +293,11 @@ def collect(config: CollectConfig, progress: TextIO | None = sys.stderr) -> list
     base = config.dataset.expanduser()
     roots = dataset_roots(config)
     scene = task.scene.parent.name
-    have = [
-        _check_existing(root, config, s.name, objects, scene) for root, s in zip(roots, specs, strict=True)
-    ]
+
+    def count() -> list[int]:
+        return [_check_existing(r, config, s.name, objects, scene) for r, s in zip(roots, specs, strict=True)]
+
+    have = count()
     first = min(have)
     if first >= config.episodes:
         if progress is not None:
@@ -297,22 +310,16 @@ def collect(config: CollectConfig, progress: TextIO | None = sys.stderr) -> list
     backends = backends_in_scene(task.scene, specs, _StoredPrecision)
     how = {"task": task.name, "objects": objects, "seed": config.seed, "operator": "scripted"}
     how.update({k: getattr(config, k) for k in OPERATOR_SETTINGS if getattr(config, k)})
-    recorders = [task_recorder(root, b, task, config, how) for b, root in zip(backends, roots, strict=True)]
+    recorders: list[Recorder] = []
     bar: tqdm[Any] | None = None
     out: list[CollectedEpisode] = []
     try:
-        if any(r.status.saving for r in recorders):
-            # a killed collection's finished episodes that it had not saved: each recorder saves
-            # them now, so count again once they are in (counted before, their seeds would be
-            # recorded a second time)
-            for r in recorders:
-                r.wait_saved(timeout=3600)
-            _raise_save_error(recorders)
-            have = [
-                _check_existing(root, config, s.name, objects, scene)
-                for root, s in zip(roots, specs, strict=True)
-            ]
-            first = min(have)
+        for b, root in zip(backends, roots, strict=True):
+            recorders.append(task_recorder(root, b, task, config, how))
+        # counted again: the recorders have saved what a killed collection finished, not saved
+        again = count()
+        if again != have:
+            have, first = again, min(again)
             if progress is not None:
                 print(f"{base}: saved the episodes a stopped collection had not", file=progress)
             if first >= config.episodes:

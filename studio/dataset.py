@@ -611,8 +611,11 @@ class LeRobotDataset:
 
     def episode_meta(self, index: int) -> dict[str, Any]:
         """The studio's per-episode metadata (see :class:`EpisodeData`), empty if none."""
-        row = self.episode(index)
-        return {k[len(META_PREFIX) :]: v for k, v in row.items() if k.startswith(META_PREFIX)}
+        return _studio_meta(self.episode(index))
+
+    def episode_metas(self) -> list[dict[str, Any]]:
+        """:meth:`episode_meta` of every episode, in episode order, read once."""
+        return [_studio_meta(row) for row in self.episodes()]
 
     def stats(self) -> dict[str, Any]:
         p = self.root / "meta" / "stats.json"
@@ -819,3 +822,8 @@ class LeRobotDataset:
                 key, name = k[len("stats/") :].rsplit("/", 1)
                 out.setdefault(key, {})[name] = np.asarray(v, dtype=np.float64)
         return out
+
+
+def _studio_meta(row: dict[str, Any]) -> dict[str, Any]:
+    """The studio's metadata columns of a meta/episodes row, without their prefix."""
+    return {k[len(META_PREFIX) :]: v for k, v in row.items() if k.startswith(META_PREFIX)}
