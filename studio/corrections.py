@@ -67,7 +67,8 @@ class Corrector:
     Args:
         run, loop: the episode's task and the robot's loop. recorder: where corrections go (None:
             correct without recording, to score the policy with help). stall: when to take over.
-        meta: stored with each correction episode (the policy, the seed).
+        meta: stored with each correction episode (the policy, the seed). recorded: objects
+            whose takeover the dataset already holds: corrected, not recorded again.
     """
 
     def __init__(
@@ -77,10 +78,15 @@ class Corrector:
         recorder: Recorder | None,
         stall: Stall | None = None,
         meta: dict[str, Any] | None = None,
+        recorded: frozenset[str] = frozenset(),
     ) -> None:
         self.run, self.loop, self.recorder = run, loop, recorder
         self.stall = stall or Stall()
         self.meta = dict(meta or {})
+        # objects whose takeover the dataset already holds (a killed run of this seed saved it):
+        # corrected again, the same way, but not recorded twice
+        self.recorded = recorded
+        self._recording = False
         self.corrections: list[dict[str, Any]] = []  # one per takeover: object, when, outcome
         self.handed_back = False
         self._op: PlannedOperator | None = None
@@ -101,7 +107,7 @@ class Corrector:
         return self._op(t)
 
     def on_sample(self, sample: Any) -> None:
-        if self.recorder is not None and self._op is not None:
+        if self.recorder is not None and self._recording:
             self.recorder.on_sample(sample)
 
     def close(self) -> None:
@@ -121,8 +127,11 @@ class Corrector:
         self.corrections.append(
             {"object": name, "at": round(t, 2), "stages_before": dict(run.results[-1].stages)}
         )
-        if self.recorder is not None:
+        if self.recorder is not None and name in self.recorded:
+            self.corrections[-1]["recorded_before"] = True
+        elif self.recorder is not None:
             self.recorder.start({**self.meta, "correction": True, "object": name})
+            self._recording = True
 
     def _end(self) -> None:
         assert self._op is not None
@@ -133,7 +142,8 @@ class Corrector:
         self.corrections[-1].update(stages_after=after, kept=kept)
         self._op = None
         self.handed_back = True
-        if self.recorder is not None and self.recorder.status.state == "recording":
+        recording, self._recording = self._recording, False
+        if recording and self.recorder is not None and self.recorder.status.state == "recording":
             if kept:
                 self.recorder.stop()
             else:
@@ -152,6 +162,20 @@ def _log(root: Path) -> list[dict[str, Any]]:
     return [json.loads(line) for line in p.read_text().splitlines() if line.strip()]
 
 
+def _recorded(root: Path, done: set[int]) -> dict[int, frozenset[str]]:
+    """The takeovers the dataset holds of seeds the log does not (a run killed in the middle of a
+    seed saved some of its corrections, not the seed's log line): seed -> objects."""
+    from studio.dataset import LeRobotDataset
+
+    if not (root / "meta" / "info.json").exists():
+        return {}
+    out: dict[int, set[str]] = {}
+    for meta in LeRobotDataset(root).episode_metas():
+        if meta.get("correction") and meta.get("seed") is not None and int(meta["seed"]) not in done:
+            out.setdefault(int(meta["seed"]), set()).add(str(meta["object"]))
+    return {s: frozenset(o) for s, o in out.items()}
+
+
 def correct(
     task: str,
     robot: str,
@@ -167,7 +191,9 @@ def correct(
     """Run the policy on ``episodes`` seeded episodes of ``task`` (seed, seed + 1, ...), the
     scripted operator correcting it where it stalls, each correction recorded into ``dataset``
     at the policy's own image size and rate (so that it trains beside its demonstrations).
-    Resumes: seeds already run (``meta/studio_corrections.jsonl``) are skipped. Returns the
+    Resumes: seeds already run (``meta/studio_corrections.jsonl``) are skipped, and a seed a
+    killed run was in the middle of runs again without recording twice the takeovers it had
+    saved. Returns the
     run's summary: episodes, corrections, and the success rates the policy reached with help
     and alone (objects no one took over). ``objects``: fewer per episode than the task's."""
     import torch
@@ -201,11 +227,12 @@ def correct(
     recorder = task_recorder(root, MujocoBackend(spec, spec_t.scene), spec_t, config, how, end_gesture=False)
     name = Path(checkpoint).name if Path(checkpoint).name != "last.pt" else Path(checkpoint).parent.name
     try:
+        recorded = _recorded(root, done)  # the recorder has saved what a killed run had spooled
         for i in range(episodes):
             s = seed + i
             if s in done:
                 continue
-            make = _Making(recorder, stall, {"seed": s, "policy": name})
+            make = _Making(recorder, stall, {"seed": s, "policy": name}, recorded.get(s, frozenset()))
             out = run_policy_episode(task, robot, s, runner, objects=objects, corrector=make)
             recorder.wait_saved(timeout=3600)
             if recorder.status.error:
@@ -228,12 +255,18 @@ class _Making:
     """Makes an episode's :class:`Corrector` (``run_policy_episode`` builds the run and loop)
     and keeps it, to read its corrections after."""
 
-    def __init__(self, recorder: Recorder, stall: Stall | None, meta: dict[str, Any]) -> None:
-        self.recorder, self.stall, self.meta = recorder, stall, meta
+    def __init__(
+        self,
+        recorder: Recorder,
+        stall: Stall | None,
+        meta: dict[str, Any],
+        recorded: frozenset[str] = frozenset(),
+    ) -> None:
+        self.recorder, self.stall, self.meta, self.recorded = recorder, stall, meta, recorded
         self.made: Corrector | None = None
 
     def __call__(self, run: TaskRun, loop: TeleopLoop) -> Corrector:
-        self.made = Corrector(run, loop, self.recorder, self.stall, self.meta)
+        self.made = Corrector(run, loop, self.recorder, self.stall, self.meta, self.recorded)
         return self.made
 
 

@@ -85,6 +85,16 @@ def test_a_stalled_policy_is_corrected_from_where_the_arms_are_and_recorded(
         "can_sorting", "h1_standin", run_dir, 1, 2000, out, Stall(1.0, 12.0), objects=1, progress=None
     )
     assert s == summarise(out, ("pick", "place")) and LeRobotDataset(out).num_episodes == 1
+    # killed after the seed's correction was saved, before its log line: the rerun runs the seed
+    # again and corrects it the same way, but does not record the takeover a second time
+    logfile = out / "meta" / "studio_corrections.jsonl"
+    logfile.write_text("")
+    s = correct(
+        "can_sorting", "h1_standin", run_dir, 1, 2000, out, Stall(1.0, 12.0), objects=1, progress=None
+    )
+    assert LeRobotDataset(out).num_episodes == 1 and s["episodes"] == 1 and s["corrections"] == 1
+    (again,) = [json.loads(x) for x in logfile.read_text().splitlines()]
+    assert again["seed"] == 2000 and again["corrections"][0].get("recorded_before") is True
 
 
 def test_a_correction_that_does_not_finish_its_object_is_logged_but_not_kept(
