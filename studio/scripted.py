@@ -326,6 +326,16 @@ class PlannedOperator:
         """Parts of the plan for one object (``parts`` unless the grasp says otherwise)."""
         return self.parts
 
+    @property
+    def planned(self) -> int:
+        """How many parts of the current object's plan are planned so far."""
+        return self._part
+
+    def plans_next(self, t: float) -> bool:
+        """The call at ``t`` plans the next part of the current object's plan (the plan so far
+        is over): the moment to look at the scene as the operator is about to."""
+        return self._planned_for == self.run.current and 0 < self._part < self.n_parts and self._over(t)
+
     def _local(self, p: np.ndarray) -> np.ndarray:
         """A world point (3,) in this robot's frame, where its loop's targets are."""
         R, o = self._base[:3, :3], self._base[:3, 3]
@@ -944,6 +954,11 @@ class FoldingOperator(PlannedOperator):
     @property
     def n_parts(self) -> int:
         return len(self._steps())
+
+    @property
+    def part_names(self) -> tuple[str, ...]:
+        """The plan's parts, in order, as :meth:`_plan_part` names them."""
+        return self._steps()
 
     def _second(self, part: int) -> bool:
         """Part ``part`` belongs to the second fold (it comes after the move)."""

@@ -290,11 +290,35 @@ def test_the_folding_plan_can_slide_twice_and_fold_again_one_corner_at_a_time(ru
 
     op = scripted_operator(run, TeleopLoop(run.backend.spec, run.backend))
     assert isinstance(op, FoldingOperator)
-    assert op._steps() == FoldingOperator.steps and op.n_parts == len(FoldingOperator.steps)
+    assert op.part_names == FoldingOperator.steps and op.n_parts == len(FoldingOperator.steps)
     op.grasp = dataclasses.replace(op.grasp, slides=2)
-    assert op._steps().count("move") == 2 and op.n_parts == len(FoldingOperator.steps) + 1
+    assert op.part_names.count("move") == 2 and op.n_parts == len(FoldingOperator.steps) + 1
     assert [op._second(k) for k in range(op.n_parts)] == [False] * 7 + [True] * 3
     op.grasp = dataclasses.replace(op.grasp, hold=True)
-    assert op._steps()[-4:] == ("move", "move", "corner", "corner")
+    assert op.part_names[-4:] == ("move", "move", "corner", "corner")
     with pytest.raises(ValueError, match="slides"):
         ClothGrasp(offset=(0.1, 0.0, 0.0), slides=0)
+
+
+def test_the_operator_says_when_it_plans_its_next_part(run: TaskRun):
+    """``plans_next(t)`` holds on exactly the ticks whose call plans the next part of the plan
+    (``planned`` goes up by one), the moment a probe forks the episode (benchmarks/fold_fork.py)."""
+    from studio.evaluate import scripted_operator
+    from studio.scripted import FoldingOperator
+    from studio.teleop import TeleopLoop
+
+    loop = TeleopLoop(run.backend.spec, run.backend)
+    run.reset(0)
+    loop.reset()
+    op = scripted_operator(run, loop)
+    assert isinstance(op, FoldingOperator)
+    t, seen = 0.0, []
+    while t < 8.0:
+        due, before = op.plans_next(t), op.planned
+        loop.tick(op(t), now=t)
+        run.step(advance=False)
+        seen.append((due, op.planned - before))
+        t += loop.dt
+    assert seen[0] == (False, 1)  # the first call plans the first part
+    assert sum(due for due, _ in seen) >= 3, "the carry and both aims are planned in 8 s"
+    assert all(n == (1 if due else 0) for due, n in seen[1:])
