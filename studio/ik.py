@@ -55,6 +55,33 @@ class IKResult:
     converged: bool
 
 
+#: how far a target's rotation may be from a rotation matrix (largest entry of R^T R - I)
+ROTATION_TOL = 1e-2
+_I3 = np.eye(3)
+
+
+def _nearest_rotations(T: np.ndarray) -> np.ndarray:
+    """Poses ``(k, 4, 4)`` with each rotation replaced by its nearest rotation matrix.
+
+    Pinocchio's log6 of a rotation shrunk by as little as 1e-5 near the identity is NaN (a
+    rotation written with rounded components is), so an arm that reaches such a target would
+    end its solve in NaNs. Matrices that are not nearly rotations are refused; the others take
+    three Newton steps of the polar decomposition (each squares the defect: 1e-2 goes to 1e-16)."""
+    R = T[:, :3, :3]
+    defect = float(np.abs(np.swapaxes(R, 1, 2) @ R - _I3).max())
+    if defect > ROTATION_TOL or float(np.linalg.det(R).min()) <= 0.0:
+        raise ValueError(
+            f"target rotations must be rotation matrices (orthonormal, det +1); R^T R is off by {defect:.3g}"
+        )
+    if defect < 1e-9:  # a rotation to rounding (nearly every target): as it is
+        return T
+    for _ in range(3):
+        R = R @ (1.5 * _I3 - 0.5 * np.swapaxes(R, 1, 2) @ R)
+    out = T.copy()
+    out[:, :3, :3] = R
+    return out
+
+
 class SE3Filter:
     """Exponential smoothing on SE(3): each update moves ``alpha`` of the way (Pinocchio's
     SE(3) interpolation) from the filtered pose toward the new sample."""
@@ -206,6 +233,7 @@ class BimanualIK:
         T = np.asarray(T_world_targets, dtype=float)
         if T.shape != (2, 4, 4) or not np.all(np.isfinite(T)):
             raise ValueError(f"targets must be finite with shape (2, 4, 4), got {T.shape}")
+        T = _nearest_rotations(T)
         if filtered:
             T = np.stack([f(t) for f, t in zip(self.filters, T, strict=True)])
         targets = [pin.SE3(t) for t in T]

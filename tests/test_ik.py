@@ -110,6 +110,28 @@ def test_bad_targets_raise(spec):
         ik.solve(T)
 
 
+def test_a_target_rotation_a_little_off_orthonormal_is_reached_not_a_nan(spec: RobotSpec, rng):
+    """A rotation built from rounded components (0.7071 for 1/sqrt 2) is shrunk by about 2e-5:
+    Pinocchio's log6 of a shrunken rotation near the identity is NaN, so an arm that reached
+    such a target used to end the solve in ``LinAlgError`` (seen on the towel pinch). Targets a
+    little off (less than the operator input's 1e-3) are solved as their nearest rotation;
+    ones that are not rotations at all are refused."""
+    ik = BimanualIK(spec)
+    for shrink in (1e-5, 4e-5, 5e-4):
+        _, T = _reachable(ik, rng, 0.3)
+        T[:, :3, :3] *= 1.0 - shrink
+        ik.reset()
+        for _ in range(3):
+            res = ik.solve(T, iterations=200)
+        assert np.all(np.isfinite(res.q)) and res.converged, (shrink, res.position_error)
+    T[0, :3, :3] *= 0.9
+    with pytest.raises(ValueError, match="rotation"):
+        ik.solve(T)
+    T[0, :3, :3] = np.diag([1.0, 1.0, -1.0])  # a reflection
+    with pytest.raises(ValueError, match="rotation"):
+        ik.solve(T)
+
+
 def test_a_stuck_arm_restarts_from_its_rest_posture():
     """An elbow bent against its limit is a local minimum for DLS (seen after nine scripted cans):
     after ``restart_after`` solves the arm is solved again from rest and reaches its target."""
