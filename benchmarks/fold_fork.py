@@ -11,7 +11,8 @@ fork (cm), and the variant::
 
 ``--variants @FILE`` reads the list from a JSON file. ``--at NAME`` forks before another part
 (the last one of that name: ``move``, say, to vary the move and the second fold); ``--trace``
-prints the named points each quarter second after the fork.
+prints the named points each quarter second after the fork, and how far each hand is short of
+its target (the arm IK's position error, cm).
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from studio.errors import StudioError
-from studio.evaluate import _episode, scripted_operator
+from studio.evaluate import prepare_episode, scripted_operator
 from studio.scripted import FoldingOperator
 from studio.tasks import TaskRun
 
@@ -60,7 +61,7 @@ def grasp_with(op: FoldingOperator, fields: dict[str, Any]) -> None:
 
 
 def play(seed: int, robot: str, at: str, variants: list[dict[str, Any]], jobs: int, trace: bool) -> None:
-    loops, run, limit = _episode("folding", robot, seed, None, None)
+    loops, run, limit = prepare_episode("folding", robot, seed)
     (loop,) = loops
     op = scripted_operator(run, loop)
     assert isinstance(op, FoldingOperator)
@@ -92,7 +93,8 @@ def play(seed: int, robot: str, at: str, variants: list[dict[str, Any]], jobs: i
         if trace and c0 is not None and t >= next_trace:
             next_trace = t + 0.25
             pts = " ".join(f"{n} {np.round(run.cloth_point(n) * 100, 1).tolist()}" for n in POINTS)
-            print(f"  {tag} t {t:.2f}: {pts}", flush=True)
+            err = np.round(loop.tracking_error * 100, 1).tolist()
+            print(f"  {tag} t {t:.2f}: {pts}; hands short {err} cm", flush=True)
         if op.finished_plan(t):
             run.next_object()
         t += loop.dt

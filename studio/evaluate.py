@@ -87,19 +87,20 @@ def task_robots(task: str, robot: str) -> list[str]:
     return [robot] if placed is None else [name for name, _ in placed]
 
 
-def _episode(
+def prepare_episode(
     task: str,
     robot: str,
     seed: int,
-    max_seconds: float | None,
-    objects: int | None,
+    max_seconds: float | None = None,
+    objects: int | None = None,
     layout: Sequence[tuple[str, float, float]] | None = None,
 ) -> tuple[list[TeleopLoop], TaskRun, float]:
     """A task reset for ``seed`` on fresh robots and a loop for each, and the episode's time
     limit (s). ``robot`` is a name or a folder, for a scene that takes any one robot; a scene
     that holds its own (``robots.toml``) gets those, in one world, the task judged on the first
     robot's backend (its judges see every robot's hands). The task's per-robot data is looked up
-    by each loaded robot's name."""
+    by each loaded robot's name. :func:`run_episode` plays it; a probe that plays an episode its
+    own way starts here (benchmarks/fold_fork.py)."""
     spec_t = load_task(task)
     backends = backends_in_scene(spec_t.scene, [load_robot(n) for n in task_robots(task, robot)])
     loops = [TeleopLoop(b.spec, b) for b in backends]
@@ -130,7 +131,7 @@ def run_episode(
     In a scene of several robots each has its loop and its scripted operator, all ticked at the
     same simulated time (the world steps as far as the slowest robot's clock), and the next
     object comes once every operator's plan is over."""
-    loops, run, limit = _episode(task, robot, seed, max_seconds, objects, layout)
+    loops, run, limit = prepare_episode(task, robot, seed, max_seconds, objects, layout)
     ops = [scripted_operator(run, loop, look_lag=look_lag, hold_look=hold_look) for loop in loops]
     t = 0.0
     while not run.done and t < limit:
@@ -165,7 +166,7 @@ def run_policy_episode(
     from studio.camera import StereoRenderer
 
     runner.check_robot(load_robot(robot))
-    loops, run, limit = _episode(task, robot, seed, max_seconds, objects)
+    loops, run, limit = prepare_episode(task, robot, seed, max_seconds, objects)
     if len(loops) != 1:
         raise StudioError(f"task {task}: a policy drives one robot; this task's scene holds {len(loops)}")
     (loop,) = loops

@@ -192,6 +192,9 @@ class ClothGrasp:
     # inside the table's edge, presses again by the near corners and slides them by what is left
     # and `inside` more (past the edge, for a negative `inside`)
     slides: int = 1
+    # how many times the second fold looks where each held point hangs over its target and moves
+    # the hand by what is left (its carry's "aim" parts; the first fold aims twice)
+    aims_again: int = 0
     settle: float = 0.07
     # the second fold one corner at a time, the other hand's fingertips pressing the towel down
     hold: bool = False
@@ -208,6 +211,9 @@ class ClothGrasp:
     # open on the table are stopped by it and spring open as the hand rises, flicking the cloth
     opening: tuple[float, float] = (0.6, 0.6)
     turn_up: tuple[float, float] = (0.0, 0.0)
+    # each fold's pinch with the fingers turned inward about the vertical (deg: the left hand's
+    # toward the robot's right, the right hand's mirrored), the first fold and the second
+    yaw: tuple[float, float] = (0.0, 0.0)
 
     def __post_init__(self) -> None:
         if self.slides < 1:
@@ -948,8 +954,10 @@ class FoldingOperator(PlannedOperator):
         k = self.steps.index("move")
         if self.grasp.hold:  # the second fold one corner at a time, the other hand holding
             return (*self.steps[:k], *("move",) * self.grasp.slides, "corner", "corner")
-        steps = self.steps[:k] + ("move",) * self.grasp.slides + self.steps[k + 1 :]
-        return steps
+        after = self.steps[k + 1 :]
+        c = after.index("carry") + 1
+        after = (*after[:c], *("aim",) * self.grasp.aims_again, *after[c:])
+        return (*self.steps[:k], *("move",) * self.grasp.slides, *after)
 
     @property
     def n_parts(self) -> int:
@@ -981,6 +989,14 @@ class FoldingOperator(PlannedOperator):
         u /= np.linalg.norm(u)
         return u, np.array([-u[1], u[0], 0.0])
 
+    def _turned(self, k: int, u: np.ndarray, v: np.ndarray, pitch: float) -> np.ndarray:
+        """Hand ``k``'s orientation over the towel: palm down, the fingers along ``u`` tilted
+        ``pitch`` (deg) down and turned the current fold's ``yaw`` inward (the left hand's toward
+        -v, the right's toward +v)."""
+        s = 1.0 if k == 0 else -1.0
+        yaw = -s * math.radians(self.grasp.yaw[int(self._second(self._part))])
+        return np.column_stack([u, v, np.cross(u, v)]) @ rot("z", yaw) @ rot("y", math.radians(pitch))
+
     def _pose(
         self, k: int, corner: np.ndarray, into: float, u: np.ndarray, v: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
@@ -988,7 +1004,7 @@ class FoldingOperator(PlannedOperator):
         from ``corner`` (``into``: +1 when the towel lies toward +u of it, -1 toward -u)."""
         g = self.grasp
         s = 1.0 if k == 0 else -1.0  # the towel lies toward -v of a left corner, +v of a right one
-        R = np.column_stack([u, v, np.cross(u, v)]) @ rot("y", math.radians(g.pitch))
+        R = self._turned(k, u, v, g.pitch)
         # the towel folded once is half as deep: the second fold holds nearer the edge
         back = g.inset_again if self._second(self._part) else g.inset[0]
         pinch = corner + into * back * u - s * g.inset[1] * v - np.array([0.0, 0.0, g.press])
@@ -1103,13 +1119,10 @@ class FoldingOperator(PlannedOperator):
             ]
             turned = [hands[k][1] for k in range(2)]
             if g.turn_up[second]:  # the fingers turn up about the pinch point: the wrist goes round it
-                R = np.column_stack([u, v, np.cross(u, v)]) @ rot(
-                    "y", math.radians(g.pitch - g.turn_up[second])
-                )
+                turned = [self._turned(k, u, v, g.pitch - g.turn_up[second]) for k in range(2)]
                 for k in range(2):
                     off = np.array([g.offset[0], (1.0 if k == 0 else -1.0) * g.offset[1], g.offset[2]])
-                    opened[k] = opened[k] + (hands[k][1] - R) @ off
-                turned = [R, R]
+                    opened[k] = opened[k] + (hands[k][1] - turned[k]) @ off
             phases = [
                 (0.5, {k: (down[k], hands[k][1], C) for k in range(2)}, look),
                 (g.opening[second], {k: (opened[k], turned[k], 0.0) for k in range(2)}, look),

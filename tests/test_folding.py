@@ -290,6 +290,7 @@ def test_the_folding_plan_can_slide_twice_and_fold_again_one_corner_at_a_time(ru
 
     op = scripted_operator(run, TeleopLoop(run.backend.spec, run.backend))
     assert isinstance(op, FoldingOperator)
+    op.grasp = dataclasses.replace(op.grasp, aims_again=0)
     assert op.part_names == FoldingOperator.steps and op.n_parts == len(FoldingOperator.steps)
     op.grasp = dataclasses.replace(op.grasp, slides=2)
     assert op.part_names.count("move") == 2 and op.n_parts == len(FoldingOperator.steps) + 1
@@ -298,6 +299,42 @@ def test_the_folding_plan_can_slide_twice_and_fold_again_one_corner_at_a_time(ru
     assert op.part_names[-4:] == ("move", "move", "corner", "corner")
     with pytest.raises(ValueError, match="slides"):
         ClothGrasp(offset=(0.1, 0.0, 0.0), slides=0)
+
+
+def test_the_second_fold_can_aim_and_turn_its_fingers_inward(run: TaskRun):
+    """``aims_again`` adds aim parts after the second fold's carry; ``yaw`` turns each hand's
+    fingers inward about the vertical, fold by fold (the left hand's toward the robot's right,
+    the right's mirrored), the pinch point staying where it was."""
+    import dataclasses
+    import math
+
+    from studio.evaluate import scripted_operator
+    from studio.scripted import FoldingOperator
+    from studio.teleop import TeleopLoop
+
+    op = scripted_operator(run, TeleopLoop(run.backend.spec, run.backend))
+    assert isinstance(op, FoldingOperator)
+    op.grasp = dataclasses.replace(op.grasp, aims_again=2, yaw=(0.0, 45.0), slides=1, hold=False)
+    names = op.part_names
+    second = names.index("lift", names.index("move"))
+    assert names[second - 1 :] == ("move", "lift", "carry", "aim", "aim", "release")
+    u, v = np.eye(3)[0], np.eye(3)[1]
+    c, s = math.cos(math.radians(op.grasp.pitch)), math.sin(math.radians(op.grasp.pitch))
+    corner = np.array([0.4, 0.1, 0.8])
+    turned, straight = op.grasp, dataclasses.replace(op.grasp, yaw=(0.0, 0.0))
+    for part, turn in ((0, 0.0), (second, math.radians(45.0))):
+        op._part = part  # the fold whose pose is asked
+        for k, side in enumerate((1.0, -1.0)):  # left, right
+            off = np.array([turned.offset[0], side * turned.offset[1], turned.offset[2]])
+            op.grasp = straight
+            pos0, R0 = op._pose(k, corner, 1.0, u, v)
+            op.grasp = turned
+            pos, R = op._pose(k, corner, 1.0, u, v)
+            fingers = R[:, 0]
+            np.testing.assert_allclose(
+                fingers, [c * math.cos(turn), -side * c * math.sin(turn), -s], atol=1e-12
+            )
+            np.testing.assert_allclose(pos + R @ off, pos0 + R0 @ off, atol=1e-12)  # the same pinch point
 
 
 def test_the_operator_says_when_it_plans_its_next_part(run: TaskRun):
