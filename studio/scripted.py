@@ -926,8 +926,9 @@ class FoldingOperator(PlannedOperator):
     fold takes the far corners to the near corners, aimed twice; ``move`` presses closed
     fingertips onto the folded towel by its near corners and slides each corner to the table's
     edge; the second fold takes the near corners of the folded towel (both layers) over to the
-    fold's ends, away from the robot (toward it, the towel would go over the table's edge), not
-    aimed: the towel folded once is too small to stay put under a hand moving over it. With the
+    fold's ends, away from the robot (toward it, the towel would go over the table's edge),
+    aimed ``aims_again`` times (none by default), its fingers turned the grasp's ``yaw`` inward
+    (the real H1's hands reach its hover only so). With the
     grasp's ``slides`` the move looks again and slides once more; with its ``hold`` the second
     fold turns one corner at a time (``corner``, the left first) while the other hand's closed
     fingertips press the towel down by its own target.
