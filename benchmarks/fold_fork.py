@@ -69,7 +69,7 @@ def play(seed: int, robot: str, at: str, variants: list[dict[str, Any]], jobs: i
     if at not in names:
         raise StudioError(f"no part {at!r} in the folding plan; parts: {', '.join(names)}")
     k = len(names) - 1 - names[::-1].index(at)
-    t, tag, c0, running = 0.0, "", None, 0
+    t, mine, c0, running = 0.0, -1, None, 0  # mine: the variant this process plays
     next_trace = 0.0
     while not run.done and t < limit:
         if c0 is None and op.planned == k and op.plans_next(t):
@@ -81,7 +81,7 @@ def play(seed: int, robot: str, at: str, variants: list[dict[str, Any]], jobs: i
                     running -= 1
                 if os.fork() == 0:  # the child plays this variant
                     grasp_with(op, fields)
-                    tag = f"variant {i}"
+                    mine = i
                     break
                 running += 1
             else:  # the parent waits for its children and is done
@@ -94,7 +94,7 @@ def play(seed: int, robot: str, at: str, variants: list[dict[str, Any]], jobs: i
             next_trace = t + 0.25
             pts = " ".join(f"{n} {np.round(run.cloth_point(n) * 100, 1).tolist()}" for n in POINTS)
             err = np.round(loop.tracking_error * 100, 1).tolist()
-            print(f"  {tag} t {t:.2f}: {pts}; hands short {err} cm", flush=True)
+            print(f"  variant {mine} t {t:.2f}: {pts}; hands short {err} cm", flush=True)
         if op.finished_plan(t):
             run.next_object()
         t += loop.dt
@@ -104,8 +104,8 @@ def play(seed: int, robot: str, at: str, variants: list[dict[str, Any]], jobs: i
     s = state(run)
     moved = np.round(s["c"][:2] - c0[:2], 1).tolist()
     print(
-        f"seed {seed} {tag}: {run.results[-1].stages} pairs {s['pairs']} cm, footprint "
-        f"{s['footprint']}, centroid moved {moved} cm; {json.dumps(variants[int(tag.split()[1])])}",
+        f"seed {seed} variant {mine}: {run.results[-1].stages} pairs {s['pairs']} cm, footprint "
+        f"{s['footprint']}, centroid moved {moved} cm; {json.dumps(variants[mine])}",
         flush=True,
     )
     sys.exit(0)

@@ -1,9 +1,9 @@
 """Where a robot's hands can put a towel pinch: the arm IK's position error (cm, left / right)
 for the folding grasp's pinch point (its ``offset``, fingers tilted ``pitch`` down, palm down,
-fingers along +x) placed at x (m, in front of the robot), y = +-Y (the left hand at +Y, the right
-at -Y: the towel's corners; a negative Y crosses the hands over, to ask whether one hand can fold
-the towel across) and a height above the towel on the table (m), the fingers turned ``yaw`` (deg)
-inward from +x (the left hand's toward -y, the right's toward +y), each solved from the rest posture as the control loop
+fingers along +x, turned ``yaw`` deg inward as the grasp's own ``yaw`` turns them) placed at x
+(m, in front of the robot), y = +-Y (the left hand at +Y, the right at -Y: the towel's corners;
+a negative Y crosses the hands over, to ask whether one hand can fold the towel across) and a
+height above the towel on the table (m), each solved from the rest posture as the control loop
 solves it, tick after tick (200 ticks: 3.3 s at 60 Hz, restarts from the rest posture included).
 0.0 is reached; more is how far short the hand stops::
 
@@ -45,13 +45,13 @@ def main() -> None:
     z = float(run.cloth.vertices(run.backend.data)[:, 2].mean())  # a vertex's centre, on the table
     xs = np.arange(*a.x)
 
+    u, v = np.eye(3)[0], np.eye(3)[1]
+
     def target(k: int, p: np.ndarray, pitch: float, yaw: float) -> np.ndarray:
         """The end effector's pose that puts hand k's pinch at p, as the plan computes it (no
-        inset), its fingers turned ``yaw`` inward."""
-        op.grasp = dataclasses.replace(g, pitch=pitch, inset=(0.0, 0.0), inset_again=0.0, yaw=(0.0, 0.0))
-        a = np.radians(yaw) * (1 if k == 0 else -1)
-        u = np.array([np.cos(a), -np.sin(a), 0.0])
-        pos, R = op._pose(k, p + np.array([0.0, 0.0, g.press]), 1.0, u, np.cross([0.0, 0.0, 1.0], u))
+        inset), its fingers turned ``yaw`` inward (either fold)."""
+        op.grasp = dataclasses.replace(g, pitch=pitch, inset=(0.0, 0.0), inset_again=0.0, yaw=(yaw, yaw))
+        pos, R = op._pose(k, p + np.array([0.0, 0.0, g.press]), 1.0, u, v)
         return pose(R, pos)
 
     print(
